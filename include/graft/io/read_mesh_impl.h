@@ -1,0 +1,358 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Definitions for read_mesh.h.
+#pragma once
+
+#include <graft/io/read_mesh.h>
+#include <graft/core/internal/index_maps.h>
+#include <graft/core/types.h>
+
+#include <CGAL/IO/Color.h>
+#include <CGAL/IO/OBJ.h>
+#include <CGAL/IO/OFF.h>
+#include <CGAL/IO/PLY.h>
+#include <CGAL/IO/STL.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/boost/graph/helpers.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <numeric>
+#include <type_traits>
+#include <unordered_map>
+#include <utility>
+
+namespace graft {
+namespace internal {
+
+/// Lower-case extension without the dot ("off"), or "" when there is none.
+inline std::string lower_extension(const std::filesystem::path& p) {
+  std::string e = p.extension().string();
+  if (!e.empty() && e[0] == '.') e.erase(0, 1);
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+inline std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// A polygon soup as read from a file, before it becomes a mesh.
+struct Soup {
+  std::vector<Point_3> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  std::vector<Rgb> colors;  // one per polygon, or empty
+};
+
+/// Reads the soup of `path`, throwing Error(io) for unreadable or unparsable files.
+inline Soup read_soup(const std::filesystem::path& path, const std::string& format) {
+  namespace fs = std::filesystem;
+  const std::string name = "'" + path.string() + "'";
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    throw Error(ErrorCategory::io, name + ": no such file", "check the path");
+  if (fs::is_directory(path, ec))
+    throw Error(ErrorCategory::io, name + " is a folder, not a mesh file", "give the path of a mesh file");
+  const auto size = fs::file_size(path, ec);
+  std::ifstream is(path, std::ios::in | std::ios::binary);
+  if (!is) throw Error(ErrorCategory::io, name + ": cannot open the file", "check its permissions");
+  if (ec || size == 0) throw Error(ErrorCategory::io, name + ": the file is empty", "give a mesh file with faces");
+
+  Soup s;
+  std::vector<CGAL::IO::Color> colors;
+  bool ok = false;
+  if (format == "off") {
+    ok = CGAL::IO::read_OFF(is, s.points, s.polygons,
+                            CGAL::parameters::face_color_output_iterator(std::back_inserter(colors))
+                                .verbose(false));
+  } else if (format == "obj") {
+    ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
+  } else if (format == "ply") {
+    std::vector<CGAL::IO::Color> vertex_colors;
+    ok = CGAL::IO::read_PLY(is, s.points, s.polygons, colors, vertex_colors, false);
+  } else if (format == "stl") {
+    // A binary STL is an 80-byte header, a 32-bit triangle count and 50 bytes per triangle.
+    // Check that before parsing, so that garbage is not taken for triangles.
+    char head[84] = {};
+    is.read(head, 84);
+    const bool ascii = std::string(head, head + std::min<std::size_t>(5, static_cast<std::size_t>(is.gcount()))) == "solid";
+    if (!ascii) {
+      std::uint32_t n = 0;
+      if (is.gcount() == 84)
+        n = static_cast<std::uint32_t>(static_cast<unsigned char>(head[80])) |
+            static_cast<std::uint32_t>(static_cast<unsigned char>(head[81])) << 8 |
+            static_cast<std::uint32_t>(static_cast<unsigned char>(head[82])) << 16 |
+            static_cast<std::uint32_t>(static_cast<unsigned char>(head[83])) << 24;
+      if (is.gcount() != 84 || size != 84 + 50ull * n)
+        throw Error(ErrorCategory::io,
+                    name + ": not a valid STL file (neither ASCII 'solid ...' nor a binary STL whose size matches its triangle count)",
+                    "the file may be truncated or not an STL file");
+    }
+    is.clear();
+    is.seekg(0);
+    std::vector<std::array<std::size_t, 3>> tris;
+    ok = CGAL::IO::read_STL(is, s.points, tris, CGAL::parameters::verbose(false));
+    s.polygons.reserve(tris.size());
+    for (const auto& t : tris) s.polygons.push_back({t[0], t[1], t[2]});
+  } else {
+    throw Error(ErrorCategory::io, name + ": unknown mesh format '." + format + "'",
+                "use a file ending in .off, .obj, .ply or .stl");
+  }
+  if (!ok)
+    throw Error(ErrorCategory::io, name + ": cannot parse it as " + upper(format) + " (truncated, or not " + upper(format) + ")",
+                "check the file, e.g. by opening it in MeshLab");
+  if (colors.size() == s.polygons.size() && !colors.empty()) {
+    s.colors.reserve(colors.size());
+    for (const auto& c : colors) s.colors.push_back(Rgb{c.red(), c.green(), c.blue()});
+  }
+  return s;
+}
+
+/// Checks finiteness, indices and non-emptiness; throws Error(invalid_mesh).
+inline void check_soup(const Soup& s, const std::string& name) {
+  std::size_t bad = 0, first_bad = 0;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const auto& p = s.points[i];
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
+      if (bad++ == 0) first_bad = i;
+    }
+  }
+  if (bad)
+    throw Error(ErrorCategory::invalid_mesh,
+                name + ": " + std::to_string(bad) + " points have NaN or infinite coordinates (the first is point " +
+                    std::to_string(first_bad) + ")",
+                "repair the file: every coordinate must be a finite number");
+  if (s.polygons.empty())
+    throw Error(ErrorCategory::invalid_mesh, name + ": the file has no faces",
+                "graft works on surface meshes; a point cloud must be meshed first");
+  for (std::size_t f = 0; f < s.polygons.size(); ++f)
+    for (std::size_t v : s.polygons[f])
+      if (v >= s.points.size())
+        throw Error(ErrorCategory::invalid_mesh,
+                    name + ": face " + std::to_string(f) + " uses point " + std::to_string(v) + " but there are only " +
+                        std::to_string(s.points.size()) + " points",
+                    "the file is corrupt");
+}
+
+/// The repairs of ReadOptions::repair, keeping the colours aligned with the polygons.
+inline void repair_soup(Soup& s, ReadReport& report) {
+  // 1. Merge exactly coincident points (stable: the first occurrence wins).
+  std::vector<std::size_t> order(s.points.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](std::size_t a, std::size_t b) {
+    const auto &p = s.points[a], &q = s.points[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<std::size_t> rep(s.points.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t i = order[k];
+    if (k > 0 && s.points[order[k - 1]] == s.points[i]) {
+      rep[i] = rep[order[k - 1]];
+      ++report.merged_points;
+    } else {
+      rep[i] = i;
+    }
+  }
+  // 2. Drop polygons with repeated corners or fewer than three, and repeated polygons.
+  std::map<std::vector<std::size_t>, std::size_t> seen;
+  std::vector<std::vector<std::size_t>> polys;
+  std::vector<Rgb> colors;
+  polys.reserve(s.polygons.size());
+  for (std::size_t f = 0; f < s.polygons.size(); ++f) {
+    std::vector<std::size_t> poly;
+    poly.reserve(s.polygons[f].size());
+    for (std::size_t v : s.polygons[f]) {
+      const std::size_t r = rep[v];
+      if (poly.empty() || poly.back() != r) poly.push_back(r);
+    }
+    while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
+    std::vector<std::size_t> key = poly;
+    std::sort(key.begin(), key.end());
+    const bool repeated_corner = std::adjacent_find(key.begin(), key.end()) != key.end();
+    if (poly.size() < 3 || repeated_corner || !seen.emplace(std::move(key), f).second) {
+      ++report.removed_polygons;
+      continue;
+    }
+    polys.push_back(std::move(poly));
+    if (!s.colors.empty()) colors.push_back(s.colors[f]);
+  }
+  // 3. Drop unused points, renumbering the rest in their original order.
+  std::vector<std::size_t> new_index(s.points.size(), static_cast<std::size_t>(-1));
+  for (const auto& poly : polys)
+    for (std::size_t v : poly) new_index[v] = 0;
+  std::vector<Point_3> points;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    if (new_index[i] == 0) {
+      new_index[i] = points.size();
+      points.push_back(s.points[i]);
+    } else if (rep[i] == i) {
+      ++report.removed_points;
+    }
+  }
+  for (auto& poly : polys)
+    for (std::size_t& v : poly) v = new_index[v];
+  s.points = std::move(points);
+  s.polygons = std::move(polys);
+  s.colors = std::move(colors);
+}
+
+/// Reverses every closed component of a consistently oriented manifold soup whose signed
+/// volume is negative, so that closed surfaces face outward. Open components are left as they
+/// are (there is no inside to face away from).
+inline void orient_closed_components_outward(Soup& s) {
+  const std::size_t n = s.polygons.size();
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  // Undirected edge -> the polygons using it (a manifold soup has at most two per edge).
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<std::size_t>> edge_polys;
+  for (std::size_t f = 0; f < n; ++f) {
+    const auto& p = s.polygons[f];
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const std::size_t a = p[k], b = p[(k + 1) % p.size()];
+      edge_polys[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  }
+  std::vector<char> open(n, 0);
+  for (const auto& [e, fs] : edge_polys) {
+    for (std::size_t i = 1; i < fs.size(); ++i) parent[find(fs[i])] = find(fs[0]);
+    if (fs.size() < 2) open[fs[0]] = 1;
+  }
+  std::vector<double> volume(n, 0.0);
+  std::vector<char> component_open(n, 0);
+  for (std::size_t f = 0; f < n; ++f) {
+    const std::size_t r = find(f);
+    if (open[f]) component_open[r] = 1;
+    const auto& p = s.polygons[f];
+    const auto& a = s.points[p[0]];
+    for (std::size_t k = 1; k + 1 < p.size(); ++k) {
+      const auto& b = s.points[p[k]];
+      const auto& c = s.points[p[k + 1]];
+      volume[r] += (a.x() * (b.y() * c.z() - b.z() * c.y()) - a.y() * (b.x() * c.z() - b.z() * c.x()) +
+                    a.z() * (b.x() * c.y() - b.y() * c.x())) / 6.0;
+    }
+  }
+  for (std::size_t f = 0; f < n; ++f) {
+    const std::size_t r = find(f);
+    if (!component_open[r] && volume[r] < 0) std::reverse(s.polygons[f].begin(), s.polygons[f].end());
+  }
+}
+
+/// Copies colours from a polygon to the triangles it is split into.
+template <class Mesh, class ColorMap>
+struct Color_tracking_visitor {
+  ColorMap colors;
+  std::size_t* split;
+  Rgb current{};
+  void before_subface_creations(typename Mesh::Face_index f) {
+    current = get(colors, f);
+    ++*split;
+  }
+  void after_subface_created(typename Mesh::Face_index f) { put(colors, f, current); }
+  void after_subface_creations() {}
+};
+
+}  // namespace internal
+
+template <class FaceGraph>
+ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const ReadOptions& options) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  const std::string name = "'" + path.string() + "'";
+  clear(mesh);
+  ReadReport report;
+  report.format = internal::lower_extension(path);
+  internal::Soup s = internal::read_soup(path, report.format);
+  report.file_points = s.points.size();
+  report.file_polygons = s.polygons.size();
+  internal::check_soup(s, name);
+  if (options.repair) internal::repair_soup(s, report);
+  if (s.polygons.empty())
+    throw Error(ErrorCategory::invalid_mesh, name + ": no face is left after removing degenerate ones",
+                "the file holds no surface");
+
+  if (options.orient) {
+    // Points are unique after repair, so a point's coordinates name its original index.
+    std::vector<std::vector<std::size_t>> before;
+    if (options.repair) before = s.polygons;
+    const std::size_t n_before = s.points.size();
+    PMP::orient_polygon_soup(s.points, s.polygons);
+    internal::orient_closed_components_outward(s);
+    report.split_points = s.points.size() - n_before;
+    if (options.repair) {
+      std::map<Point_3, std::size_t> original;
+      for (std::size_t i = 0; i < n_before; ++i) original.emplace(s.points[i], i);
+      for (std::size_t f = 0; f < s.polygons.size(); ++f) {
+        std::vector<std::size_t> now;
+        for (std::size_t v : s.polygons[f]) now.push_back(v < n_before ? v : original.at(s.points[v]));
+        // Same cycle up to rotation? (orientation repair only reverses, never rotates, but be exact.)
+        const auto& was = before[f];
+        const auto start = std::find(now.begin(), now.end(), was.front());
+        if (start == now.end()) continue;
+        std::rotate(now.begin(), start, now.end());
+        if (now != was) ++report.reversed_polygons;
+      }
+    }
+  } else if (!PMP::is_polygon_soup_a_polygon_mesh(s.polygons)) {
+    throw Error(ErrorCategory::invalid_mesh,
+                name + ": its polygons do not form a consistently oriented manifold mesh",
+                "read it with orientation repair on (the default)");
+  }
+
+  SurfaceMesh sm;
+  PMP::polygon_soup_to_polygon_mesh(s.points, s.polygons, sm);
+  if (sm.number_of_faces() != s.polygons.size())
+    throw Error(ErrorCategory::internal, name + ": building the mesh lost faces", "please report this file");
+  const bool has_colors = !s.colors.empty();
+  auto cmap = sm.add_property_map<SurfaceMesh::Face_index, Rgb>("f:graft_color", Rgb{}).first;
+  if (has_colors) {
+    std::size_t i = 0;
+    for (auto f : faces(sm)) put(cmap, f, s.colors[i++]);
+  }
+  if (options.triangulate && !CGAL::is_triangle_mesh(sm)) {
+    internal::Color_tracking_visitor<SurfaceMesh, decltype(cmap)> visitor{cmap, &report.triangulated_polygons};
+    if (!PMP::triangulate_faces(sm, CGAL::parameters::visitor(visitor)))
+      throw Error(ErrorCategory::invalid_mesh, name + ": some polygons could not be split into triangles",
+                  "they may be degenerate or far from planar; triangulate the file in a mesh editor");
+  }
+  if (!CGAL::is_valid_polygon_mesh(sm))
+    throw Error(ErrorCategory::internal, name + ": the mesh built from the file is not valid", "please report this file");
+
+  if constexpr (std::is_same_v<FaceGraph, SurfaceMesh>) {
+    if (has_colors)
+      for (auto f : faces(sm)) report.face_colors.push_back(get(cmap, f));
+    sm.remove_property_map(cmap);
+    mesh = std::move(sm);
+  } else {
+    // Through a soup again rather than copy_face_graph, which would renumber the vertices:
+    // vertex i and face j of `mesh` are vertex i and face j of the Surface_mesh.
+    std::vector<Point_3> points;
+    std::vector<std::vector<std::size_t>> polygons;
+    points.reserve(sm.number_of_vertices());
+    for (auto v : vertices(sm)) points.push_back(sm.point(v));
+    for (auto f : faces(sm)) {
+      std::vector<std::size_t> poly;
+      for (auto v : CGAL::vertices_around_face(halfedge(f, sm), sm)) poly.push_back(v.idx());
+      polygons.push_back(std::move(poly));
+      if (has_colors) report.face_colors.push_back(get(cmap, f));
+    }
+    PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
+    if (static_cast<std::size_t>(std::distance(faces(mesh).begin(), faces(mesh).end())) != polygons.size())
+      throw Error(ErrorCategory::internal, name + ": copying the mesh lost faces", "please report this file");
+  }
+  return report;
+}
+
+}  // namespace graft

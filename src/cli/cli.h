@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Shared pieces of the graft command: the progress bar, JSON output, reading with messages.
+#pragma once
+
+#include <graft/core/progress.h>
+#include <graft/core/mesh_report.h>
+#include <graft/io/read_mesh.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace graft::cli {
+
+using Json = nlohmann::ordered_json;
+
+/// A progress bar on stderr when stderr is a terminal; nothing when it is piped or a file.
+ProgressCallback terminal_progress();
+
+/// Writes `j` to `path` atomically (refusing to write over one of `inputs`).
+void write_json(const std::string& path, const Json& j, const std::vector<std::filesystem::path>& inputs);
+
+/// The report as JSON fields, in a fixed order (also used for the `key: value` text).
+Json report_json(const MeshReport& report);
+Json read_report_json(const ReadReport& report);
+
+/// Prints an object's scalar fields as `key: value` lines (arrays joined by spaces).
+void print_fields(const Json& j);
+
+/// A mesh read from a file, with what reading did.
+struct LoadedMesh {
+  std::filesystem::path path;
+  SurfaceMesh mesh;
+  ReadReport read;
+};
+LoadedMesh load(const std::string& path);
+
+/// Registration of the subcommands; each returns the process exit status through `status`.
+void add_info(CLI::App& app, int& status);
+void add_render(CLI::App& app, int& status);
+void add_select(CLI::App& app, int& status);
+void add_transform(CLI::App& app, int& status);
+
+}  // namespace graft::cli

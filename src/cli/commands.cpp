@@ -1,0 +1,281 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The foundation subcommands of `graft`: info, render, select, transform.
+#include "cli.h"
+
+#include <graft/core/selection.h>
+#include <graft/core/transform_mesh.h>
+#include <graft/io/atomic_file.h>
+#include <graft/io/write_mesh.h>
+#include <graft/render/render.h>
+#include <graft/render/render_mesh.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace graft::cli {
+
+ProgressCallback terminal_progress() {
+  if (!::isatty(STDERR_FILENO)) return {};
+  return [](std::string_view stage, double fraction) {
+    const int width = 30, done = static_cast<int>(fraction * width + 0.5);
+    std::fprintf(stderr, "\r%-14.*s [%.*s%*s] %3d%%", static_cast<int>(stage.size()), stage.data(), done,
+                 "##############################", width - done, "", static_cast<int>(fraction * 100 + 0.5));
+    if (fraction >= 1.0) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+    return true;
+  };
+}
+
+void write_json(const std::string& path, const Json& j, const std::vector<std::filesystem::path>& inputs) {
+  io::write_file_atomically(path, [&](std::ostream& os) { os << j.dump(2) << '\n'; }, inputs);
+}
+
+Json report_json(const MeshReport& r) {
+  Json j;
+  j["vertices"] = r.vertices;
+  j["isolated_vertices"] = r.isolated_vertices;
+  j["edges"] = r.edges;
+  j["faces"] = r.faces;
+  j["triangle_mesh"] = r.triangle_mesh;
+  j["closed"] = r.closed;
+  j["border_edges"] = r.border_edges;
+  j["border_loops"] = r.border_loops;
+  j["components"] = r.components;
+  j["manifold"] = r.manifold();
+  j["non_manifold_vertices"] = r.non_manifold_vertices;
+  j["degenerate_faces"] = r.degenerate_faces;
+  j["euler_characteristic"] = r.euler_characteristic;
+  if (r.genus) j["genus"] = *r.genus;
+  j["bbox_min"] = r.bbox_min;
+  j["bbox_max"] = r.bbox_max;
+  j["bbox_diagonal"] = r.bbox_diagonal;
+  j["area"] = r.area;
+  if (r.volume) j["volume"] = *r.volume;
+  if (r.self_intersections) j["self_intersections"] = *r.self_intersections;
+  return j;
+}
+
+Json read_report_json(const ReadReport& r) {
+  Json j;
+  j["format"] = r.format;
+  j["file_points"] = r.file_points;
+  j["file_polygons"] = r.file_polygons;
+  j["merged_points"] = r.merged_points;
+  j["removed_polygons"] = r.removed_polygons;
+  j["removed_points"] = r.removed_points;
+  j["split_points"] = r.split_points;
+  j["reversed_polygons"] = r.reversed_polygons;
+  j["triangulated_polygons"] = r.triangulated_polygons;
+  j["face_colors"] = !r.face_colors.empty();
+  return j;
+}
+
+void print_fields(const Json& j) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    std::cout << it.key() << ":";
+    if (it->is_array()) {
+      for (const auto& v : *it) std::cout << ' ' << v.dump();
+    } else if (it->is_string()) {
+      std::cout << ' ' << it->get<std::string>();
+    } else if (it->is_number_float()) {
+      std::ostringstream os;
+      os.precision(10);
+      os << it->get<double>();
+      std::cout << ' ' << os.str();
+    } else {
+      std::cout << ' ' << it->dump();
+    }
+    std::cout << '\n';
+  }
+}
+
+LoadedMesh load(const std::string& path) {
+  LoadedMesh m;
+  m.path = path;
+  m.read = read_mesh(m.path, m.mesh);
+  return m;
+}
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A palette for meshes drawn together without colours of their own.
+const Rgb palette[] = {{200, 200, 205}, {230, 150, 90}, {110, 160, 220}, {140, 200, 120}, {210, 120, 170}};
+
+}  // namespace
+
+void add_info(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("info", "Print what a mesh file holds: counts, closed, border loops, components, "
+                                         "manifoldness, degenerate faces, optionally self-intersections");
+  auto mesh = std::make_shared<std::string>();
+  auto json = std::make_shared<std::string>();
+  auto si = std::make_shared<bool>(false);
+  cmd->add_option("MESH", *mesh, "mesh file (.off .obj .ply .stl)")->required();
+  cmd->add_flag("--self-intersections", *si, "also count pairs of intersecting faces (slower)");
+  cmd->add_option("--json", *json, "also write the figures to this JSON file");
+  cmd->callback([=, &status] {
+    const auto t0 = std::chrono::steady_clock::now();
+    LoadedMesh m = load(*mesh);
+    InspectOptions opt;
+    opt.self_intersections = *si;
+    const MeshReport r = inspect_mesh(m.mesh, opt);
+    Json j;
+    j["file"] = *mesh;
+    for (auto& [k, v] : read_report_json(m.read).items()) j[k] = v;
+    for (auto& [k, v] : report_json(r).items()) j[k] = v;
+    j["seconds"] = seconds_since(t0);
+    print_fields(j);
+    if (!json->empty()) write_json(*json, j, {m.path});
+    status = 0;
+  });
+}
+
+void add_render(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("render", "Draw one or more meshes, shaded, into a PNG picture (headless)");
+  auto meshes = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto view = std::make_shared<std::string>("iso");
+  auto size = std::make_shared<int>(800);
+  auto edges = std::make_shared<bool>(false);
+  auto json = std::make_shared<std::string>();
+  cmd->add_option("MESH", *meshes, "mesh files, drawn together in one picture")->required();
+  cmd->add_option("-o,--output", *out, "the PNG file to write")->required();
+  cmd->add_option("--view", *view, "front | side | top | iso")->capture_default_str();
+  cmd->add_option("--size", *size, "width and height in pixels (16..8192)")->capture_default_str();
+  cmd->add_flag("--edges", *edges, "draw the triangle edges too");
+  cmd->add_option("--json", *json, "also write figures to this JSON file");
+  cmd->callback([=, &status] {
+    const auto t0 = std::chrono::steady_clock::now();
+    render::RenderOptions opt;
+    opt.view = render::parse_view(*view);
+    opt.size = *size;
+    opt.edges = *edges;
+    std::vector<render::RenderMesh> drawn;
+    std::vector<std::filesystem::path> inputs;
+    std::size_t triangles = 0;
+    for (std::size_t i = 0; i < meshes->size(); ++i) {
+      LoadedMesh m = load((*meshes)[i]);
+      inputs.push_back(m.path);
+      drawn.push_back(render::to_render_mesh(m.mesh, m.read.face_colors, palette[i % std::size(palette)]));
+      triangles += drawn.back().triangles.size();
+    }
+    if (!json->empty()) io::check_not_an_input(*json, inputs);
+    render::render_png(drawn, opt, *out, inputs);
+    std::cout << "wrote " << *out << " (" << opt.size << "x" << opt.size << ", " << triangles << " triangles, view "
+              << render::to_string(opt.view) << ")\n";
+    if (!json->empty()) {
+      Json j;
+      j["output"] = *out;
+      j["meshes"] = *meshes;
+      j["triangles"] = triangles;
+      j["view"] = render::to_string(opt.view);
+      j["size"] = opt.size;
+      j["seconds"] = seconds_since(t0);
+      write_json(*json, j, inputs);
+    }
+    status = 0;
+  });
+}
+
+void add_select(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("select", "Resolve a face selection on a mesh: count it, write its face indices, "
+                                           "or write the mesh with the selection coloured");
+  auto mesh = std::make_shared<std::string>();
+  auto sel = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto faces_out = std::make_shared<std::string>();
+  auto json = std::make_shared<std::string>();
+  cmd->add_option("MESH", *mesh, "mesh file")->required();
+  cmd->add_option("--select,-s", *sel,
+                  "box:x0,y0,z0,x1,y1,z1 | sphere:x,y,z,r | faces:FILE | segment:x,y,z")->required();
+  cmd->add_option("-o,--output", *out, "write the mesh with selected faces orange (.ply keeps the colours)");
+  cmd->add_option("--faces-out", *faces_out, "write the selected face indices, one per line");
+  cmd->add_option("--json", *json, "also write figures to this JSON file");
+  cmd->callback([=, &status] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Selection selection = parse_selection(*sel);
+    LoadedMesh m = load(*mesh);
+    std::vector<std::filesystem::path> inputs{m.path};
+    if (auto* fl = std::get_if<FaceListSelection>(&selection)) inputs.emplace_back(fl->source);
+    for (const std::string* p : {&*out, &*faces_out, &*json})
+      if (!p->empty()) io::check_not_an_input(*p, inputs);
+    SelectionOptions so;
+    so.progress = terminal_progress();
+    const auto picked = select_faces(m.mesh, selection, so, "'" + *mesh + "'");
+    std::cout << "selected " << picked.size() << " of " << m.mesh.number_of_faces() << " faces\n";
+    if (!out->empty()) {
+      WriteOptions wo;
+      wo.inputs = inputs;
+      wo.face_colors.assign(m.mesh.number_of_faces(), Rgb{200, 200, 205});
+      for (std::size_t f : picked) wo.face_colors[f] = Rgb{235, 120, 40};
+      write_mesh(*out, m.mesh, wo);
+      std::cout << "wrote " << *out << "\n";
+    }
+    if (!faces_out->empty()) {
+      io::write_file_atomically(*faces_out, [&](std::ostream& os) {
+        for (std::size_t f : picked) os << f << '\n';
+      }, inputs);
+      std::cout << "wrote " << *faces_out << "\n";
+    }
+    if (!json->empty()) {
+      Json j;
+      j["file"] = *mesh;
+      j["selection"] = to_string(selection);
+      j["selected_faces"] = picked.size();
+      j["faces"] = m.mesh.number_of_faces();
+      j["seconds"] = seconds_since(t0);
+      write_json(*json, j, inputs);
+    }
+    status = 0;
+  });
+}
+
+void add_transform(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("transform", "Move a mesh (translate, rotate, scale, mirror, matrix; composed left "
+                                              "to right) and write the copy; also converts between formats");
+  auto mesh = std::make_shared<std::string>();
+  auto tr = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto json = std::make_shared<std::string>();
+  cmd->add_option("MESH", *mesh, "mesh file")->required();
+  cmd->add_option("--transform,-t", *tr,
+                  "translate:x,y,z ; rotate:ax,ay,az,deg[,cx,cy,cz] ; scale:s[,cx,cy,cz] ; "
+                  "mirror:nx,ny,nz[,px,py,pz] ; matrix:m00,...,m23 (joined by ';')");
+  cmd->add_option("-o,--output", *out, "the moved mesh (.off .obj .ply)")->required();
+  cmd->add_option("--json", *json, "also write the 4x4 matrix and figures to this JSON file");
+  cmd->callback([=, &status] {
+    const Transform t = tr->empty() ? Transform() : parse_transform(*tr);
+    LoadedMesh m = load(*mesh);
+    const std::vector<std::filesystem::path> inputs{m.path};
+    if (!json->empty()) io::check_not_an_input(*json, inputs);
+    transform_mesh(m.mesh, t);
+    WriteOptions wo;
+    wo.inputs = inputs;
+    wo.face_colors = m.read.face_colors;
+    write_mesh(*out, m.mesh, wo);
+    const auto& a = t.matrix4();
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) std::printf("%s% .9g", c ? " " : "", a[4 * r + c]);
+      std::printf("\n");
+    }
+    std::cout << "wrote " << *out << "\n";
+    if (!json->empty()) {
+      Json j;
+      j["file"] = *mesh;
+      j["output"] = *out;
+      j["matrix"] = a;
+      j["reverses_orientation"] = t.reverses_orientation();
+      write_json(*json, j, inputs);
+    }
+    status = 0;
+  });
+}
+
+}  // namespace graft::cli

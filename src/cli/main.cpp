@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The `graft` command. Exit status: 0 on success, 1 on bad input or any failure, with one
+// line on stderr saying what was wrong.
+#include "cli.h"
+
+#include <graft/core/config.h>
+
+#include <iostream>
+#include <new>
+
+int main(int argc, char** argv) {
+  CLI::App app{"graft: compose triangle meshes out of parts of other meshes (built on CGAL)", "graft"};
+  app.set_version_flag("--version", std::string("graft ") + GRAFT_VERSION_STRING);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  int status = 1;
+  graft::cli::add_info(app, status);
+  graft::cli::add_render(app, status);
+  graft::cli::add_select(app, status);
+  graft::cli::add_transform(app, status);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    if (what.empty()) what = e.get_name();
+    std::cerr << "graft: error: " << what << " (see graft --help)\n";
+    return 1;
+  } catch (const graft::Error& e) {
+    std::cerr << "graft: error: " << e.what() << '\n';
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "graft: error: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "graft: internal error: " << e.what() << " (please report it)\n";
+    return 1;
+  }
+  return status;
+}
