@@ -4,7 +4,7 @@
 //   select_part MESH OUT_DIR [SELECTION]
 //
 // Reads MESH, prints its validation report, resolves SELECTION (default: the segment at the
-// point of the mesh farthest along +X, e.g. the camel's head), writes OUT_DIR/selection.ply with
+// point of the mesh farthest along +Z, e.g. the camel's head), writes OUT_DIR/selection.ply with
 // the part coloured and OUT_DIR/selection.png, a picture of it.
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     } else {
       graft::Point_3 tip = mesh.point(*mesh.vertices().begin());
       for (auto v : mesh.vertices())
-        if (mesh.point(v).x() > tip.x()) tip = mesh.point(v);
+        if (mesh.point(v).z() > tip.z()) tip = mesh.point(v);
       selection = graft::SegmentSelection{{tip.x(), tip.y(), tip.z()}};
     }
     const auto faces = graft::select_faces(mesh, selection, {}, in.filename().string());

@@ -30,6 +30,13 @@ Json read_report_json(const ReadReport& report);
 /// Prints an object's scalar fields as `key: value` lines (arrays joined by spaces).
 void print_fields(const Json& j);
 
+/// The `--json FILE` option every subcommand has.
+void add_json_option(CLI::App* cmd, std::string& path);
+
+/// Throws Error(io) when one of the (non-empty) outputs is one of the inputs: checked before
+/// any work is done, so that nothing is written when one output is refused.
+void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::filesystem::path>& inputs);
+
 /// A mesh read from a file, with what reading did.
 struct LoadedMesh {
   std::filesystem::path path;

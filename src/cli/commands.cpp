@@ -93,6 +93,15 @@ void print_fields(const Json& j) {
   }
 }
 
+void add_json_option(CLI::App* cmd, std::string& path) {
+  cmd->add_option("--json", path, "also write the figures to this JSON file");
+}
+
+void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::filesystem::path>& inputs) {
+  for (const std::string& o : outputs)
+    if (!o.empty()) io::check_not_an_input(o, inputs);
+}
+
 LoadedMesh load(const std::string& path) {
   LoadedMesh m;
   m.path = path;
@@ -114,71 +123,75 @@ const Rgb palette[] = {{200, 200, 205}, {230, 150, 90}, {110, 160, 220}, {140, 2
 void add_info(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("info", "Print what a mesh file holds: counts, closed, border loops, components, "
                                          "manifoldness, degenerate faces, optionally self-intersections");
-  auto mesh = std::make_shared<std::string>();
-  auto json = std::make_shared<std::string>();
-  auto si = std::make_shared<bool>(false);
-  cmd->add_option("MESH", *mesh, "mesh file (.off .obj .ply .stl)")->required();
-  cmd->add_flag("--self-intersections", *si, "also count pairs of intersecting faces (slower)");
-  cmd->add_option("--json", *json, "also write the figures to this JSON file");
-  cmd->callback([=, &status] {
+  struct Args {
+    std::string mesh, json;
+    bool self_intersections = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->mesh, "mesh file (.off .obj .ply .stl)")->required();
+  cmd->add_flag("--self-intersections", a->self_intersections, "also count pairs of intersecting faces (slower)");
+  add_json_option(cmd, a->json);
+  cmd->callback([a, &status] {
     const auto t0 = std::chrono::steady_clock::now();
-    LoadedMesh m = load(*mesh);
+    LoadedMesh m = load(a->mesh);
     InspectOptions opt;
-    opt.self_intersections = *si;
+    opt.self_intersections = a->self_intersections;
     const MeshReport r = inspect_mesh(m.mesh, opt);
     Json j;
-    j["file"] = *mesh;
-    for (auto& [k, v] : read_report_json(m.read).items()) j[k] = v;
-    for (auto& [k, v] : report_json(r).items()) j[k] = v;
+    j["file"] = a->mesh;
+    const Json read = read_report_json(m.read), figures = report_json(r);
+    for (const auto& [k, v] : read.items()) j[k] = v;
+    for (const auto& [k, v] : figures.items()) j[k] = v;
     j["seconds"] = seconds_since(t0);
     print_fields(j);
-    if (!json->empty()) write_json(*json, j, {m.path});
+    if (!a->json.empty()) write_json(a->json, j, {m.path});
     status = 0;
   });
 }
 
 void add_render(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("render", "Draw one or more meshes, shaded, into a PNG picture (headless)");
-  auto meshes = std::make_shared<std::vector<std::string>>();
-  auto out = std::make_shared<std::string>();
-  auto view = std::make_shared<std::string>("iso");
-  auto size = std::make_shared<int>(800);
-  auto edges = std::make_shared<bool>(false);
-  auto json = std::make_shared<std::string>();
-  cmd->add_option("MESH", *meshes, "mesh files, drawn together in one picture")->required();
-  cmd->add_option("-o,--output", *out, "the PNG file to write")->required();
-  cmd->add_option("--view", *view, "front | side | top | iso")->capture_default_str();
-  cmd->add_option("--size", *size, "width and height in pixels (16..8192)")->capture_default_str();
-  cmd->add_flag("--edges", *edges, "draw the triangle edges too");
-  cmd->add_option("--json", *json, "also write figures to this JSON file");
-  cmd->callback([=, &status] {
+  struct Args {
+    std::vector<std::string> meshes;
+    std::string out, view = "iso", json;
+    int size = 800;
+    bool edges = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->meshes, "mesh files, drawn together in one picture")->required();
+  cmd->add_option("-o,--output", a->out, "the PNG file to write")->required();
+  cmd->add_option("--view", a->view, "front | side | top | iso")->capture_default_str();
+  cmd->add_option("--size", a->size, "width and height in pixels (16..8192)")->capture_default_str();
+  cmd->add_flag("--edges", a->edges, "draw the triangle edges too");
+  add_json_option(cmd, a->json);
+  cmd->callback([a, &status] {
     const auto t0 = std::chrono::steady_clock::now();
     render::RenderOptions opt;
-    opt.view = render::parse_view(*view);
-    opt.size = *size;
-    opt.edges = *edges;
+    opt.view = render::parse_view(a->view);
+    opt.size = a->size;
+    opt.edges = a->edges;
     std::vector<render::RenderMesh> drawn;
     std::vector<std::filesystem::path> inputs;
     std::size_t triangles = 0;
-    for (std::size_t i = 0; i < meshes->size(); ++i) {
-      LoadedMesh m = load((*meshes)[i]);
+    for (std::size_t i = 0; i < a->meshes.size(); ++i) {
+      LoadedMesh m = load(a->meshes[i]);
       inputs.push_back(m.path);
       drawn.push_back(render::to_render_mesh(m.mesh, m.read.face_colors, palette[i % std::size(palette)]));
       triangles += drawn.back().triangles.size();
     }
-    if (!json->empty()) io::check_not_an_input(*json, inputs);
-    render::render_png(drawn, opt, *out, inputs);
-    std::cout << "wrote " << *out << " (" << opt.size << "x" << opt.size << ", " << triangles << " triangles, view "
+    check_outputs({a->out, a->json}, inputs);
+    render::render_png(drawn, opt, a->out, inputs);
+    std::cout << "wrote " << a->out << " (" << opt.size << "x" << opt.size << ", " << triangles << " triangles, view "
               << render::to_string(opt.view) << ")\n";
-    if (!json->empty()) {
+    if (!a->json.empty()) {
       Json j;
-      j["output"] = *out;
-      j["meshes"] = *meshes;
+      j["output"] = a->out;
+      j["meshes"] = a->meshes;
       j["triangles"] = triangles;
       j["view"] = render::to_string(opt.view);
       j["size"] = opt.size;
       j["seconds"] = seconds_since(t0);
-      write_json(*json, j, inputs);
+      write_json(a->json, j, inputs);
     }
     status = 0;
   });
@@ -187,51 +200,49 @@ void add_render(CLI::App& app, int& status) {
 void add_select(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("select", "Resolve a face selection on a mesh: count it, write its face indices, "
                                            "or write the mesh with the selection coloured");
-  auto mesh = std::make_shared<std::string>();
-  auto sel = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto faces_out = std::make_shared<std::string>();
-  auto json = std::make_shared<std::string>();
-  cmd->add_option("MESH", *mesh, "mesh file")->required();
-  cmd->add_option("--select,-s", *sel,
+  struct Args {
+    std::string mesh, selection, out, faces_out, json;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->mesh, "mesh file")->required();
+  cmd->add_option("--select,-s", a->selection,
                   "box:x0,y0,z0,x1,y1,z1 | sphere:x,y,z,r | faces:FILE | segment:x,y,z")->required();
-  cmd->add_option("-o,--output", *out, "write the mesh with selected faces orange (.ply keeps the colours)");
-  cmd->add_option("--faces-out", *faces_out, "write the selected face indices, one per line");
-  cmd->add_option("--json", *json, "also write figures to this JSON file");
-  cmd->callback([=, &status] {
+  cmd->add_option("-o,--output", a->out, "write the mesh with selected faces orange (.ply keeps the colours)");
+  cmd->add_option("--faces-out", a->faces_out, "write the selected face indices, one per line");
+  add_json_option(cmd, a->json);
+  cmd->callback([a, &status] {
     const auto t0 = std::chrono::steady_clock::now();
-    const Selection selection = parse_selection(*sel);
-    LoadedMesh m = load(*mesh);
+    const Selection selection = parse_selection(a->selection);
+    LoadedMesh m = load(a->mesh);
     std::vector<std::filesystem::path> inputs{m.path};
     if (auto* fl = std::get_if<FaceListSelection>(&selection)) inputs.emplace_back(fl->source);
-    for (const std::string* p : {&*out, &*faces_out, &*json})
-      if (!p->empty()) io::check_not_an_input(*p, inputs);
+    check_outputs({a->out, a->faces_out, a->json}, inputs);
     SelectionOptions so;
     so.progress = terminal_progress();
-    const auto picked = select_faces(m.mesh, selection, so, "'" + *mesh + "'");
+    const auto picked = select_faces(m.mesh, selection, so, "'" + a->mesh + "'");
     std::cout << "selected " << picked.size() << " of " << m.mesh.number_of_faces() << " faces\n";
-    if (!out->empty()) {
+    if (!a->out.empty()) {
       WriteOptions wo;
       wo.inputs = inputs;
       wo.face_colors.assign(m.mesh.number_of_faces(), Rgb{200, 200, 205});
       for (std::size_t f : picked) wo.face_colors[f] = Rgb{235, 120, 40};
-      write_mesh(*out, m.mesh, wo);
-      std::cout << "wrote " << *out << "\n";
+      write_mesh(a->out, m.mesh, wo);
+      std::cout << "wrote " << a->out << "\n";
     }
-    if (!faces_out->empty()) {
-      io::write_file_atomically(*faces_out, [&](std::ostream& os) {
+    if (!a->faces_out.empty()) {
+      io::write_file_atomically(a->faces_out, [&](std::ostream& os) {
         for (std::size_t f : picked) os << f << '\n';
       }, inputs);
-      std::cout << "wrote " << *faces_out << "\n";
+      std::cout << "wrote " << a->faces_out << "\n";
     }
-    if (!json->empty()) {
+    if (!a->json.empty()) {
       Json j;
-      j["file"] = *mesh;
+      j["file"] = a->mesh;
       j["selection"] = to_string(selection);
       j["selected_faces"] = picked.size();
       j["faces"] = m.mesh.number_of_faces();
       j["seconds"] = seconds_since(t0);
-      write_json(*json, j, inputs);
+      write_json(a->json, j, inputs);
     }
     status = 0;
   });
@@ -240,39 +251,39 @@ void add_select(CLI::App& app, int& status) {
 void add_transform(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("transform", "Move a mesh (translate, rotate, scale, mirror, matrix; composed left "
                                               "to right) and write the copy; also converts between formats");
-  auto mesh = std::make_shared<std::string>();
-  auto tr = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto json = std::make_shared<std::string>();
-  cmd->add_option("MESH", *mesh, "mesh file")->required();
-  cmd->add_option("--transform,-t", *tr,
+  struct Args {
+    std::string mesh, transform, out, json;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->mesh, "mesh file")->required();
+  cmd->add_option("--transform,-t", a->transform,
                   "translate:x,y,z ; rotate:ax,ay,az,deg[,cx,cy,cz] ; scale:s[,cx,cy,cz] ; "
                   "mirror:nx,ny,nz[,px,py,pz] ; matrix:m00,...,m23 (joined by ';')");
-  cmd->add_option("-o,--output", *out, "the moved mesh (.off .obj .ply)")->required();
-  cmd->add_option("--json", *json, "also write the 4x4 matrix and figures to this JSON file");
-  cmd->callback([=, &status] {
-    const Transform t = tr->empty() ? Transform() : parse_transform(*tr);
-    LoadedMesh m = load(*mesh);
+  cmd->add_option("-o,--output", a->out, "the moved mesh (.off .obj .ply)")->required();
+  add_json_option(cmd, a->json);
+  cmd->callback([a, &status] {
+    const Transform t = a->transform.empty() ? Transform() : parse_transform(a->transform);
+    LoadedMesh m = load(a->mesh);
     const std::vector<std::filesystem::path> inputs{m.path};
-    if (!json->empty()) io::check_not_an_input(*json, inputs);
+    check_outputs({a->out, a->json}, inputs);
     transform_mesh(m.mesh, t);
     WriteOptions wo;
     wo.inputs = inputs;
     wo.face_colors = m.read.face_colors;
-    write_mesh(*out, m.mesh, wo);
-    const auto& a = t.matrix4();
+    write_mesh(a->out, m.mesh, wo);
+    const auto& m4 = t.matrix4();
     for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) std::printf("%s% .9g", c ? " " : "", a[4 * r + c]);
+      for (int c = 0; c < 4; ++c) std::printf("%s% .9g", c ? " " : "", m4[4 * r + c]);
       std::printf("\n");
     }
-    std::cout << "wrote " << *out << "\n";
-    if (!json->empty()) {
+    std::cout << "wrote " << a->out << "\n";
+    if (!a->json.empty()) {
       Json j;
-      j["file"] = *mesh;
-      j["output"] = *out;
-      j["matrix"] = a;
+      j["file"] = a->mesh;
+      j["output"] = a->out;
+      j["matrix"] = m4;
       j["reverses_orientation"] = t.reverses_orientation();
-      write_json(*json, j, inputs);
+      write_json(a->json, j, inputs);
     }
     status = 0;
   });

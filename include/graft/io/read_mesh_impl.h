@@ -21,7 +21,6 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
-#include <map>
 #include <numeric>
 #include <type_traits>
 #include <unordered_map>
@@ -163,11 +162,12 @@ inline void repair_soup(Soup& s, ReadReport& report) {
       rep[i] = i;
     }
   }
-  // 2. Drop polygons with repeated corners or fewer than three, and repeated polygons.
-  std::map<std::vector<std::size_t>, std::size_t> seen;
+  // 2. Drop polygons with repeated corners or fewer than three, and repeated polygons (the
+  //    same corners in any order; the first one is kept).
   std::vector<std::vector<std::size_t>> polys;
-  std::vector<Rgb> colors;
+  std::vector<std::size_t> source;  // index in s.polygons of each kept polygon
   polys.reserve(s.polygons.size());
+  std::vector<std::size_t> key;
   for (std::size_t f = 0; f < s.polygons.size(); ++f) {
     std::vector<std::size_t> poly;
     poly.reserve(s.polygons[f].size());
@@ -176,16 +176,48 @@ inline void repair_soup(Soup& s, ReadReport& report) {
       if (poly.empty() || poly.back() != r) poly.push_back(r);
     }
     while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
-    std::vector<std::size_t> key = poly;
+    key.assign(poly.begin(), poly.end());
     std::sort(key.begin(), key.end());
-    const bool repeated_corner = std::adjacent_find(key.begin(), key.end()) != key.end();
-    if (poly.size() < 3 || repeated_corner || !seen.emplace(std::move(key), f).second) {
+    if (poly.size() < 3 || std::adjacent_find(key.begin(), key.end()) != key.end()) {
       ++report.removed_polygons;
       continue;
     }
     polys.push_back(std::move(poly));
-    if (!s.colors.empty()) colors.push_back(s.colors[f]);
+    source.push_back(f);
   }
+  {
+    // Sort the polygons by their sorted corners; equal neighbours are repeats.
+    std::vector<std::vector<std::size_t>> keys(polys.size());
+    for (std::size_t i = 0; i < polys.size(); ++i) {
+      keys[i] = polys[i];
+      std::sort(keys[i].begin(), keys[i].end());
+    }
+    std::vector<std::size_t> order_p(polys.size());
+    std::iota(order_p.begin(), order_p.end(), 0);
+    std::sort(order_p.begin(), order_p.end(), [&](std::size_t a, std::size_t b) {
+      return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
+    });
+    std::vector<char> repeated(polys.size(), 0);
+    for (std::size_t k = 1; k < order_p.size(); ++k)
+      if (keys[order_p[k]] == keys[order_p[k - 1]]) repeated[order_p[k]] = 1;
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < polys.size(); ++i) {
+      if (repeated[i]) {
+        ++report.removed_polygons;
+        continue;
+      }
+      if (w != i) {  // (a self-move would empty the polygon)
+        polys[w] = std::move(polys[i]);
+        source[w] = source[i];
+      }
+      ++w;
+    }
+    polys.resize(w);
+    source.resize(w);
+  }
+  std::vector<Rgb> colors;
+  if (!s.colors.empty())
+    for (std::size_t f : source) colors.push_back(s.colors[f]);
   // 3. Drop unused points, renumbering the rest in their original order.
   std::vector<std::size_t> new_index(s.points.size(), static_cast<std::size_t>(-1));
   for (const auto& poly : polys)
@@ -206,35 +238,91 @@ inline void repair_soup(Soup& s, ReadReport& report) {
   s.colors = std::move(colors);
 }
 
-/// Reverses every closed component of a consistently oriented manifold soup whose signed
-/// volume is negative, so that closed surfaces face outward. Open components are left as they
-/// are (there is no inside to face away from).
-inline void orient_closed_components_outward(Soup& s) {
-  const std::size_t n = s.polygons.size();
-  std::vector<std::size_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](std::size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  // Undirected edge -> the polygons using it (a manifold soup has at most two per edge).
-  std::map<std::pair<std::size_t, std::size_t>, std::vector<std::size_t>> edge_polys;
-  for (std::size_t f = 0; f < n; ++f) {
+/// An edge of a polygon, as its sorted end points, the polygon and the corner it starts at.
+struct Soup_edge {
+  std::size_t a, b;  // a < b
+  std::size_t f, k;  // polygon f, from its corner k to corner k+1
+  bool forward;      // the polygon runs from a to b
+};
+
+/// Every polygon edge, sorted so that the uses of one undirected edge are adjacent.
+inline std::vector<Soup_edge> sorted_edges(const Soup& s) {
+  std::vector<Soup_edge> edges;
+  for (std::size_t f = 0; f < s.polygons.size(); ++f) {
     const auto& p = s.polygons[f];
     for (std::size_t k = 0; k < p.size(); ++k) {
-      const std::size_t a = p[k], b = p[(k + 1) % p.size()];
-      edge_polys[{std::min(a, b), std::max(a, b)}].push_back(f);
+      const std::size_t u = p[k], v = p[(k + 1) % p.size()];
+      edges.push_back({std::min(u, v), std::max(u, v), f, k, u < v});
     }
   }
+  std::sort(edges.begin(), edges.end(), [](const Soup_edge& x, const Soup_edge& y) {
+    return x.a != y.a ? x.a < y.a : (x.b != y.b ? x.b < y.b : (x.f != y.f ? x.f < y.f : x.k < y.k));
+  });
+  return edges;
+}
+
+/// Union-find with path halving.
+struct Disjoint_sets {
+  std::vector<std::size_t> parent;
+  explicit Disjoint_sets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::size_t find(std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(std::size_t x, std::size_t y) { parent[find(x)] = find(y); }
+};
+
+/// True when the soup is already a consistently oriented manifold polygon mesh: each edge is
+/// used once, or twice in opposite directions, and the polygons around each point form one
+/// fan. O(n log n); much cheaper than CGAL's general check, which this mirrors.
+inline bool is_oriented_manifold(const Soup& s, const std::vector<Soup_edge>& edges) {
+  std::vector<std::size_t> offset(s.polygons.size() + 1, 0);
+  for (std::size_t f = 0; f < s.polygons.size(); ++f) offset[f + 1] = offset[f] + s.polygons[f].size();
+  Disjoint_sets corners(offset.back());  // corner (f, k) is offset[f] + k
+  auto corner = [&](std::size_t f, std::size_t k) { return offset[f] + k % s.polygons[f].size(); };
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j].a == edges[i].a && edges[j].b == edges[i].b) ++j;
+    if (j - i > 2) return false;                                            // non-manifold edge
+    if (j - i == 2) {
+      const Soup_edge &x = edges[i], &y = edges[i + 1];
+      if (x.forward == y.forward) return false;                             // inconsistent orientation
+      corners.unite(corner(x.f, x.k), corner(y.f, y.k + 1));                 // at x's start
+      corners.unite(corner(x.f, x.k + 1), corner(y.f, y.k));                 // at x's end
+    }
+    i = j;
+  }
+  std::vector<std::size_t> fan(s.points.size(), static_cast<std::size_t>(-1));
+  for (std::size_t f = 0; f < s.polygons.size(); ++f)
+    for (std::size_t k = 0; k < s.polygons[f].size(); ++k) {
+      const std::size_t v = s.polygons[f][k], r = corners.find(corner(f, k));
+      if (fan[v] == static_cast<std::size_t>(-1)) fan[v] = r;
+      else if (fan[v] != r) return false;                                   // two fans at one point
+    }
+  return true;
+}
+
+/// Reverses every closed component of a consistently oriented manifold soup whose signed
+/// volume is negative, so that closed surfaces face outward. Open components are left as they
+/// are (there is no inside to face away from). Toggles `flipped[f]` for each reversed polygon.
+inline void orient_closed_components_outward(Soup& s, const std::vector<Soup_edge>& edges,
+                                             std::vector<char>& flipped) {
+  const std::size_t n = s.polygons.size();
+  Disjoint_sets components(n);
   std::vector<char> open(n, 0);
-  for (const auto& [e, fs] : edge_polys) {
-    for (std::size_t i = 1; i < fs.size(); ++i) parent[find(fs[i])] = find(fs[0]);
-    if (fs.size() < 2) open[fs[0]] = 1;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j].a == edges[i].a && edges[j].b == edges[i].b) {
+      components.unite(edges[j].f, edges[i].f);
+      ++j;
+    }
+    if (j - i < 2) open[edges[i].f] = 1;
+    i = j;
   }
   std::vector<double> volume(n, 0.0);
   std::vector<char> component_open(n, 0);
   for (std::size_t f = 0; f < n; ++f) {
-    const std::size_t r = find(f);
+    const std::size_t r = components.find(f);
     if (open[f]) component_open[r] = 1;
     const auto& p = s.polygons[f];
     const auto& a = s.points[p[0]];
@@ -246,10 +334,19 @@ inline void orient_closed_components_outward(Soup& s) {
     }
   }
   for (std::size_t f = 0; f < n; ++f) {
-    const std::size_t r = find(f);
-    if (!component_open[r] && volume[r] < 0) std::reverse(s.polygons[f].begin(), s.polygons[f].end());
+    const std::size_t r = components.find(f);
+    if (!component_open[r] && volume[r] < 0) {
+      std::reverse(s.polygons[f].begin(), s.polygons[f].end());
+      flipped[f] ^= 1;
+    }
   }
 }
+
+/// Records what CGAL's orient_polygon_soup reverses.
+struct Orientation_tracker : CGAL::Polygon_mesh_processing::Default_orientation_visitor {
+  std::vector<char>* flipped;
+  void polygon_orientation_reversed(std::size_t f) { (*flipped)[f] ^= 1; }
+};
 
 /// Copies colours from a polygon to the triangles it is split into.
 template <class Mesh, class ColorMap>
@@ -284,28 +381,20 @@ ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const R
                 "the file holds no surface");
 
   if (options.orient) {
-    // Points are unique after repair, so a point's coordinates name its original index.
-    std::vector<std::vector<std::size_t>> before;
-    if (options.repair) before = s.polygons;
-    const std::size_t n_before = s.points.size();
-    PMP::orient_polygon_soup(s.points, s.polygons);
-    internal::orient_closed_components_outward(s);
-    report.split_points = s.points.size() - n_before;
-    if (options.repair) {
-      std::map<Point_3, std::size_t> original;
-      for (std::size_t i = 0; i < n_before; ++i) original.emplace(s.points[i], i);
-      for (std::size_t f = 0; f < s.polygons.size(); ++f) {
-        std::vector<std::size_t> now;
-        for (std::size_t v : s.polygons[f]) now.push_back(v < n_before ? v : original.at(s.points[v]));
-        // Same cycle up to rotation? (orientation repair only reverses, never rotates, but be exact.)
-        const auto& was = before[f];
-        const auto start = std::find(now.begin(), now.end(), was.front());
-        if (start == now.end()) continue;
-        std::rotate(now.begin(), start, now.end());
-        if (now != was) ++report.reversed_polygons;
-      }
+    // CGAL's orienter only where needed: most files are clean polygon meshes already.
+    std::vector<char> flipped(s.polygons.size(), 0);
+    std::vector<internal::Soup_edge> edges = internal::sorted_edges(s);
+    if (!internal::is_oriented_manifold(s, edges)) {
+      const std::size_t n_before = s.points.size();
+      internal::Orientation_tracker tracker;
+      tracker.flipped = &flipped;
+      PMP::orient_polygon_soup(s.points, s.polygons, CGAL::parameters::visitor(tracker));
+      report.split_points = s.points.size() - n_before;
+      edges = internal::sorted_edges(s);
     }
-  } else if (!PMP::is_polygon_soup_a_polygon_mesh(s.polygons)) {
+    internal::orient_closed_components_outward(s, edges, flipped);
+    report.reversed_polygons = static_cast<std::size_t>(std::count(flipped.begin(), flipped.end(), 1));
+  } else if (!internal::is_oriented_manifold(s, internal::sorted_edges(s))) {
     throw Error(ErrorCategory::invalid_mesh,
                 name + ": its polygons do not form a consistently oriented manifold mesh",
                 "read it with orientation repair on (the default)");

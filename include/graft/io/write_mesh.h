@@ -6,7 +6,7 @@
 
 #include <graft/core/color.h>
 #include <graft/core/error.h>
-#include <graft/core/internal/index_maps.h>
+#include <graft/core/internal/mesh_arrays.h>
 #include <graft/io/atomic_file.h>
 
 #include <CGAL/boost/graph/iterator.h>
@@ -36,33 +36,6 @@ struct WriteOptions {
 };
 
 namespace internal {
-
-template <class FaceGraph>
-struct Mesh_arrays {
-  std::vector<std::array<double, 3>> points;
-  std::vector<std::vector<std::uint32_t>> faces;
-};
-
-// Vertices numbered densely in the order of vertices(mesh); faces in the order of faces(mesh).
-template <class FaceGraph>
-Mesh_arrays<FaceGraph> to_arrays(const FaceGraph& mesh) {
-  using GT = boost::graph_traits<FaceGraph>;
-  Mesh_arrays<FaceGraph> a;
-  const auto vpm = get(CGAL::vertex_point, mesh);
-  const Dense_index<FaceGraph, typename GT::vertex_descriptor> vid(mesh, vertices(mesh));
-  std::vector<std::uint32_t> number(vid.size());
-  for (auto v : vertices(mesh)) {
-    number[vid(v)] = static_cast<std::uint32_t>(a.points.size());
-    const auto& p = get(vpm, v);
-    a.points.push_back({CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())});
-  }
-  for (auto f : faces(mesh)) {
-    std::vector<std::uint32_t> poly;
-    for (auto v : CGAL::vertices_around_face(halfedge(f, mesh), mesh)) poly.push_back(number[vid(v)]);
-    a.faces.push_back(std::move(poly));
-  }
-  return a;
-}
 
 inline void put_le(std::ostream& os, const void* p, std::size_t n) {
   // PLY binary_little_endian; graft targets little-endian machines (x86-64, arm64).

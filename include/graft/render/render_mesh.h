@@ -4,11 +4,8 @@
 
 #include <graft/core/color.h>
 #include <graft/core/error.h>
-#include <graft/core/internal/index_maps.h>
+#include <graft/core/internal/mesh_arrays.h>
 #include <graft/render/render.h>
-
-#include <CGAL/boost/graph/iterator.h>
-#include <CGAL/boost/graph/properties.h>
 
 #include <vector>
 
@@ -21,30 +18,20 @@ namespace graft::render {
 template <class FaceGraph>
 RenderMesh to_render_mesh(const FaceGraph& mesh, const std::vector<Rgb>& face_colors = {},
                           Rgb color = Rgb{200, 200, 205}) {
-  using GT = boost::graph_traits<FaceGraph>;
   const std::size_t nf = static_cast<std::size_t>(std::distance(faces(mesh).begin(), faces(mesh).end()));
   if (!face_colors.empty() && face_colors.size() != nf)
     throw Error(ErrorCategory::invalid_argument, std::to_string(face_colors.size()) + " face colours for " +
                                                       std::to_string(nf) + " faces");
+  graft::internal::Mesh_arrays a = graft::internal::to_arrays(mesh);
   RenderMesh out;
   out.color = color;
-  const auto vpm = get(CGAL::vertex_point, mesh);
-  const graft::internal::Dense_index<FaceGraph, typename GT::vertex_descriptor> vid(mesh, vertices(mesh));
-  std::vector<std::uint32_t> number(vid.size());
-  for (auto v : vertices(mesh)) {
-    number[vid(v)] = static_cast<std::uint32_t>(out.points.size());
-    const auto& p = get(vpm, v);
-    out.points.push_back({CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())});
-  }
-  std::size_t i = 0;
-  for (auto f : faces(mesh)) {
-    std::vector<std::uint32_t> poly;
-    for (auto v : CGAL::vertices_around_face(halfedge(f, mesh), mesh)) poly.push_back(number[vid(v)]);
+  out.points = std::move(a.points);
+  for (std::size_t i = 0; i < a.faces.size(); ++i) {
+    const auto& poly = a.faces[i];
     for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
       out.triangles.push_back({poly[0], poly[k], poly[k + 1]});
       if (!face_colors.empty()) out.face_colors.push_back(face_colors[i]);
     }
-    ++i;
   }
   return out;
 }

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
+# End-to-end tests of the `graft` command: sample meshes, and broken files made here.
+# usage: cli_test.sh GRAFT_BINARY SAMPLE_DIR SCRATCH_DIR
+set -u
+graft=$1 data=$2 tmp=$3
+rm -rf "$tmp" && mkdir -p "$tmp"
+passed=0 failed=0
+
+ok() { passed=$((passed + 1)); }
+ko() { failed=$((failed + 1)); echo "FAIL: $*"; }
+
+# run NAME EXPECTED_STATUS ARGS... : runs graft, keeps stdout/stderr in $tmp/NAME.{out,err}
+run() {
+  local name=$1 want=$2; shift 2
+  "$graft" "$@" >"$tmp/$name.out" 2>"$tmp/$name.err"
+  local got=$?
+  if [ "$got" -ne "$want" ]; then
+    ko "$name: exit status $got, expected $want ($*)"; sed 's/^/  /' "$tmp/$name.err" | head -5; return 1
+  fi
+  return 0
+}
+has() {  # has NAME STREAM TEXT
+  if grep -qF -- "$3" "$tmp/$1.$2"; then ok; else ko "$1: '$3' not in its std$2:"; sed 's/^/  /' "$tmp/$1.$2" | head -20; fi
+}
+# A failure must be one line on stderr, naming what was wrong, and no crash.
+fails_cleanly() {  # fails_cleanly NAME TEXT ARGS...
+  local name=$1 text=$2; shift 2
+  if run "$name" 1 "$@"; then
+    if [ "$(wc -l <"$tmp/$name.err")" -eq 1 ] && grep -q '^graft: error: ' "$tmp/$name.err"; then ok
+    else ko "$name: expected one 'graft: error:' line on stderr, got:"; sed 's/^/  /' "$tmp/$name.err" | head -5; fi
+    has "$name" err "$text"
+  fi
+}
+
+# --- info on the sample meshes ---
+if run info_camel 0 info "$data/camel.off" --json "$tmp/camel.json"; then
+  has info_camel out "closed: true"
+  has info_camel out "components: 1"
+  has info_camel out "border_loops: 0"
+  has info_camel out "faces: 19536"
+  has info_camel out "genus: 0"
+  if grep -q '"closed": true' "$tmp/camel.json" && grep -q '"components": 1' "$tmp/camel.json"; then ok; else ko "camel.json lacks the figures"; fi
+fi
+if run info_head 0 info "$data/head.off"; then
+  has info_head out "border_loops: 3"
+  has info_head out "closed: false"
+fi
+if run info_si 0 info "$data/elephant.off" --self-intersections; then has info_si out "self_intersections: "; fi
+
+# --- bad files: exit 1 and one clear line naming the file ---
+printf '' >"$tmp/empty.off"
+head -c 4096 /dev/urandom >"$tmp/garbage.ply"
+cp "$tmp/garbage.ply" "$tmp/garbage.stl"
+cp "$tmp/garbage.ply" "$tmp/garbage.off"
+head -c 300000 "$data/camel.off" >"$tmp/truncated.off"
+printf 'OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n' >"$tmp/points.off"
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n' >"$tmp/index.off"
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n' >"$tmp/nan.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n' >"$tmp/inf.ply"
+fails_cleanly missing "missing.off" info "$tmp/missing.off"
+fails_cleanly empty "empty.off" info "$tmp/empty.off"
+for f in garbage.ply garbage.stl garbage.off truncated.off points.off index.off nan.ply inf.ply; do
+  fails_cleanly "bad_$f" "$f" info "$tmp/$f"
+done
+printf '1 2 3\n' >"$tmp/cloud.xyz"
+fails_cleanly unknown_format "unknown mesh format" info "$tmp/cloud.xyz"
+fails_cleanly no_args "graft --help" info
+fails_cleanly bad_subcommand "graft --help" frobnicate
+fails_cleanly bad_selection "unknown kind 'cube'" select "$data/camel.off" --select cube:1,2,3
+fails_cleanly empty_selection "selects no face" select "$data/camel.off" --select sphere:100,100,100,0.1
+fails_cleanly bad_transform "translate:x,y,z" transform "$data/camel.off" -t translate:1,2 -o "$tmp/t.off"
+fails_cleanly bad_view "front" render "$data/camel.off" -o "$tmp/x.png" --view diagonal
+
+# --- outputs never go over inputs, and are complete files ---
+cp "$data/head.off" "$tmp/head_copy.off"
+before=$(cksum <"$tmp/head_copy.off")
+fails_cleanly overwrite_input "refusing to write over the input" transform "$tmp/head_copy.off" -t scale:2 -o "$tmp/head_copy.off"
+fails_cleanly overwrite_input_json "refusing to write over the input" info "$tmp/head_copy.off" --json "$tmp/head_copy.off"
+if [ "$(cksum <"$tmp/head_copy.off")" = "$before" ]; then ok; else ko "the input file was changed"; fi
+if ls -a "$tmp" | grep -q graft-tmp; then ko "a temporary file was left behind"; else ok; fi
+
+# --- render, select, transform ---
+if run render 0 render "$data/camel.off" "$data/head.off" -o "$tmp/two.png" --view front --size 200; then
+  if [ "$(head -c 8 "$tmp/two.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; then ok; else ko "render did not write a PNG"; fi
+fi
+if run select 0 select "$data/camel.off" --select "box:-1,-1,-1,1,0,1" -o "$tmp/sel.ply" --faces-out "$tmp/sel.txt" --json "$tmp/sel.json"; then
+  has select out "of 19536 faces"
+  n=$(wc -l <"$tmp/sel.txt")
+  if [ "$n" -gt 0 ] && grep -q "\"selected_faces\": $n" "$tmp/sel.json"; then ok; else ko "select: $n lines in the face list, json disagrees"; fi
+  # the face list feeds back as a selection
+  if run select_again 0 select "$data/camel.off" --select "faces:$tmp/sel.txt"; then has select_again out "selected $n of"; fi
+  # the coloured PLY renders with its colours
+  if run render_sel 0 render "$tmp/sel.ply" -o "$tmp/sel.png" --size 128; then ok; fi
+fi
+if run transform 0 transform "$data/head.off" -t "rotate:0,1,0,90;translate:1,0,0" -o "$tmp/moved.ply" --json "$tmp/moved.json"; then
+  has transform out "wrote"
+  if grep -q '"matrix"' "$tmp/moved.json"; then ok; else ko "transform json has no matrix"; fi
+  if run info_moved 0 info "$tmp/moved.ply"; then has info_moved out "border_loops: 3"; fi
+fi
+if run help 0 --help; then has help out "info"; fi
+
+echo "cli: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
