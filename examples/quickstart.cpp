@@ -16,9 +16,9 @@ int main(int argc, char** argv) try {
   }
   const std::filesystem::path out = argv[2];
   graft::SurfaceMesh camel;
-  graft::read_mesh(argv[1], camel);                       // throws graft::Error on a bad file
-  graft::MeshRequirements needs;                               // triangles, finite, manifold ...
-  needs.closed = true;                                         // ... and closed
+  graft::read_mesh(argv[1], camel);                                  // throws graft::Error on a bad file
+  graft::MeshRequirements needs;                                     // triangles, finite, manifold ...
+  needs.closed = true;                                               // ... and closed
   graft::require(graft::inspect_mesh(camel), needs, "'camel.off'");  // or a message saying what to do
   auto head = graft::select_faces(camel, graft::parse_selection("segment:0,0.39,0.5"));
   auto moved = graft::transformed_copy(camel, graft::parse_transform("rotate:0,1,0,90;translate:1,0,0"));

@@ -55,12 +55,13 @@ cp "$tmp/garbage.ply" "$tmp/garbage.stl"
 cp "$tmp/garbage.ply" "$tmp/garbage.off"
 head -c 300000 "$data/camel.off" >"$tmp/truncated.off"
 printf 'OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n' >"$tmp/points.off"
+printf 'OFF\n2000000000 2000000000 0\n0 0 0\n1 0 0\n' >"$tmp/huge.off"
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n' >"$tmp/index.off"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n' >"$tmp/nan.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n' >"$tmp/inf.ply"
 fails_cleanly missing "missing.off" info "$tmp/missing.off"
 fails_cleanly empty "empty.off" info "$tmp/empty.off"
-for f in garbage.ply garbage.stl garbage.off truncated.off points.off index.off nan.ply inf.ply; do
+for f in garbage.ply garbage.stl garbage.off truncated.off points.off huge.off index.off nan.ply inf.ply; do
   fails_cleanly "bad_$f" "$f" info "$tmp/$f"
 done
 printf '1 2 3\n' >"$tmp/cloud.xyz"

@@ -38,8 +38,8 @@ std::vector<std::vector<std::uint32_t>> faces_of(const SurfaceMesh& m) {
 std::string binary_ply(const std::vector<std::array<float, 3>>& pts, const std::vector<std::array<int, 3>>& tris,
                        std::size_t cut_bytes = 0) {
   std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(pts.size()) +
-                  "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(tris.size()) +
-                  "\nproperty list uchar int vertex_indices\nend_header\n";
+                  "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                  std::to_string(tris.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   for (const auto& p : pts) s.append(reinterpret_cast<const char*>(p.data()), 12);
   for (const auto& t : tris) {
     s.push_back(3);
@@ -162,7 +162,7 @@ TEST(Read, RepairsSoupsIntoOrientedManifoldMeshes) {
     if (f == 3) std::swap(poly[1], poly[2]);
     loose.faces.push_back(poly);
   }
-  loose.faces.push_back({0, 0, 1});          // degenerate: removed
+  loose.faces.push_back({0, 0, 1});            // degenerate: removed
   loose.faces.push_back(loose.faces.front());  // repeated: removed
   write_text(dir / "loose.off", test::to_off(loose));
   SurfaceMesh m;
@@ -215,7 +215,8 @@ TEST(Read, BadFilesGetErrorsNamingTheFileAndTheProblem) {
       ADD_FAILURE() << p << ": no error";
     } catch (const Error& e) {
       EXPECT_EQ(std::string(to_string(e.category())), to_string(c)) << p << ": " << e.what();
-      for (const auto& s : all) EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << s << " not in " << e.what();
+      for (const auto& s : all)
+        EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << s << " not in " << e.what();
     }
     EXPECT_EQ(m.number_of_faces(), 0u) << "the output mesh is left empty";
   };
@@ -308,7 +309,8 @@ TEST(Write, IsAtomicAndNeverOverwritesInputs) {
   expect_error([&] { write_mesh(dir / "nofolder" / "out.off", cube); }, ErrorCategory::io, {"does not exist"});
   WriteOptions wrong;
   wrong.face_colors = {Rgb{1, 2, 3}};
-  expect_error([&] { write_mesh(input, cube, wrong); }, ErrorCategory::invalid_argument, {"1 face colours given for 12 faces"});
+  expect_error([&] { write_mesh(input, cube, wrong); }, ErrorCategory::invalid_argument,
+               {"1 face colours given for 12 faces"});
   EXPECT_EQ(test::read_text(input), original);
 
   // A writer that fails half-way leaves the old file and no temporary file behind.

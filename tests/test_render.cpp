@@ -57,8 +57,8 @@ RenderMesh sphere(std::array<double, 3> c, double r, int n) {
   for (int i = 0; i <= stacks; ++i)
     for (int j = 0; j < n; ++j) {
       const double th = pi * i / stacks, ph = 2 * pi * j / n;
-      m.points.push_back({c[0] + r * std::sin(th) * std::cos(ph), c[1] + r * std::cos(th),
-                          c[2] - r * std::sin(th) * std::sin(ph)});
+      m.points.push_back(
+          {c[0] + r * std::sin(th) * std::cos(ph), c[1] + r * std::cos(th), c[2] - r * std::sin(th) * std::sin(ph)});
     }
   for (int i = 0; i < stacks; ++i)
     for (int j = 0; j < n; ++j) {
@@ -77,14 +77,12 @@ struct Px {
 };
 
 Px at(const Image& im, int x, int y) {
-  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) +
-                         static_cast<std::size_t>(x)) * 3;
+  const std::size_t i =
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 3;
   return {im.rgb[i], im.rgb[i + 1], im.rgb[i + 2]};
 }
 
-bool is_bg(const Px& p, Rgb bg = {255, 255, 255}) {
-  return p.r == bg.r && p.g == bg.g && p.b == bg.b;
-}
+bool is_bg(const Px& p, Rgb bg = {255, 255, 255}) { return p.r == bg.r && p.g == bg.g && p.b == bg.b; }
 
 bool reddish(const Px& p) { return p.r > 100 && p.r > p.g + 60 && p.r > p.b + 60; }
 bool greenish(const Px& p) { return p.g > 100 && p.g > p.r + 60 && p.g > p.b + 60; }
@@ -138,8 +136,8 @@ void expect_error(const std::function<void()>& f, ErrorCategory cat, const std::
 
 fs::path temp_dir() {
   static int counter = 0;
-  fs::path d = fs::temp_directory_path() /
-               ("graft_test_render_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  fs::path d =
+      fs::temp_directory_path() / ("graft_test_render_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   fs::create_directories(d);
   return d;
 }
@@ -154,8 +152,7 @@ TEST(Render, ParseView) {
   EXPECT_EQ(parse_view("side"), View::side);
   EXPECT_EQ(parse_view("top"), View::top);
   EXPECT_EQ(parse_view("iso"), View::iso);
-  for (View v : {View::front, View::side, View::top, View::iso})
-    EXPECT_EQ(parse_view(to_string(v)), v);
+  for (View v : {View::front, View::side, View::top, View::iso}) EXPECT_EQ(parse_view(to_string(v)), v);
   expect_error([] { parse_view("Front"); }, ErrorCategory::invalid_argument, "front, side, top, iso");
   expect_error([] { parse_view(""); }, ErrorCategory::invalid_argument, "front, side, top, iso");
 }
@@ -233,8 +230,7 @@ TEST(Render, Deterministic) {
 }
 
 TEST(Render, TwoMeshesSideBySide) {
-  const std::vector<RenderMesh> scene = {colored_cube({0, 0, 0}, {255, 0, 0}),
-                                         colored_cube({3, 0, 0}, {0, 255, 0})};
+  const std::vector<RenderMesh> scene = {colored_cube({0, 0, 0}, {255, 0, 0}), colored_cube({3, 0, 0}, {0, 255, 0})};
   for (View v : {View::front, View::top}) {
     const Image im = render(scene, opts(v));
     const Stats r = measure(im, reddish), g = measure(im, greenish);
@@ -398,8 +394,8 @@ TEST(Render, WritePng) {
   const fs::path in = dir / "input.png";
   { std::ofstream(in, std::ios::binary) << "keep me"; }
   expect_error([&] { write_png(im, in, {in}); }, ErrorCategory::io, "input");
-  expect_error([&] { render_png({cube()}, opts(View::iso, 64), dir / "." / "input.png", {in}); },
-               ErrorCategory::io, "input");
+  expect_error([&] { render_png({cube()}, opts(View::iso, 64), dir / "." / "input.png", {in}); }, ErrorCategory::io,
+               "input");
   EXPECT_EQ(read_all(in), "keep me");
 
   // A missing folder is an io error.

@@ -65,8 +65,11 @@ TEST(Report, GeneratedMeshesMeasureWhatTheyAre) {
   EXPECT_TRUE(t.closed);
   EXPECT_EQ(*t.genus, 0);
   EXPECT_NEAR(*t.volume, 4.0 / 3.0 * 3.14159265358979 * (1.0 + 0.125), 0.05 * 4.71);
-  expect_error([&] { require(t, MeshRequirements{true, true, true, true, false, false, true}, "the part"); },
-               ErrorCategory::invalid_mesh, {"2 connected components", "keep_largest_connected_components"});
+  expect_error(
+      [&] {
+        require(t, MeshRequirements{true, true, true, true, false, false, true}, "the part");
+      },
+      ErrorCategory::invalid_mesh, {"2 connected components", "keep_largest_connected_components"});
 
   // An open box (cube without its top): one border loop of four edges.
   test::Soup open = test::cube_soup();
@@ -76,7 +79,8 @@ TEST(Report, GeneratedMeshesMeasureWhatTheyAre) {
   EXPECT_EQ(o.border_edges, 4u);
   MeshRequirements closed_needed;
   closed_needed.closed = true;
-  expect_error([&] { require(o, closed_needed, "mesh B"); }, ErrorCategory::invalid_mesh, {"not closed", "1 border loop"});
+  expect_error([&] { require(o, closed_needed, "mesh B"); }, ErrorCategory::invalid_mesh,
+               {"not closed", "1 border loop"});
 }
 
 TEST(Report, NonManifoldDegenerateAndSelfIntersecting) {

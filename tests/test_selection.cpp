@@ -54,7 +54,8 @@ TEST(Selection, BoxSelectsExactlyTheFacesThatMeetIt) {
   for (std::size_t f = 0; f < g.size(); ++f) {
     const bool every = inside(g[f].p[0], box) && inside(g[f].p[1], box) && inside(g[f].p[2], box);
     CGAL::Bbox_3 fb = g[f].p[0].bbox() + g[f].p[1].bbox() + g[f].p[2].bbox();
-    const bool near = CGAL::do_overlap(fb, CGAL::Bbox_3(box.min[0], box.min[1], box.min[2], box.max[0], box.max[1], box.max[2]));
+    const bool near =
+        CGAL::do_overlap(fb, CGAL::Bbox_3(box.min[0], box.min[1], box.min[2], box.max[0], box.max[1], box.max[2]));
     if (every) {
       ++all_in;
       EXPECT_TRUE(in.count(f)) << "face " << f << " lies inside the box";
@@ -77,8 +78,11 @@ TEST(Selection, SphereSelectsByDistanceToTheTriangle) {
   }
   EXPECT_GE(corner.size(), 3u);
   // A ball around the centre that reaches no face selects nothing: an error that says where the mesh is.
-  expect_error([&] { select_faces(cube, SphereSelection{{0.5, 0.5, 0.5}, 0.4}, {}, "the cube"); },
-               ErrorCategory::empty_selection, {"selects no face of the cube", "[0,0,0] - [1,1,1]"});
+  expect_error(
+      [&] {
+        select_faces(cube, SphereSelection{{0.5, 0.5, 0.5}, 0.4}, {}, "the cube");
+      },
+      ErrorCategory::empty_selection, {"selects no face of the cube", "[0,0,0] - [1,1,1]"});
   const auto all = select_faces(cube, SphereSelection{{0.5, 0.5, 0.5}, 0.5});
   EXPECT_EQ(all.size(), 12u);
 }
@@ -107,9 +111,12 @@ TEST(Selection, FaceListsAndParsing) {
   const auto sp = std::get<SphereSelection>(parse_selection(" sphere:1,2,3,0.5 "));
   EXPECT_EQ(sp.radius, 0.5);
   EXPECT_EQ(std::get<SegmentSelection>(parse_selection("segment:1,2,3")).point, (std::array<double, 3>{1, 2, 3}));
-  expect_error([] { parse_selection("box:1,2,3"); }, ErrorCategory::invalid_argument, {"box:x0,y0,z0,x1,y1,z1", "got 3"});
-  expect_error([] { parse_selection("sphere:0,0,0,-1"); }, ErrorCategory::invalid_argument, {"radius must be positive"});
-  expect_error([] { parse_selection("ball:0,0,0,1"); }, ErrorCategory::invalid_argument, {"unknown kind 'ball'", "segment:"});
+  expect_error([] { parse_selection("box:1,2,3"); }, ErrorCategory::invalid_argument,
+               {"box:x0,y0,z0,x1,y1,z1", "got 3"});
+  expect_error([] { parse_selection("sphere:0,0,0,-1"); }, ErrorCategory::invalid_argument,
+               {"radius must be positive"});
+  expect_error([] { parse_selection("ball:0,0,0,1"); }, ErrorCategory::invalid_argument,
+               {"unknown kind 'ball'", "segment:"});
   expect_error([] { parse_selection("box"); }, ErrorCategory::invalid_argument, {"missing ':'"});
   BoxSelection inverted;
   inverted.min = {1, 1, 1};
@@ -132,7 +139,8 @@ TEST(Selection, IsInTheModelsOwnCoordinates) {
   for (std::size_t f : sel)
     for (int k = 0; k < 3; ++k) {
       const auto q = t.apply({gc[f].p[k].x(), gc[f].p[k].y(), gc[f].p[k].z()});
-      ASSERT_LT(std::abs(q[0] - gm[f].p[k].x()) + std::abs(q[1] - gm[f].p[k].y()) + std::abs(q[2] - gm[f].p[k].z()), 1e-9);
+      ASSERT_LT(std::abs(q[0] - gm[f].p[k].x()) + std::abs(q[1] - gm[f].p[k].y()) + std::abs(q[2] - gm[f].p[k].z()),
+                1e-9);
     }
   EXPECT_THROW(select_faces(moved, box), Error);
 }
@@ -171,8 +179,15 @@ TEST(Selection, SegmentOfTheSdfSegmentationAtAPoint) {
   // Cancelling stops it with Error(cancelled).
   SelectionOptions cancel;
   cancel.progress = [](std::string_view, double) { return false; };
-  expect_error([&] { select_faces(camel, SegmentSelection{{0, 0, 0}}, cancel); }, ErrorCategory::cancelled, {"cancelled"});
+  expect_error(
+      [&] {
+        select_faces(camel, SegmentSelection{{0, 0, 0}}, cancel);
+      },
+      ErrorCategory::cancelled, {"cancelled"});
   // Quads are refused.
-  expect_error([&] { select_faces(test::to_mesh(test::cube_soup(true)), SegmentSelection{{0, 0, 0}}); },
-               ErrorCategory::invalid_mesh, {"not a triangle mesh"});
+  expect_error(
+      [&] {
+        select_faces(test::to_mesh(test::cube_soup(true)), SegmentSelection{{0, 0, 0}});
+      },
+      ErrorCategory::invalid_mesh, {"not a triangle mesh"});
 }

@@ -60,7 +60,8 @@ Soup sphere_soup(double r, std::array<double, 3> c, int rings, int segments) {
     const double th = pi * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2 * pi * j / segments;
-      s.points.push_back({c[0] + r * std::sin(th) * std::cos(ph), c[1] + r * std::cos(th), c[2] - r * std::sin(th) * std::sin(ph)});
+      s.points.push_back(
+          {c[0] + r * std::sin(th) * std::cos(ph), c[1] + r * std::cos(th), c[2] - r * std::sin(th) * std::sin(ph)});
     }
   }
   s.points.push_back({c[0], c[1] - r, c[2]});

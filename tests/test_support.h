@@ -48,7 +48,8 @@ void expect_error(F&& f, ErrorCategory category, std::initializer_list<std::stri
     ADD_FAILURE() << "no graft::Error thrown";
   } catch (const Error& e) {
     EXPECT_EQ(to_string(e.category()), std::string(to_string(category))) << e.what();
-    for (const auto& p : parts) EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << "'" << p << "' not in: " << e.what();
+    for (const auto& p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << "'" << p << "' not in: " << e.what();
   }
 }
 

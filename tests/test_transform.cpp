@@ -57,14 +57,18 @@ TEST(Transform, ComposesLeftToRight) {
 
 TEST(Transform, RejectsBadInputWithTheSyntax) {
   expect_error([] { parse_transform(""); }, ErrorCategory::invalid_argument, {"empty transform"});
-  expect_error([] { parse_transform("spin:1,2,3"); }, ErrorCategory::invalid_argument, {"unknown kind 'spin'", "translate:"});
-  expect_error([] { parse_transform("translate:1,2"); }, ErrorCategory::invalid_argument, {"translate:x,y,z", "got 2 numbers"});
-  expect_error([] { parse_transform("translate:1,x,2"); }, ErrorCategory::invalid_argument, {"'x' is not a finite number"});
+  expect_error([] { parse_transform("spin:1,2,3"); }, ErrorCategory::invalid_argument,
+               {"unknown kind 'spin'", "translate:"});
+  expect_error([] { parse_transform("translate:1,2"); }, ErrorCategory::invalid_argument,
+               {"translate:x,y,z", "got 2 numbers"});
+  expect_error([] { parse_transform("translate:1,x,2"); }, ErrorCategory::invalid_argument,
+               {"'x' is not a finite number"});
   expect_error([] { parse_transform("translate:1,nan,2"); }, ErrorCategory::invalid_argument, {"not a finite number"});
   expect_error([] { parse_transform("scale:0"); }, ErrorCategory::invalid_argument, {"non-zero"});
   expect_error([] { parse_transform("rotate:0,0,0,45"); }, ErrorCategory::invalid_argument, {"axis"});
   expect_error([] { parse_transform("mirror:0,0,0"); }, ErrorCategory::invalid_argument, {"normal"});
-  expect_error([] { parse_transform("matrix:1,0,0,0,0,1,0,0,0,0,0,0"); }, ErrorCategory::invalid_argument, {"singular"});
+  expect_error([] { parse_transform("matrix:1,0,0,0,0,1,0,0,0,0,0,0"); }, ErrorCategory::invalid_argument,
+               {"singular"});
   expect_error([] { parse_transform("translate 1,2,3"); }, ErrorCategory::invalid_argument, {"missing ':'"});
 }
 

@@ -31,7 +31,8 @@ ProgressCallback terminal_progress() {
 }
 
 void write_json(const std::string& path, const Json& j, const std::vector<std::filesystem::path>& inputs) {
-  io::write_file_atomically(path, [&](std::ostream& os) { os << j.dump(2) << '\n'; }, inputs);
+  io::write_file_atomically(
+      path, [&](std::ostream& os) { os << j.dump(2) << '\n'; }, inputs);
 }
 
 Json report_json(const MeshReport& r) {
@@ -121,8 +122,9 @@ const Rgb palette[] = {{200, 200, 205}, {230, 150, 90}, {110, 160, 220}, {140, 2
 }  // namespace
 
 void add_info(CLI::App& app, int& status) {
-  auto* cmd = app.add_subcommand("info", "Print what a mesh file holds: counts, closed, border loops, components, "
-                                         "manifoldness, degenerate faces, optionally self-intersections");
+  auto* cmd = app.add_subcommand("info",
+                                 "Print what a mesh file holds: counts, closed, border loops, components, "
+                                 "manifoldness, degenerate faces, optionally self-intersections");
   struct Args {
     std::string mesh, json;
     bool self_intersections = false;
@@ -198,15 +200,16 @@ void add_render(CLI::App& app, int& status) {
 }
 
 void add_select(CLI::App& app, int& status) {
-  auto* cmd = app.add_subcommand("select", "Resolve a face selection on a mesh: count it, write its face indices, "
-                                           "or write the mesh with the selection coloured");
+  auto* cmd = app.add_subcommand("select",
+                                 "Resolve a face selection on a mesh: count it, write its face indices, "
+                                 "or write the mesh with the selection coloured");
   struct Args {
     std::string mesh, selection, out, faces_out, json;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("MESH", a->mesh, "mesh file")->required();
-  cmd->add_option("--select,-s", a->selection,
-                  "box:x0,y0,z0,x1,y1,z1 | sphere:x,y,z,r | faces:FILE | segment:x,y,z")->required();
+  cmd->add_option("--select,-s", a->selection, "box:x0,y0,z0,x1,y1,z1 | sphere:x,y,z,r | faces:FILE | segment:x,y,z")
+      ->required();
   cmd->add_option("-o,--output", a->out, "write the mesh with selected faces orange (.ply keeps the colours)");
   cmd->add_option("--faces-out", a->faces_out, "write the selected face indices, one per line");
   add_json_option(cmd, a->json);
@@ -230,9 +233,12 @@ void add_select(CLI::App& app, int& status) {
       std::cout << "wrote " << a->out << "\n";
     }
     if (!a->faces_out.empty()) {
-      io::write_file_atomically(a->faces_out, [&](std::ostream& os) {
-        for (std::size_t f : picked) os << f << '\n';
-      }, inputs);
+      io::write_file_atomically(
+          a->faces_out,
+          [&](std::ostream& os) {
+            for (std::size_t f : picked) os << f << '\n';
+          },
+          inputs);
       std::cout << "wrote " << a->faces_out << "\n";
     }
     if (!a->json.empty()) {
@@ -249,8 +255,9 @@ void add_select(CLI::App& app, int& status) {
 }
 
 void add_transform(CLI::App& app, int& status) {
-  auto* cmd = app.add_subcommand("transform", "Move a mesh (translate, rotate, scale, mirror, matrix; composed left "
-                                              "to right) and write the copy; also converts between formats");
+  auto* cmd = app.add_subcommand("transform",
+                                 "Move a mesh (translate, rotate, scale, mirror, matrix; composed left "
+                                 "to right) and write the copy; also converts between formats");
   struct Args {
     std::string mesh, transform, out, json;
   };

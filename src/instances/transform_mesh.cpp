@@ -5,4 +5,4 @@
 namespace graft {
 template void transform_mesh<SurfaceMesh>(SurfaceMesh&, const Transform&);
 template SurfaceMesh transformed_copy<SurfaceMesh>(const SurfaceMesh&, const Transform&);
-}
+}  // namespace graft

@@ -31,13 +31,20 @@ enum class ErrorCategory {
 /// A short lower-case name for a category ("io", "invalid_mesh", ...).
 inline const char* to_string(ErrorCategory c) noexcept {
   switch (c) {
-    case ErrorCategory::invalid_argument: return "invalid_argument";
-    case ErrorCategory::io: return "io";
-    case ErrorCategory::invalid_mesh: return "invalid_mesh";
-    case ErrorCategory::empty_selection: return "empty_selection";
-    case ErrorCategory::resource_limit: return "resource_limit";
-    case ErrorCategory::cancelled: return "cancelled";
-    case ErrorCategory::internal: return "internal";
+    case ErrorCategory::invalid_argument:
+      return "invalid_argument";
+    case ErrorCategory::io:
+      return "io";
+    case ErrorCategory::invalid_mesh:
+      return "invalid_mesh";
+    case ErrorCategory::empty_selection:
+      return "empty_selection";
+    case ErrorCategory::resource_limit:
+      return "resource_limit";
+    case ErrorCategory::cancelled:
+      return "cancelled";
+    case ErrorCategory::internal:
+      return "internal";
   }
   return "unknown";
 }

@@ -21,24 +21,25 @@ namespace graft {
 
 /// What inspect_mesh found. Counts are exact; geometry is in the mesh's own coordinates.
 struct MeshReport {
-  std::size_t vertices = 0;            ///< vertices that belong to at least one face
-  std::size_t isolated_vertices = 0;   ///< vertices with no face
+  std::size_t vertices = 0;           ///< vertices that belong to at least one face
+  std::size_t isolated_vertices = 0;  ///< vertices with no face
   std::size_t edges = 0;
   std::size_t faces = 0;
-  bool triangle_mesh = false;          ///< every face has three sides
-  bool closed = false;                 ///< no border edge (and at least one face)
+  bool triangle_mesh = false;  ///< every face has three sides
+  bool closed = false;         ///< no border edge (and at least one face)
   std::size_t border_edges = 0;
-  std::size_t border_loops = 0;        ///< closed chains of border halfedges (holes; rims meeting at a pinched vertex may form one chain)
-  std::size_t components = 0;          ///< connected components of faces (sharing edges)
+  std::size_t border_loops =
+      0;  ///< closed chains of border halfedges (holes; rims meeting at a pinched vertex may form one chain)
+  std::size_t components = 0;             ///< connected components of faces (sharing edges)
   std::size_t non_manifold_vertices = 0;  ///< pinched vertices (several fans of faces)
-  std::size_t degenerate_faces = 0;    ///< faces of zero area (collinear or repeated points); triangle meshes only
-  std::size_t non_finite_points = 0;   ///< vertices with a NaN or infinite coordinate
-  long euler_characteristic = 0;       ///< V - E + F
-  std::optional<long> genus;           ///< when closed and manifold: (2C - chi) / 2, summed over components
+  std::size_t degenerate_faces = 0;       ///< faces of zero area (collinear or repeated points); triangle meshes only
+  std::size_t non_finite_points = 0;      ///< vertices with a NaN or infinite coordinate
+  long euler_characteristic = 0;          ///< V - E + F
+  std::optional<long> genus;              ///< when closed and manifold: (2C - chi) / 2, summed over components
   std::array<double, 3> bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
   double bbox_diagonal = 0;
-  double area = 0;                     ///< sum of face areas (triangle meshes)
-  std::optional<double> volume;        ///< enclosed volume when closed (signed: < 0 if inside out)
+  double area = 0;                                ///< sum of face areas (triangle meshes)
+  std::optional<double> volume;                   ///< enclosed volume when closed (signed: < 0 if inside out)
   std::optional<std::size_t> self_intersections;  ///< pairs of intersecting faces, when asked for
 
   /// Manifold: no pinched vertex (a halfedge graph has no non-manifold edge by construction).
@@ -79,8 +80,7 @@ inline void require(const MeshReport& report, const MeshRequirements& needs, std
   auto fail = [&](const std::string& problem, const std::string& hint) {
     throw Error(ErrorCategory::invalid_mesh, name + " " + problem, hint);
   };
-  if (needs.non_empty && report.faces == 0)
-    fail("has no faces", "give a surface mesh with at least one face");
+  if (needs.non_empty && report.faces == 0) fail("has no faces", "give a surface mesh with at least one face");
   if (needs.finite && report.non_finite_points > 0)
     fail("has " + std::to_string(report.non_finite_points) + " vertices with NaN or infinite coordinates",
          "repair or remove those vertices");

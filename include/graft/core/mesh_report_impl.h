@@ -104,12 +104,10 @@ MeshReport inspect_mesh(const FaceGraph& mesh, const InspectOptions& options) {
   if (r.faces > 0) {
     const internal::Dense_index<FaceGraph, typename GT::face_descriptor> fid(mesh, faces(mesh));
     std::vector<std::size_t> component(fid.size(), 0);
-    r.components = PMP::connected_components(
-        mesh, boost::make_iterator_property_map(component.begin(), fid.map()),
-        CGAL::parameters::face_index_map(fid.map()));
+    r.components = PMP::connected_components(mesh, boost::make_iterator_property_map(component.begin(), fid.map()),
+                                             CGAL::parameters::face_index_map(fid.map()));
   }
-  r.euler_characteristic = static_cast<long>(r.vertices) - static_cast<long>(r.edges) +
-                           static_cast<long>(r.faces);
+  r.euler_characteristic = static_cast<long>(r.vertices) - static_cast<long>(r.edges) + static_cast<long>(r.faces);
   if (r.closed && r.manifold()) r.genus = (2 * static_cast<long>(r.components) - r.euler_characteristic) / 2;
 
   if (r.triangle_mesh && r.non_finite_points == 0) {

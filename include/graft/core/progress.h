@@ -48,8 +48,7 @@ class Progress {
 
   /// Throws Error(cancelled) naming `what` when the callback has asked to cancel.
   void throw_if_cancelled(std::string_view what) const {
-    if (cancelled_)
-      throw Error(ErrorCategory::cancelled, std::string(what) + " was cancelled");
+    if (cancelled_) throw Error(ErrorCategory::cancelled, std::string(what) + " was cancelled");
   }
 
  private:

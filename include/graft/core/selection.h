@@ -74,8 +74,7 @@ struct SelectionOptions {
 /// large constant (about a second per 20k faces).
 template <class FaceGraph>
 std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& selection,
-                                      const SelectionOptions& options = {},
-                                      std::string_view what = "the mesh");
+                                      const SelectionOptions& options = {}, std::string_view what = "the mesh");
 
 /// The selection in the command-line syntax (for messages and JSON): box:..., sphere:...,
 /// faces:FILE (or faces:N indices), segment:x,y,z.
@@ -110,8 +109,7 @@ inline std::string to_string(const Selection& s) {
 /// that is not a non-negative integer (naming the file and the token).
 inline FaceListSelection read_face_list(const std::string& file) {
   std::ifstream is(file);
-  if (!is)
-    throw Error(ErrorCategory::io, "face list '" + file + "': cannot open the file", "check the path");
+  if (!is) throw Error(ErrorCategory::io, "face list '" + file + "': cannot open the file", "check the path");
   FaceListSelection fl;
   fl.source = file;
   std::string tok;

@@ -31,7 +31,8 @@ inline std::string bbox_text(const CGAL::Bbox_3& b) {
 // Calls f(Triangle_3) for each triangle of the fan of face `fd`.
 template <class FaceGraph, class F>
 void for_each_fan_triangle(const FaceGraph& mesh, typename boost::graph_traits<FaceGraph>::face_descriptor fd, F&& f) {
-  using Point = typename boost::property_traits<typename boost::property_map<FaceGraph, CGAL::vertex_point_t>::const_type>::value_type;
+  using Point = typename boost::property_traits<
+      typename boost::property_map<FaceGraph, CGAL::vertex_point_t>::const_type>::value_type;
   using K = typename CGAL::Kernel_traits<Point>::Kernel;
   const auto vpm = get(CGAL::vertex_point, mesh);
   const auto h0 = halfedge(fd, mesh);
@@ -47,7 +48,8 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
                                       const SelectionOptions& options, std::string_view what) {
   using GT = boost::graph_traits<FaceGraph>;
   using face_descriptor = typename GT::face_descriptor;
-  using Point = typename boost::property_traits<typename boost::property_map<FaceGraph, CGAL::vertex_point_t>::const_type>::value_type;
+  using Point = typename boost::property_traits<
+      typename boost::property_map<FaceGraph, CGAL::vertex_point_t>::const_type>::value_type;
   using K = typename CGAL::Kernel_traits<Point>::Kernel;
   const std::string name(what);
   const std::string sel = to_string(selection);
@@ -60,7 +62,8 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
   if (auto* b = std::get_if<BoxSelection>(&selection)) {
     for (int i = 0; i < 3; ++i)
       if (!(b->min[i] <= b->max[i]))
-        throw Error(ErrorCategory::invalid_argument, "selection '" + sel + "': the box's min corner exceeds its max corner");
+        throw Error(ErrorCategory::invalid_argument,
+                    "selection '" + sel + "': the box's min corner exceeds its max corner");
     const CGAL::Bbox_3 box(b->min[0], b->min[1], b->min[2], b->max[0], b->max[1], b->max[2]);
     for (std::size_t i = 0; i < fds.size(); ++i) {
       bool hit = false;
@@ -79,7 +82,8 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
     }
   } else if (auto* s = std::get_if<SphereSelection>(&selection)) {
     if (!(s->radius >= 0) || !std::isfinite(s->radius))
-      throw Error(ErrorCategory::invalid_argument, "selection '" + sel + "': the radius must be a finite non-negative number");
+      throw Error(ErrorCategory::invalid_argument,
+                  "selection '" + sel + "': the radius must be a finite non-negative number");
     const Point c(s->centre[0], s->centre[1], s->centre[2]);
     const double r2 = s->radius * s->radius;
     for (std::size_t i = 0; i < fds.size(); ++i) {
@@ -93,8 +97,8 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
     for (std::size_t f : fl->faces)
       if (f >= fds.size())
         throw Error(ErrorCategory::invalid_argument,
-                    "selection '" + sel + "': face index " + std::to_string(f) + " is out of range: " + name +
-                        " has " + std::to_string(fds.size()) + " faces",
+                    "selection '" + sel + "': face index " + std::to_string(f) + " is out of range: " + name + " has " +
+                        std::to_string(fds.size()) + " faces",
                     "face indices count from 0 in the order of the mesh file");
     out = fl->faces;
     std::sort(out.begin(), out.end());
@@ -103,8 +107,7 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
     if (!CGAL::is_triangle_mesh(mesh))
       throw Error(ErrorCategory::invalid_mesh, "selection '" + sel + "': " + name + " is not a triangle mesh",
                   "segment selections need triangles; triangulate the mesh first");
-    if (fds.empty())
-      throw Error(ErrorCategory::empty_selection, "selection '" + sel + "': " + name + " has no faces");
+    if (fds.empty()) throw Error(ErrorCategory::empty_selection, "selection '" + sel + "': " + name + " has no faces");
     Progress progress(options.progress);
     const internal::Dense_index<FaceGraph, face_descriptor> fid(mesh, fds);
     std::vector<double> sdf(fid.size(), 0.0);

@@ -34,8 +34,7 @@ class Transform {
 
   /// Rotation by `degrees` (right-handed) about the axis through `centre` with direction
   /// (ax, ay, az), which need not be unit length but must not be zero.
-  static Transform rotation(double ax, double ay, double az, double degrees,
-                            std::array<double, 3> centre = {0, 0, 0}) {
+  static Transform rotation(double ax, double ay, double az, double degrees, std::array<double, 3> centre = {0, 0, 0}) {
     const double len = std::sqrt(ax * ax + ay * ay + az * az);
     if (!(len > 0) || !std::isfinite(len) || !std::isfinite(degrees))
       throw Error(ErrorCategory::invalid_argument, "rotation: the axis must be a non-zero finite vector");
@@ -62,9 +61,8 @@ class Transform {
     if (!(len > 0) || !std::isfinite(len))
       throw Error(ErrorCategory::invalid_argument, "mirror: the normal must be a non-zero finite vector");
     nx /= len, ny /= len, nz /= len;
-    const double r[9] = {1 - 2 * nx * nx, -2 * nx * ny,    -2 * nx * nz,
-                         -2 * ny * nx,    1 - 2 * ny * ny, -2 * ny * nz,
-                         -2 * nz * nx,    -2 * nz * ny,    1 - 2 * nz * nz};
+    const double r[9] = {1 - 2 * nx * nx, -2 * nx * ny, -2 * nx * nz, -2 * ny * nx,   1 - 2 * ny * ny,
+                         -2 * ny * nz,    -2 * nz * nx, -2 * nz * ny, 1 - 2 * nz * nz};
     return about(r, point);
   }
 
@@ -106,8 +104,7 @@ class Transform {
   /// The image of point p.
   std::array<double, 3> apply(const std::array<double, 3>& p) const {
     std::array<double, 3> q{};
-    for (int i = 0; i < 3; ++i)
-      q[i] = m_[4 * i] * p[0] + m_[4 * i + 1] * p[1] + m_[4 * i + 2] * p[2] + m_[4 * i + 3];
+    for (int i = 0; i < 3; ++i) q[i] = m_[4 * i] * p[0] + m_[4 * i + 1] * p[1] + m_[4 * i + 2] * p[2] + m_[4 * i + 3];
     return q;
   }
 
@@ -163,8 +160,8 @@ inline Transform parse_transform(std::string_view text) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t semi = text.find(';', start);
-    const std::string_view part = internal::trim(
-        text.substr(start, semi == std::string_view::npos ? std::string_view::npos : semi - start));
+    const std::string_view part =
+        internal::trim(text.substr(start, semi == std::string_view::npos ? std::string_view::npos : semi - start));
     start = (semi == std::string_view::npos) ? text.size() + 1 : semi + 1;
     if (part.empty()) continue;
     const std::size_t colon = part.find(':');

@@ -22,8 +22,7 @@ namespace graft::io {
 ///
 /// Two paths are the same file when they are equal after normalisation or when both exist and
 /// `std::filesystem::equivalent` says so (hard links, symlinks, `./a` vs `a`).
-inline void check_not_an_input(const std::filesystem::path& output,
-                               const std::vector<std::filesystem::path>& inputs) {
+inline void check_not_an_input(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path out_abs = fs::absolute(output, ec).lexically_normal();
@@ -33,8 +32,7 @@ inline void check_not_an_input(const std::filesystem::path& output,
     if (!same && fs::exists(output, ec) && fs::exists(in, ec)) same = fs::equivalent(output, in, ec);
     if (same)
       throw Error(ErrorCategory::io,
-                  "'" + output.string() + "': refusing to write over the input file '" +
-                      in.string() + "'",
+                  "'" + output.string() + "': refusing to write over the input file '" + in.string() + "'",
                   "choose another output path");
   }
 }
@@ -47,10 +45,8 @@ inline void check_not_an_input(const std::filesystem::path& output,
 /// `inputs` are the files the caller read: writing over one of them is refused (see
 /// check_not_an_input). `binary` opens the stream in binary mode.
 /// Thread-safe for distinct paths. Complexity: that of `write`, plus one rename.
-inline void write_file_atomically(const std::filesystem::path& path,
-                                  const std::function<void(std::ostream&)>& write,
-                                  const std::vector<std::filesystem::path>& inputs = {},
-                                  bool binary = false) {
+inline void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
+                                  const std::vector<std::filesystem::path>& inputs = {}, bool binary = false) {
   namespace fs = std::filesystem;
   check_not_an_input(path, inputs);
   std::error_code ec;
@@ -59,13 +55,12 @@ inline void write_file_atomically(const std::filesystem::path& path,
                 "give a file name for the output");
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec))
-    throw Error(ErrorCategory::io,
-                "'" + path.string() + "': the folder '" + dir.string() + "' does not exist",
+    throw Error(ErrorCategory::io, "'" + path.string() + "': the folder '" + dir.string() + "' does not exist",
                 "create the folder first or choose another output path");
 
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = dir / ("." + path.filename().string() + ".graft-tmp-" +
-                              std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  const fs::path tmp = dir / ("." + path.filename().string() + ".graft-tmp-" + std::to_string(::getpid()) + "-" +
+                              std::to_string(counter++));
   struct Remover {
     const fs::path& p;
     bool armed = true;
@@ -78,25 +73,23 @@ inline void write_file_atomically(const std::filesystem::path& path,
   } remover{tmp};
 
   {
-    std::ofstream os(tmp, binary ? std::ios::out | std::ios::binary | std::ios::trunc
-                                 : std::ios::out | std::ios::trunc);
+    std::ofstream os(tmp,
+                     binary ? std::ios::out | std::ios::binary | std::ios::trunc : std::ios::out | std::ios::trunc);
     if (!os)
-      throw Error(ErrorCategory::io,
-                  "'" + path.string() + "': cannot create a file in '" + dir.string() +
-                      "' (" + std::strerror(errno) + ")",
-                  "check that the folder is writable");
+      throw Error(
+          ErrorCategory::io,
+          "'" + path.string() + "': cannot create a file in '" + dir.string() + "' (" + std::strerror(errno) + ")",
+          "check that the folder is writable");
     write(os);
     os.flush();
     if (!os)
-      throw Error(ErrorCategory::io,
-                  "'" + path.string() + "': writing failed (" + std::strerror(errno) + ")",
+      throw Error(ErrorCategory::io, "'" + path.string() + "': writing failed (" + std::strerror(errno) + ")",
                   "check the free disk space");
   }
   fs::rename(tmp, path, ec);
   if (ec)
     throw Error(ErrorCategory::io,
-                "'" + path.string() + "': cannot move the finished file into place (" +
-                    ec.message() + ")",
+                "'" + path.string() + "': cannot move the finished file into place (" + ec.message() + ")",
                 "check that the output path is writable");
   remover.armed = false;
 }

@@ -33,15 +33,15 @@ struct ReadOptions {
 
 /// What read_mesh did to the file's contents on the way in.
 struct ReadReport {
-  std::string format;                   ///< "off", "obj", "ply" or "stl"
-  std::size_t file_points = 0;          ///< points in the file
-  std::size_t file_polygons = 0;        ///< polygons in the file
-  std::size_t merged_points = 0;        ///< exact duplicates merged into one
-  std::size_t removed_polygons = 0;     ///< degenerate (< 3 distinct corners) or repeated
-  std::size_t removed_points = 0;       ///< points used by no polygon
-  std::size_t split_points = 0;         ///< points duplicated to make the surface manifold
-  std::size_t reversed_polygons = 0;    ///< polygons turned to agree with their neighbours or to face outward
-  std::size_t triangulated_polygons = 0;///< polygons with more than three sides, split
+  std::string format;                     ///< "off", "obj", "ply" or "stl"
+  std::size_t file_points = 0;            ///< points in the file
+  std::size_t file_polygons = 0;          ///< polygons in the file
+  std::size_t merged_points = 0;          ///< exact duplicates merged into one
+  std::size_t removed_polygons = 0;       ///< degenerate (< 3 distinct corners) or repeated
+  std::size_t removed_points = 0;         ///< points used by no polygon
+  std::size_t split_points = 0;           ///< points duplicated to make the surface manifold
+  std::size_t reversed_polygons = 0;      ///< polygons turned to agree with their neighbours or to face outward
+  std::size_t triangulated_polygons = 0;  ///< polygons with more than three sides, split
   /// Per-face colours in the order of faces(mesh), when the file has them (PLY face
   /// red/green/blue properties, OFF per-face colours); empty otherwise.
   std::vector<Rgb> face_colors;
@@ -65,8 +65,7 @@ struct ReadReport {
 /// Requires: FaceGraph a model of CGAL's MutableFaceGraph and FaceListGraph whose points
 /// are constructible from three doubles. Complexity: O(n log n) in the file size.
 template <class FaceGraph>
-ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh,
-                     const ReadOptions& options = {});
+ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const ReadOptions& options = {});
 
 #if GRAFT_EXTERN_TEMPLATES
 extern template ReadReport read_mesh<SurfaceMesh>(const std::filesystem::path&, SurfaceMesh&, const ReadOptions&);

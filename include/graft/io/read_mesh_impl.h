@@ -54,8 +54,7 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   namespace fs = std::filesystem;
   const std::string name = "'" + path.string() + "'";
   std::error_code ec;
-  if (!fs::exists(path, ec))
-    throw Error(ErrorCategory::io, name + ": no such file", "check the path");
+  if (!fs::exists(path, ec)) throw Error(ErrorCategory::io, name + ": no such file", "check the path");
   if (fs::is_directory(path, ec))
     throw Error(ErrorCategory::io, name + " is a folder, not a mesh file", "give the path of a mesh file");
   const auto size = fs::file_size(path, ec);
@@ -66,45 +65,54 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   Soup s;
   std::vector<CGAL::IO::Color> colors;
   bool ok = false;
-  if (format == "off") {
-    ok = CGAL::IO::read_OFF(is, s.points, s.polygons,
-                            CGAL::parameters::face_color_output_iterator(std::back_inserter(colors))
-                                .verbose(false));
-  } else if (format == "obj") {
-    ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
-  } else if (format == "ply") {
-    std::vector<CGAL::IO::Color> vertex_colors;
-    ok = CGAL::IO::read_PLY(is, s.points, s.polygons, colors, vertex_colors, false);
-  } else if (format == "stl") {
-    // A binary STL is an 80-byte header, a 32-bit triangle count and 50 bytes per triangle.
-    // Check that before parsing, so that garbage is not taken for triangles.
-    char head[84] = {};
-    is.read(head, 84);
-    const bool ascii = std::string(head, head + std::min<std::size_t>(5, static_cast<std::size_t>(is.gcount()))) == "solid";
-    if (!ascii) {
-      std::uint32_t n = 0;
-      if (is.gcount() == 84)
-        n = static_cast<std::uint32_t>(static_cast<unsigned char>(head[80])) |
-            static_cast<std::uint32_t>(static_cast<unsigned char>(head[81])) << 8 |
-            static_cast<std::uint32_t>(static_cast<unsigned char>(head[82])) << 16 |
-            static_cast<std::uint32_t>(static_cast<unsigned char>(head[83])) << 24;
-      if (is.gcount() != 84 || size != 84 + 50ull * n)
-        throw Error(ErrorCategory::io,
-                    name + ": not a valid STL file (neither ASCII 'solid ...' nor a binary STL whose size matches its triangle count)",
-                    "the file may be truncated or not an STL file");
+  try {
+    if (format == "off") {
+      ok = CGAL::IO::read_OFF(is, s.points, s.polygons,
+                              CGAL::parameters::face_color_output_iterator(std::back_inserter(colors)).verbose(false));
+    } else if (format == "obj") {
+      ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
+    } else if (format == "ply") {
+      std::vector<CGAL::IO::Color> vertex_colors;
+      ok = CGAL::IO::read_PLY(is, s.points, s.polygons, colors, vertex_colors, false);
+    } else if (format == "stl") {
+      // A binary STL is an 80-byte header, a 32-bit triangle count and 50 bytes per triangle.
+      // Check that before parsing, so that garbage is not taken for triangles.
+      char head[84] = {};
+      is.read(head, 84);
+      const bool ascii =
+          std::string(head, head + std::min<std::size_t>(5, static_cast<std::size_t>(is.gcount()))) == "solid";
+      if (!ascii) {
+        std::uint32_t n = 0;
+        if (is.gcount() == 84)
+          n = static_cast<std::uint32_t>(static_cast<unsigned char>(head[80])) |
+              static_cast<std::uint32_t>(static_cast<unsigned char>(head[81])) << 8 |
+              static_cast<std::uint32_t>(static_cast<unsigned char>(head[82])) << 16 |
+              static_cast<std::uint32_t>(static_cast<unsigned char>(head[83])) << 24;
+        if (is.gcount() != 84 || size != 84 + 50ull * n)
+          throw Error(ErrorCategory::io,
+                      name +
+                          ": not a valid STL file (neither ASCII 'solid ...' nor a binary STL whose size matches its "
+                          "triangle count)",
+                      "the file may be truncated or not an STL file");
+      }
+      is.clear();
+      is.seekg(0);
+      std::vector<std::array<std::size_t, 3>> tris;
+      ok = CGAL::IO::read_STL(is, s.points, tris, CGAL::parameters::verbose(false));
+      s.polygons.reserve(tris.size());
+      for (const auto& t : tris) s.polygons.push_back({t[0], t[1], t[2]});
+    } else {
+      throw Error(ErrorCategory::io, name + ": unknown mesh format '." + format + "'",
+                  "use a file ending in .off, .obj, .ply or .stl");
     }
-    is.clear();
-    is.seekg(0);
-    std::vector<std::array<std::size_t, 3>> tris;
-    ok = CGAL::IO::read_STL(is, s.points, tris, CGAL::parameters::verbose(false));
-    s.polygons.reserve(tris.size());
-    for (const auto& t : tris) s.polygons.push_back({t[0], t[1], t[2]});
-  } else {
-    throw Error(ErrorCategory::io, name + ": unknown mesh format '." + format + "'",
-                "use a file ending in .off, .obj, .ply or .stl");
+  } catch (const std::bad_alloc&) {
+    // CGAL's readers reserve what the header announces: a corrupt count ends here.
+    throw Error(ErrorCategory::io, name + ": its header announces more elements than memory can hold",
+                "the file is corrupt or truncated");
   }
   if (!ok)
-    throw Error(ErrorCategory::io, name + ": cannot parse it as " + upper(format) + " (truncated, or not " + upper(format) + ")",
+    throw Error(ErrorCategory::io,
+                name + ": cannot parse it as " + upper(format) + " (truncated, or not " + upper(format) + ")",
                 "check the file, e.g. by opening it in MeshLab");
   if (colors.size() == s.polygons.size() && !colors.empty()) {
     s.colors.reserve(colors.size());
@@ -194,9 +202,8 @@ inline void repair_soup(Soup& s, ReadReport& report) {
     }
     std::vector<std::size_t> order_p(polys.size());
     std::iota(order_p.begin(), order_p.end(), 0);
-    std::sort(order_p.begin(), order_p.end(), [&](std::size_t a, std::size_t b) {
-      return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
-    });
+    std::sort(order_p.begin(), order_p.end(),
+              [&](std::size_t a, std::size_t b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
     std::vector<char> repeated(polys.size(), 0);
     for (std::size_t k = 1; k < order_p.size(); ++k)
       if (keys[order_p[k]] == keys[order_p[k - 1]]) repeated[order_p[k]] = 1;
@@ -283,12 +290,12 @@ inline bool is_oriented_manifold(const Soup& s, const std::vector<Soup_edge>& ed
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i + 1;
     while (j < edges.size() && edges[j].a == edges[i].a && edges[j].b == edges[i].b) ++j;
-    if (j - i > 2) return false;                                            // non-manifold edge
+    if (j - i > 2) return false;  // non-manifold edge
     if (j - i == 2) {
       const Soup_edge &x = edges[i], &y = edges[i + 1];
-      if (x.forward == y.forward) return false;                             // inconsistent orientation
-      corners.unite(corner(x.f, x.k), corner(y.f, y.k + 1));                 // at x's start
-      corners.unite(corner(x.f, x.k + 1), corner(y.f, y.k));                 // at x's end
+      if (x.forward == y.forward) return false;               // inconsistent orientation
+      corners.unite(corner(x.f, x.k), corner(y.f, y.k + 1));  // at x's start
+      corners.unite(corner(x.f, x.k + 1), corner(y.f, y.k));  // at x's end
     }
     i = j;
   }
@@ -296,8 +303,10 @@ inline bool is_oriented_manifold(const Soup& s, const std::vector<Soup_edge>& ed
   for (std::size_t f = 0; f < s.polygons.size(); ++f)
     for (std::size_t k = 0; k < s.polygons[f].size(); ++k) {
       const std::size_t v = s.polygons[f][k], r = corners.find(corner(f, k));
-      if (fan[v] == static_cast<std::size_t>(-1)) fan[v] = r;
-      else if (fan[v] != r) return false;                                   // two fans at one point
+      if (fan[v] == static_cast<std::size_t>(-1))
+        fan[v] = r;
+      else if (fan[v] != r)
+        return false;  // two fans at one point
     }
   return true;
 }
@@ -305,8 +314,7 @@ inline bool is_oriented_manifold(const Soup& s, const std::vector<Soup_edge>& ed
 /// Reverses every closed component of a consistently oriented manifold soup whose signed
 /// volume is negative, so that closed surfaces face outward. Open components are left as they
 /// are (there is no inside to face away from). Toggles `flipped[f]` for each reversed polygon.
-inline void orient_closed_components_outward(Soup& s, const std::vector<Soup_edge>& edges,
-                                             std::vector<char>& flipped) {
+inline void orient_closed_components_outward(Soup& s, const std::vector<Soup_edge>& edges, std::vector<char>& flipped) {
   const std::size_t n = s.polygons.size();
   Disjoint_sets components(n);
   std::vector<char> open(n, 0);
@@ -330,7 +338,8 @@ inline void orient_closed_components_outward(Soup& s, const std::vector<Soup_edg
       const auto& b = s.points[p[k]];
       const auto& c = s.points[p[k + 1]];
       volume[r] += (a.x() * (b.y() * c.z() - b.z() * c.y()) - a.y() * (b.x() * c.z() - b.z() * c.x()) +
-                    a.z() * (b.x() * c.y() - b.y() * c.x())) / 6.0;
+                    a.z() * (b.x() * c.y() - b.y() * c.x())) /
+                   6.0;
     }
   }
   for (std::size_t f = 0; f < n; ++f) {
@@ -395,8 +404,7 @@ ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const R
     internal::orient_closed_components_outward(s, edges, flipped);
     report.reversed_polygons = static_cast<std::size_t>(std::count(flipped.begin(), flipped.end(), 1));
   } else if (!internal::is_oriented_manifold(s, internal::sorted_edges(s))) {
-    throw Error(ErrorCategory::invalid_mesh,
-                name + ": its polygons do not form a consistently oriented manifold mesh",
+    throw Error(ErrorCategory::invalid_mesh, name + ": its polygons do not form a consistently oriented manifold mesh",
                 "read it with orientation repair on (the default)");
   }
 
@@ -417,7 +425,8 @@ ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const R
                   "they may be degenerate or far from planar; triangulate the file in a mesh editor");
   }
   if (!CGAL::is_valid_polygon_mesh(sm))
-    throw Error(ErrorCategory::internal, name + ": the mesh built from the file is not valid", "please report this file");
+    throw Error(ErrorCategory::internal, name + ": the mesh built from the file is not valid",
+                "please report this file");
 
   if constexpr (std::is_same_v<FaceGraph, SurfaceMesh>) {
     if (has_colors)

@@ -69,8 +69,8 @@ void write_mesh(const std::filesystem::path& path, const FaceGraph& mesh, const 
   const bool colored = !options.face_colors.empty();
   if (colored && options.face_colors.size() != a.faces.size())
     throw Error(ErrorCategory::invalid_argument,
-                "'" + path.string() + "': " + std::to_string(options.face_colors.size()) +
-                    " face colours given for " + std::to_string(a.faces.size()) + " faces");
+                "'" + path.string() + "': " + std::to_string(options.face_colors.size()) + " face colours given for " +
+                    std::to_string(a.faces.size()) + " faces");
 
   auto text = [&](std::ostream& os) {
     os << std::setprecision(std::numeric_limits<double>::max_digits10);

@@ -124,8 +124,7 @@ void write_png(const Image& image, const std::filesystem::path& path,
                const std::vector<std::filesystem::path>& inputs = {});
 
 /// render() then write_png(); the same preconditions and failures as both.
-void render_png(const std::vector<RenderMesh>& meshes, const RenderOptions& options,
-                const std::filesystem::path& path,
+void render_png(const std::vector<RenderMesh>& meshes, const RenderOptions& options, const std::filesystem::path& path,
                 const std::vector<std::filesystem::path>& inputs = {});
 
 }  // namespace graft::render

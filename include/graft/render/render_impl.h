@@ -97,17 +97,21 @@ struct Camera {
 
 inline Camera camera_for(View view) {
   switch (view) {
-    case View::front: return {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    case View::side: return {{0, 0, -1}, {0, 1, 0}, {1, 0, 0}};
-    case View::top: return {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
-    case View::iso: break;
+    case View::front:
+      return {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    case View::side:
+      return {{0, 0, -1}, {0, 1, 0}, {1, 0, 0}};
+    case View::top:
+      return {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
+    case View::iso:
+      break;
   }
   const Vec3 toward = normalised({1, 1, 1});
   const Vec3 up = normalised({-1, 2, -1});
   return {cross(up, toward), up, toward};
 }
 
-constexpr int fixed_bits = 8;                     // sub-sample precision of vertex positions
+constexpr int fixed_bits = 8;  // sub-sample precision of vertex positions
 constexpr std::int64_t fixed_one = std::int64_t{1} << fixed_bits;
 constexpr std::int64_t fixed_half = fixed_one / 2;
 constexpr std::uint32_t skip_face = 0x80000000u;  // flag in a packed face colour
@@ -144,15 +148,12 @@ inline bool top_left(std::int64_t dx, std::int64_t dy) { return dy < 0 || (dy ==
 
 /// Draws one triangle into the band of sample rows [band_y0, band_y1) of a buffer `w` samples
 /// wide. `edge_half` > 0 draws samples within that many samples of an edge in `edge_color`.
-inline void raster_triangle(std::int64_t x0, std::int64_t y0, float z0, std::int64_t x1,
-                            std::int64_t y1, float z1, std::int64_t x2, std::int64_t y2,
-                            float z2, std::uint32_t color, std::uint32_t edge_color,
-                            double edge_half, int w, int band_y0, int band_y1,
-                            std::uint32_t* colors, float* depths) {
+inline void raster_triangle(std::int64_t x0, std::int64_t y0, float z0, std::int64_t x1, std::int64_t y1, float z1,
+                            std::int64_t x2, std::int64_t y2, float z2, std::uint32_t color, std::uint32_t edge_color,
+                            double edge_half, int w, int band_y0, int band_y1, std::uint32_t* colors, float* depths) {
   const std::int64_t min_y = std::min({y0, y1, y2}), max_y = std::max({y0, y1, y2});
   const std::int64_t iy0 = std::max<std::int64_t>(ceil_div(min_y - fixed_half, fixed_one), band_y0);
-  const std::int64_t iy1 =
-      std::min<std::int64_t>(floor_div(max_y - fixed_half, fixed_one), band_y1 - 1);
+  const std::int64_t iy1 = std::min<std::int64_t>(floor_div(max_y - fixed_half, fixed_one), band_y1 - 1);
   if (iy0 > iy1) return;
   const std::int64_t min_x = std::min({x0, x1, x2}), max_x = std::max({x0, x1, x2});
   const std::int64_t ix0 = std::max<std::int64_t>(ceil_div(min_x - fixed_half, fixed_one), 0);
@@ -184,14 +185,12 @@ inline void raster_triangle(std::int64_t x0, std::int64_t y0, float z0, std::int
     e_dx[k] = static_cast<double>(step_x[k]);
     e_dy[k] = static_cast<double>(step_y[k]);
     row[k] = e - (top_left(dx, dy) ? 0 : 1);
-    thresh[k] = edge_half > 0
-                    ? static_cast<std::int64_t>(edge_half * static_cast<double>(fixed_one) *
-                                                std::sqrt(static_cast<double>(dx * dx + dy * dy)))
-                    : std::numeric_limits<std::int64_t>::min();
+    thresh[k] = edge_half > 0 ? static_cast<std::int64_t>(edge_half * static_cast<double>(fixed_one) *
+                                                          std::sqrt(static_cast<double>(dx * dx + dy * dy)))
+                              : std::numeric_limits<std::int64_t>::min();
   }
   const double inv_area = 1.0 / static_cast<double>(area);
-  const double dz0 = static_cast<double>(z0), dz1 = static_cast<double>(z1),
-               dz2 = static_cast<double>(z2);
+  const double dz0 = static_cast<double>(z0), dz1 = static_cast<double>(z1), dz2 = static_cast<double>(z2);
   double z_row = (e_start[0] * dz0 + e_start[1] * dz1 + e_start[2] * dz2) * inv_area;
   const double z_dx = (e_dx[0] * dz0 + e_dx[1] * dz1 + e_dx[2] * dz2) * inv_area;
   const double z_dy = (e_dy[0] * dz0 + e_dy[1] * dz1 + e_dy[2] * dz2) * inv_area;
@@ -208,8 +207,7 @@ inline void raster_triangle(std::int64_t x0, std::int64_t y0, float z0, std::int
         const float zf = static_cast<float>(z);
         if (zf > drow[ix]) {
           drow[ix] = zf;
-          crow[ix] =
-              (edges && (a < thresh[0] || b < thresh[1] || c < thresh[2])) ? edge_color : color;
+          crow[ix] = (edges && (a < thresh[0] || b < thresh[1] || c < thresh[2])) ? edge_color : color;
         }
       }
       a += step_x[0];
@@ -230,10 +228,14 @@ inline std::string mesh_name(std::size_t m) { return "render: mesh " + std::to_s
 
 const char* to_string(View view) noexcept {
   switch (view) {
-    case View::front: return "front";
-    case View::side: return "side";
-    case View::top: return "top";
-    case View::iso: return "iso";
+    case View::front:
+      return "front";
+    case View::side:
+      return "side";
+    case View::top:
+      return "top";
+    case View::iso:
+      return "iso";
   }
   return "unknown";
 }
@@ -241,8 +243,7 @@ const char* to_string(View view) noexcept {
 View parse_view(const std::string& name) {
   for (View v : {View::front, View::side, View::top, View::iso})
     if (name == to_string(v)) return v;
-  throw Error(ErrorCategory::invalid_argument, "unknown view '" + name + "'",
-              "valid views are: front, side, top, iso");
+  throw Error(ErrorCategory::invalid_argument, "unknown view '" + name + "'", "valid views are: front, side, top, iso");
 }
 
 Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options) {
@@ -264,9 +265,8 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
     triangle_count += mesh.triangles.size();
     if (!mesh.face_colors.empty() && mesh.face_colors.size() != mesh.triangles.size())
       throw Error(ErrorCategory::invalid_argument,
-                  detail::mesh_name(m) + " has " + std::to_string(mesh.face_colors.size()) +
-                      " face colours for " + std::to_string(mesh.triangles.size()) +
-                      " triangles",
+                  detail::mesh_name(m) + " has " + std::to_string(mesh.face_colors.size()) + " face colours for " +
+                      std::to_string(mesh.triangles.size()) + " triangles",
                   "give one colour per triangle, or none");
     for (std::size_t i = 0; i < mesh.points.size(); ++i) {
       const Vec3& p = mesh.points[i];
@@ -282,9 +282,8 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
       for (std::uint32_t v : mesh.triangles[t]) {
         if (v >= n)
           throw Error(ErrorCategory::invalid_argument,
-                      detail::mesh_name(m) + ": triangle " + std::to_string(t) +
-                          " uses vertex index " + std::to_string(v) + " but the mesh has " +
-                          std::to_string(n) + " points",
+                      detail::mesh_name(m) + ": triangle " + std::to_string(t) + " uses vertex index " +
+                          std::to_string(v) + " but the mesh has " + std::to_string(n) + " points",
                       "vertex indices must be smaller than the number of points");
         used[m][v] = 1;
       }
@@ -301,8 +300,7 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
     for (std::size_t i = 0; i < meshes[m].points.size(); ++i) {
       if (!used[m][i]) continue;
       const Vec3& p = meshes[m].points[i];
-      const double s[3] = {detail::dot(p, cam.right), detail::dot(p, cam.up),
-                           detail::dot(p, cam.toward)};
+      const double s[3] = {detail::dot(p, cam.right), detail::dot(p, cam.up), detail::dot(p, cam.toward)};
       for (int k = 0; k < 3; ++k) {
         lo[k] = std::min(lo[k], s[k]);
         hi[k] = std::max(hi[k], s[k]);
@@ -312,8 +310,7 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
   const double depth_extent = hi[2] - lo[2];
   if (!std::isfinite(extent) || !std::isfinite(depth_extent))
     throw Error(ErrorCategory::invalid_argument,
-                "render: the coordinates are too large to frame (their differences overflow)",
-                "scale the model down");
+                "render: the coordinates are too large to frame (their differences overflow)", "scale the model down");
   const int ss = options.supersample;
   const int w = options.size * ss;  // samples per side
   const double ws = static_cast<double>(w);
@@ -344,17 +341,14 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
       const Vec3& p = mesh.points[i];
       const double sx = 0.5 * ws + (detail::dot(p, cam.right) - centre[0]) * scale;
       const double sy = 0.5 * ws - (detail::dot(p, cam.up) - centre[1]) * scale;
-      const double fx = std::clamp(std::floor(sx * static_cast<double>(detail::fixed_one) + 0.5),
-                                   0.0, fixed_max);
-      const double fy = std::clamp(std::floor(sy * static_cast<double>(detail::fixed_one) + 0.5),
-                                   0.0, fixed_max);
+      const double fx = std::clamp(std::floor(sx * static_cast<double>(detail::fixed_one) + 0.5), 0.0, fixed_max);
+      const double fy = std::clamp(std::floor(sy * static_cast<double>(detail::fixed_one) + 0.5), 0.0, fixed_max);
       sm.x[i] = static_cast<std::int32_t>(fx);
       sm.y[i] = static_cast<std::int32_t>(fy);
       sm.z[i] = static_cast<float>((detail::dot(p, cam.toward) - centre[2]) * depth_scale);
     }
     sm.face.resize(mesh.triangles.size());
-    const std::uint32_t base =
-        detail::pack(mesh.color.r, mesh.color.g, mesh.color.b);
+    const std::uint32_t base = detail::pack(mesh.color.r, mesh.color.g, mesh.color.b);
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
       const auto& tri = mesh.triangles[t];
       const Vec3& p0 = mesh.points[tri[0]];
@@ -379,10 +373,9 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
       for (auto& c : normal) c /= len;
       double intensity = detail::ambient + detail::diffuse * std::abs(detail::dot(normal, light));
       if (detail::dot(normal, cam.toward) < 0) intensity *= detail::back_factor;
-      const std::uint32_t c =
-          mesh.face_colors.empty()
-              ? base
-              : detail::pack(mesh.face_colors[t].r, mesh.face_colors[t].g, mesh.face_colors[t].b);
+      const std::uint32_t c = mesh.face_colors.empty()
+                                  ? base
+                                  : detail::pack(mesh.face_colors[t].r, mesh.face_colors[t].g, mesh.face_colors[t].b);
       sm.face[t] = detail::scaled(c, intensity);
     }
   }
@@ -390,15 +383,13 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
   // Rasterize band by band, and box-filter each band into the image.
   Image image;
   image.width = image.height = options.size;
-  image.rgb.assign(static_cast<std::size_t>(options.size) * static_cast<std::size_t>(options.size) * 3,
-                   0);
+  image.rgb.assign(static_cast<std::size_t>(options.size) * static_cast<std::size_t>(options.size) * 3, 0);
   const std::size_t wz = static_cast<std::size_t>(w);
   int band_rows = static_cast<int>(std::min<std::size_t>(detail::band_samples / wz, wz));
   band_rows = std::max(ss, band_rows / ss * ss);
   std::vector<std::uint32_t> colors(static_cast<std::size_t>(band_rows) * wz);
   std::vector<float> depths(colors.size());
-  const std::uint32_t background =
-      detail::pack(options.background.r, options.background.g, options.background.b);
+  const std::uint32_t background = detail::pack(options.background.r, options.background.g, options.background.b);
   const double edge_half = options.edges ? 0.5 * ss : 0.0;
   const unsigned n_samples = static_cast<unsigned>(ss * ss);
 
@@ -415,30 +406,25 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
         const std::uint32_t color = sm.face[t];
         if (color & detail::skip_face) continue;
         const std::uint32_t a = tris[t][0], b = tris[t][1], c = tris[t][2];
-        detail::raster_triangle(sm.x[a], sm.y[a], sm.z[a], sm.x[b], sm.y[b], sm.z[b], sm.x[c],
-                                sm.y[c], sm.z[c], color,
-                                options.edges ? detail::scaled(color, detail::edge_factor) : color,
-                                edge_half, w, band_y0, band_y1, colors.data(), depths.data());
+        detail::raster_triangle(sm.x[a], sm.y[a], sm.z[a], sm.x[b], sm.y[b], sm.z[b], sm.x[c], sm.y[c], sm.z[c], color,
+                                options.edges ? detail::scaled(color, detail::edge_factor) : color, edge_half, w,
+                                band_y0, band_y1, colors.data(), depths.data());
       }
     }
     for (int oy = band_y0 / ss; oy < band_y1 / ss; ++oy) {
-      std::uint8_t* out = image.rgb.data() + static_cast<std::size_t>(oy) *
-                                                 static_cast<std::size_t>(options.size) * 3;
-      const std::uint32_t* in =
-          colors.data() + static_cast<std::size_t>(oy * ss - band_y0) * wz;
+      std::uint8_t* out = image.rgb.data() + static_cast<std::size_t>(oy) * static_cast<std::size_t>(options.size) * 3;
+      const std::uint32_t* in = colors.data() + static_cast<std::size_t>(oy * ss - band_y0) * wz;
       for (int ox = 0; ox < options.size; ++ox) {
         unsigned sum[3] = {0, 0, 0};
         for (int dy = 0; dy < ss; ++dy) {
-          const std::uint32_t* s = in + static_cast<std::size_t>(dy) * wz +
-                                   static_cast<std::size_t>(ox * ss);
+          const std::uint32_t* s = in + static_cast<std::size_t>(dy) * wz + static_cast<std::size_t>(ox * ss);
           for (int dx = 0; dx < ss; ++dx) {
             sum[0] += s[dx] & 0xffu;
             sum[1] += (s[dx] >> 8) & 0xffu;
             sum[2] += (s[dx] >> 16) & 0xffu;
           }
         }
-        for (int k = 0; k < 3; ++k)
-          out[ox * 3 + k] = static_cast<std::uint8_t>((sum[k] + n_samples / 2) / n_samples);
+        for (int k = 0; k < 3; ++k) out[ox * 3 + k] = static_cast<std::uint8_t>((sum[k] + n_samples / 2) / n_samples);
       }
     }
   }
@@ -446,19 +432,17 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
 }
 
 void write_png(const Image& image, const std::filesystem::path& path,
-                      const std::vector<std::filesystem::path>& inputs) {
+               const std::vector<std::filesystem::path>& inputs) {
   if (image.width <= 0 || image.height <= 0 ||
-      image.rgb.size() != static_cast<std::size_t>(image.width) *
-                              static_cast<std::size_t>(image.height) * 3)
+      image.rgb.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3)
     throw Error(ErrorCategory::invalid_argument,
-                "write_png: the image is " + std::to_string(image.width) + " x " +
-                    std::to_string(image.height) + " pixels with " +
-                    std::to_string(image.rgb.size()) + " bytes of RGB data",
+                "write_png: the image is " + std::to_string(image.width) + " x " + std::to_string(image.height) +
+                    " pixels with " + std::to_string(image.rgb.size()) + " bytes of RGB data",
                 "the image must be non-empty with width * height * 3 bytes");
   if ((static_cast<long long>(image.width) * 3 + 1) * image.height > INT_MAX)
     throw Error(ErrorCategory::resource_limit,
-                "write_png: the image (" + std::to_string(image.width) + " x " +
-                    std::to_string(image.height) + ") is too large for the PNG encoder",
+                "write_png: the image (" + std::to_string(image.width) + " x " + std::to_string(image.height) +
+                    ") is too large for the PNG encoder",
                 "render a smaller image");
   io::check_not_an_input(path, inputs);
 
@@ -469,11 +453,9 @@ void write_png(const Image& image, const std::filesystem::path& path,
     const auto* bytes = static_cast<const unsigned char*>(data);
     out->insert(out->end(), bytes, bytes + size);
   };
-  if (!stbi_write_png_to_func(sink, &png, image.width, image.height, 3, image.rgb.data(),
-                              image.width * 3))
+  if (!stbi_write_png_to_func(sink, &png, image.width, image.height, 3, image.rgb.data(), image.width * 3))
     throw Error(ErrorCategory::resource_limit,
-                "write_png: '" + path.string() + "': PNG encoding failed (out of memory)",
-                "render a smaller image");
+                "write_png: '" + path.string() + "': PNG encoding failed (out of memory)", "render a smaller image");
   io::write_file_atomically(
       path,
       [&](std::ostream& os) {
@@ -482,9 +464,8 @@ void write_png(const Image& image, const std::filesystem::path& path,
       inputs, true);
 }
 
-void render_png(const std::vector<RenderMesh>& meshes, const RenderOptions& options,
-                       const std::filesystem::path& path,
-                       const std::vector<std::filesystem::path>& inputs) {
+void render_png(const std::vector<RenderMesh>& meshes, const RenderOptions& options, const std::filesystem::path& path,
+                const std::vector<std::filesystem::path>& inputs) {
   io::check_not_an_input(path, inputs);  // fail before the (possibly long) render
   write_png(render(meshes, options), path, inputs);
 }

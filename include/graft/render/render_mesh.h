@@ -20,8 +20,8 @@ RenderMesh to_render_mesh(const FaceGraph& mesh, const std::vector<Rgb>& face_co
                           Rgb color = Rgb{200, 200, 205}) {
   const std::size_t nf = static_cast<std::size_t>(std::distance(faces(mesh).begin(), faces(mesh).end()));
   if (!face_colors.empty() && face_colors.size() != nf)
-    throw Error(ErrorCategory::invalid_argument, std::to_string(face_colors.size()) + " face colours for " +
-                                                      std::to_string(nf) + " faces");
+    throw Error(ErrorCategory::invalid_argument,
+                std::to_string(face_colors.size()) + " face colours for " + std::to_string(nf) + " faces");
   graft::internal::Mesh_arrays a = graft::internal::to_arrays(mesh);
   RenderMesh out;
   out.color = color;

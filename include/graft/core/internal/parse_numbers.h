@@ -29,7 +29,8 @@ inline std::vector<double> parse_numbers(std::string_view list, std::string_view
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = list.find(',', start);
-    const std::string field(trim(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    const std::string field(
+        trim(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     char* end = nullptr;
     errno = 0;
     const double v = field.empty() ? 0.0 : std::strtod(field.c_str(), &end);
@@ -46,14 +47,13 @@ inline std::vector<double> parse_numbers(std::string_view list, std::string_view
 
 /// parse_numbers, then checks that there are exactly one of the allowed counts.
 inline std::vector<double> parse_numbers(std::string_view list, std::string_view context,
-                                         std::initializer_list<std::size_t> allowed,
-                                         std::string_view expected_form) {
+                                         std::initializer_list<std::size_t> allowed, std::string_view expected_form) {
   std::vector<double> v = parse_numbers(list, context);
   for (std::size_t n : allowed)
     if (v.size() == n) return v;
-  throw Error(ErrorCategory::invalid_argument,
-              "'" + std::string(context) + "': expected " + std::string(expected_form) + ", got " +
-                  std::to_string(v.size()) + " number" + (v.size() == 1 ? "" : "s"));
+  throw Error(ErrorCategory::invalid_argument, "'" + std::string(context) + "': expected " +
+                                                   std::string(expected_form) + ", got " + std::to_string(v.size()) +
+                                                   " number" + (v.size() == 1 ? "" : "s"));
 }
 
 }  // namespace graft::internal
