@@ -64,6 +64,7 @@ fails_cleanly empty "empty.off" info "$tmp/empty.off"
 for f in garbage.ply garbage.stl garbage.off truncated.off points.off huge.off index.off nan.ply inf.ply; do
   fails_cleanly "bad_$f" "$f" info "$tmp/$f"
 done
+fails_cleanly huge_counts "more than a file of" info "$tmp/huge.off"
 printf '1 2 3\n' >"$tmp/cloud.xyz"
 fails_cleanly unknown_format "unknown mesh format" info "$tmp/cloud.xyz"
 fails_cleanly no_args "graft --help" info
@@ -99,6 +100,30 @@ if run transform 0 transform "$data/head.off" -t "rotate:0,1,0,90;translate:1,0,
   if grep -q '"matrix"' "$tmp/moved.json"; then ok; else ko "transform json has no matrix"; fi
   if run info_moved 0 info "$tmp/moved.ply"; then has info_moved out "border_loops: 3"; fi
 fi
+# --- align: a moved copy goes back where it came from ---
+max_vertex_gap() {  # max_vertex_gap A.off B.off : largest coordinate difference of same-index vertices
+  awk 'FNR == 1 { file++; next }
+       FNR == 2 { if (file == 1) n = $1; next }
+       FNR <= n + 2 { for (i = 1; i <= 3; i++) if (file == 1) v[FNR, i] = $i; else { d = $i - v[FNR, i]; if (d < 0) d = -d; if (d > m) m = d } }
+       END { printf "%.9f\n", m + 0 }' "$1" "$2"
+}
+if run align_prep 0 transform "$data/camel.off" -t "rotate:1,2,3,140;translate:0.3,-0.2,0.5" -o "$tmp/camel_moved.off" &&
+   run align_ref 0 transform "$data/camel.off" -t "scale:1" -o "$tmp/camel_ref.off" &&
+   run align_head 0 select "$data/camel.off" --select "sphere:0,0.39,0.5,0.2" --faces-out "$tmp/head_faces.txt"; then
+  if run align 0 align "$tmp/camel_ref.off" "$tmp/camel_moved.off" --part-a "faces:$tmp/head_faces.txt" \
+       --part-b "faces:$tmp/head_faces.txt" -o "$tmp/camel_back.off" --json "$tmp/align.json"; then
+    has align out "converged: true"
+    gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_back.off")
+    if awk -v g="$gap" 'BEGIN { exit !(g < 0.002) }'; then ok; else ko "align: aligned copy is $gap away from the original"; fi
+    if grep -q '"matrix"' "$tmp/align.json" && grep -q '"converged": true' "$tmp/align.json"; then ok; else ko "align json lacks matrix/converged"; fi
+  fi
+  if run align_whole 0 align "$tmp/camel_ref.off" "$tmp/camel_moved.off" -o "$tmp/camel_back2.off"; then
+    gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_back2.off")
+    if awk -v g="$gap" 'BEGIN { exit !(g < 0.002) }'; then ok; else ko "align (whole): aligned copy is $gap away"; fi
+  fi
+fi
+fails_cleanly align_empty_part "selects no face" align "$data/camel.off" "$data/head.off" --part-a sphere:100,100,100,0.1
+fails_cleanly align_overwrite "refusing to write over the input" align "$tmp/camel_ref.off" "$tmp/camel_moved.off" -o "$tmp/camel_moved.off"
 if run help 0 --help; then has help out "info"; fi
 
 echo "cli: $passed passed, $failed failed"

@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include <graft/core/selection.h>
+#include <graft/registration/align.h>
 #include <graft/core/transform_mesh.h>
 #include <graft/io/atomic_file.h>
 #include <graft/io/write_mesh.h>
@@ -10,6 +11,7 @@
 #include <graft/render/render_mesh.h>
 
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -293,6 +295,79 @@ void add_transform(CLI::App& app, int& status) {
       write_json(a->json, j, inputs);
     }
     status = 0;
+  });
+}
+
+void add_align(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("align", "Place mesh B so that a part of it lies on a part of mesh A (PCA, then ICP)");
+  struct Args {
+    std::string a, b, part_a, part_b, out, json;
+    bool scale = false, mirror = false;
+  };
+  auto x = std::make_shared<Args>();
+  cmd->add_option("A", x->a, "the fixed mesh")->required();
+  cmd->add_option("B", x->b, "the mesh to move")->required();
+  cmd->add_option("--part-a", x->part_a, "selection on A (default: all of A)");
+  cmd->add_option("--part-b", x->part_b, "selection on B (default: all of B)");
+  cmd->add_flag("--scale", x->scale, "also find a uniform scale");
+  cmd->add_flag("--allow-mirror", x->mirror, "also try mirrored placements");
+  cmd->add_option("-o,--output", x->out, "write B moved by the transform (.off .obj .ply)");
+  add_json_option(cmd, x->json);
+  cmd->callback([x, &status] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto sel_a =
+        x->part_a.empty() ? std::optional<Selection>() : std::optional<Selection>(parse_selection(x->part_a));
+    const auto sel_b =
+        x->part_b.empty() ? std::optional<Selection>() : std::optional<Selection>(parse_selection(x->part_b));
+    LoadedMesh a = load(x->a), b = load(x->b);
+    std::vector<std::filesystem::path> inputs{a.path, b.path};
+    for (const auto* sel : {&sel_a, &sel_b})
+      if (*sel)
+        if (auto* fl = std::get_if<FaceListSelection>(&**sel)) inputs.emplace_back(fl->source);
+    check_outputs({x->out, x->json}, inputs);
+    SelectionOptions so;
+    so.progress = terminal_progress();
+    const auto pa = sel_a ? select_faces(a.mesh, *sel_a, so, "A '" + x->a + "'") : std::vector<std::size_t>{};
+    const auto pb = sel_b ? select_faces(b.mesh, *sel_b, so, "B '" + x->b + "'") : std::vector<std::size_t>{};
+    AlignOptions opt;
+    opt.with_scale = x->scale;
+    opt.allow_mirror = x->mirror;
+    opt.progress = terminal_progress();
+    const AlignResult r = align_parts(a.mesh, pa, b.mesh, pb, opt);
+    const auto m4 = r.transform.matrix4();
+    for (int i = 0; i < 4; ++i) {
+      for (int c = 0; c < 4; ++c) std::printf("%s% .12g", c ? " " : "", m4[4 * i + c]);
+      std::printf("\n");
+    }
+    std::printf("rms: %.9g\ninlier_fraction: %.6f\niterations: %d\nconverged: %s\nscale: %.9g\nmirrored: %s\n", r.rms,
+                r.fitness, r.iterations, r.converged ? "true" : "false", r.scale, r.mirrored ? "true" : "false");
+    if (!x->out.empty()) {
+      transform_mesh(b.mesh, r.transform);
+      WriteOptions wo;
+      wo.inputs = inputs;
+      wo.face_colors = b.read.face_colors;
+      write_mesh(x->out, b.mesh, wo);
+      std::cout << "wrote " << x->out << "\n";
+    }
+    if (!x->json.empty()) {
+      Json j;
+      j["a"] = x->a;
+      j["b"] = x->b;
+      j["matrix"] = m4;
+      j["rms"] = r.rms;
+      j["inlier_fraction"] = r.fitness;
+      j["iterations"] = r.iterations;
+      j["converged"] = r.converged;
+      j["scale"] = r.scale;
+      j["mirrored"] = r.mirrored;
+      j["hypotheses"] = r.hypotheses;
+      j["ms_pca"] = 1e3 * r.seconds_pca;
+      j["ms_coarse"] = 1e3 * r.seconds_coarse;
+      j["ms_fine"] = 1e3 * r.seconds_fine;
+      j["seconds"] = seconds_since(t0);
+      write_json(x->json, j, inputs);
+    }
+    status = r.cancelled ? 1 : 0;
   });
 }
 

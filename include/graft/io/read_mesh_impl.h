@@ -21,6 +21,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <numeric>
 #include <type_traits>
 #include <unordered_map>
@@ -49,6 +50,37 @@ struct Soup {
   std::vector<Rgb> colors;  // one per polygon, or empty
 };
 
+/// Checks an OFF header's vertex and face counts against the file size before CGAL's reader
+/// reserves memory for them: a corrupt count must not allocate gigabytes. Leaves `is` at the
+/// start. Headers it does not understand are left to CGAL.
+inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::string& name) {
+  std::string word;
+  is >> word;
+  const bool off_keyword = word.find("OFF") != std::string::npos;
+  const std::streampos after = is.tellg();
+  std::string next;
+  is >> next;
+  if (next == "BINARY") {  // binary OFF: CGAL checks it as it reads
+    is.clear();
+    is.seekg(0);
+    return;
+  }
+  is.clear();
+  is.seekg(after);
+  while (is >> std::ws && is.peek() == '#') is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  unsigned long long v = 0, f = 0;
+  if (off_keyword && (is >> v >> f)) {
+    // At least "x y z\n" (6 bytes) per vertex and "3 a b c\n" (8 bytes) per face.
+    if (v > size / 6 || f > size / 8 || 6 * v + 8 * f > size)
+      throw Error(ErrorCategory::io,
+                  name + ": its header announces " + std::to_string(v) + " vertices and " + std::to_string(f) +
+                      " faces, more than a file of " + std::to_string(size) + " bytes can hold",
+                  "the file is truncated or corrupt");
+  }
+  is.clear();
+  is.seekg(0);
+}
+
 /// Reads the soup of `path`, throwing Error(io) for unreadable or unparsable files.
 inline Soup read_soup(const std::filesystem::path& path, const std::string& format) {
   namespace fs = std::filesystem;
@@ -67,6 +99,7 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   bool ok = false;
   try {
     if (format == "off") {
+      check_off_counts(is, size, name);
       ok = CGAL::IO::read_OFF(is, s.points, s.polygons,
                               CGAL::parameters::face_color_output_iterator(std::back_inserter(colors)).verbose(false));
     } else if (format == "obj") {

@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Block-parallel loop used by the compiled stages: TBB when graft is built with it, else a
+// plain loop. Callers write results per index or per fixed block, so the output does not
+// depend on how the range is split or on the number of threads.
+#pragma once
+
+#include <cstddef>
+
+#if defined(CGAL_LINKED_WITH_TBB)
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#endif
+
+namespace graft::internal {
+
+// Runs f(begin, end) over [0, n) in pieces of at least `grain`, in parallel when TBB is there.
+template <class F>
+void for_blocks(std::size_t n, std::size_t grain, F&& f) {
+#if defined(CGAL_LINKED_WITH_TBB)
+  if (n > grain) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                      [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end()); });
+    return;
+  }
+#endif
+  f(std::size_t(0), n);
+}
+
+}  // namespace graft::internal

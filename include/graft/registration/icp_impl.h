@@ -1,0 +1,393 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Definitions for icp.h. Compiled once into graft::instances (src/instances/registration.cpp);
+// include it in exactly one file of a header-only build.
+#pragma once
+
+#include <graft/core/internal/parallel.h>
+#include <graft/registration/icp.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <type_traits>
+
+namespace graft {
+namespace internal {
+
+inline Eigen::Matrix4d to_eigen(const Transform& t) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = t.matrix()[4 * r + c];
+  return m;
+}
+
+inline Transform from_eigen(const Eigen::Matrix4d& m) {
+  Transform::Matrix a{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) a[4 * r + c] = m(r, c);
+  return Transform::from_matrix(a);
+}
+
+// Rotation by the vector w (axis * angle), exactly (Rodrigues).
+inline Eigen::Matrix3d rotation_from(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+// Weighted similarity (or rigid) transform taking p to q in the least-squares sense (Umeyama).
+inline Eigen::Matrix4d umeyama(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q,
+                               const std::vector<double>& w, bool with_scale) {
+  double sw = 0;
+  Eigen::Vector3d cp = Eigen::Vector3d::Zero(), cq = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    sw += w[i];
+    cp += w[i] * p[i];
+    cq += w[i] * q[i];
+  }
+  cp /= sw;
+  cq /= sw;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double var_p = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector3d a = p[i] - cp, b = q[i] - cq;
+    cov += w[i] * b * a.transpose();
+    var_p += w[i] * a.squaredNorm();
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) s(2, 2) = -1;
+  const Eigen::Matrix3d r = svd.matrixU() * s * svd.matrixV().transpose();
+  double scale = 1;
+  if (with_scale && var_p > 0) scale = (svd.singularValues().asDiagonal() * s).trace() / var_p;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = scale * r;
+  m.topRightCorner<3, 1>() = cq - scale * r * cp;
+  return m;
+}
+
+// Morton (Z-order) key of a point in a box, 21 bits per axis: queries made in this order
+// visit the kd-tree in nearly the same order, which keeps it in cache.
+inline std::uint64_t morton(const std::array<double, 3>& p, const std::array<double, 3>& lo, double inv) {
+  std::uint64_t key = 0;
+  std::uint64_t c[3];
+  for (int k = 0; k < 3; ++k) {
+    const double t = std::clamp((p[k] - lo[k]) * inv, 0.0, 1.0);
+    c[k] = static_cast<std::uint64_t>(t * 2097151.0);
+  }
+  for (int bit = 20; bit >= 0; --bit)
+    for (int k = 0; k < 3; ++k) key = (key << 1) | ((c[k] >> bit) & 1u);
+  return key;
+}
+
+// The indices of `points` sorted by Morton key in their bounding box (ties by index).
+inline std::vector<std::uint32_t> morton_order(const std::vector<std::array<double, 3>>& points) {
+  const std::size_t n = points.size();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  if (n == 0) return order;
+  std::array<double, 3> lo = points[0], hi = lo;
+  for (const auto& p : points)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  const double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300});
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) key[i] = morton(points[i], lo, 1.0 / ext);
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; });
+  return order;
+}
+
+}  // namespace internal
+
+PrincipalFrame principal_frame(const PointCloud& cloud) {
+  if (cloud.points.empty()) throw Error(ErrorCategory::invalid_argument, "principal_frame: the point set is empty");
+  double sw = 0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const double w = cloud.weights.empty() ? 1.0 : cloud.weights[i];
+    sw += w;
+    c += w * Eigen::Vector3d(cloud.points[i][0], cloud.points[i][1], cloud.points[i][2]);
+  }
+  c /= sw;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const double w = cloud.weights.empty() ? 1.0 : cloud.weights[i];
+    const Eigen::Vector3d d = Eigen::Vector3d(cloud.points[i][0], cloud.points[i][1], cloud.points[i][2]) - c;
+    cov += w * d * d.transpose();
+  }
+  cov /= sw;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  PrincipalFrame f;
+  for (int k = 0; k < 3; ++k) f.centroid[k] = c[k];
+  for (int a = 0; a < 2; ++a) {  // eigenvalues ascend: axis a is column 2 - a
+    const Eigen::Vector3d v = es.eigenvectors().col(2 - a);
+    f.axes[a] = {v[0], v[1], v[2]};
+    f.spread[a] = std::sqrt(std::max(0.0, es.eigenvalues()[2 - a]));
+  }
+  const Eigen::Vector3d x(f.axes[0][0], f.axes[0][1], f.axes[0][2]), y(f.axes[1][0], f.axes[1][1], f.axes[1][2]);
+  const Eigen::Vector3d z = x.cross(y);
+  f.axes[2] = {z[0], z[1], z[2]};
+  f.spread[2] = std::sqrt(std::max(0.0, es.eigenvalues()[0]));
+  return f;
+}
+
+IcpTarget::IcpTarget(PointCloud cloud) : cloud_(std::move(cloud)) {
+  if (cloud_.points.empty()) throw Error(ErrorCategory::invalid_argument, "ICP: the target point set is empty");
+  for (const auto& p : cloud_.points)
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw Error(ErrorCategory::invalid_argument, "ICP: the target has a NaN or infinite point");
+  if (!cloud_.normals.empty() && cloud_.normals.size() != cloud_.points.size())
+    throw Error(ErrorCategory::invalid_argument, "ICP: the target has a different number of normals and points");
+  // Stored in the kd-tree's leaf order: the points, normals and neighbour lists that nearby
+  // queries read are near each other in memory.
+  tree_.build(cloud_.points, false);
+  const std::vector<std::uint32_t> order = tree_.leaf_order();
+  PointCloud sorted;
+  sorted.points.reserve(order.size());
+  for (auto i : order) sorted.points.push_back(cloud_.points[i]);
+  if (!cloud_.normals.empty())
+    for (auto i : order) sorted.normals.push_back(cloud_.normals[i]);
+  if (!cloud_.weights.empty())
+    for (auto i : order) sorted.weights.push_back(cloud_.weights[i]);
+  cloud_ = std::move(sorted);
+  tree_.build(cloud_.points);
+}
+
+IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform& initial, const IcpOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const std::size_t n = source.size();
+  if (n == 0) throw Error(ErrorCategory::invalid_argument, "ICP: the source point set is empty");
+  if (!source.normals.empty() && source.normals.size() != n)
+    throw Error(ErrorCategory::invalid_argument, "ICP: the source has a different number of normals and points");
+  if (!(options.max_correspondence_distance > 0) || !std::isfinite(options.max_correspondence_distance))
+    throw Error(ErrorCategory::invalid_argument, "ICP: max_correspondence_distance must be a positive number");
+  if (!(options.trim_fraction > 0 && options.trim_fraction <= 1))
+    throw Error(ErrorCategory::invalid_argument, "ICP: trim_fraction must be in (0, 1]");
+  if (options.max_iterations < 0) throw Error(ErrorCategory::invalid_argument, "ICP: max_iterations must be >= 0");
+
+  const PointCloud& tc = target.cloud();
+  const bool normals = !source.normals.empty() && !tc.normals.empty();
+  const bool to_plane = options.point_to_plane && !tc.normals.empty();
+  // Below this the RMS is rounding noise (an exact copy has been matched).
+  double exact = 0;
+  {
+    std::array<double, 3> lo = tc.points[0], hi = lo;
+    for (const auto& q : tc.points)
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
+    exact = 1e-12 * std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  }
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& q : tc.points) centre += Eigen::Vector3d(q[0], q[1], q[2]);
+  centre /= static_cast<double>(tc.size());
+  const double max_d2 = options.max_correspondence_distance * options.max_correspondence_distance;
+  const double min_cos = std::cos(std::clamp(options.max_normal_angle, 0.0, 180.0) * 3.14159265358979323846 / 180.0);
+  Progress progress(options.progress);
+
+  // Visit the source in Z-order (see internal::morton), from copies laid out in that order.
+  const std::vector<std::uint32_t> order = internal::morton_order(source.points);
+  std::vector<std::array<double, 3>> sp(n), sn(source.normals.empty() ? 0 : n);
+  std::vector<double> sw(source.weights.empty() ? 0 : n);
+  for (std::size_t k = 0; k < n; ++k) {
+    sp[k] = source.points[order[k]];
+    if (!sn.empty()) sn[k] = source.normals[order[k]];
+    if (!sw.empty()) sw[k] = source.weights[order[k]];
+  }
+  auto weight = [&](std::size_t k) { return sw.empty() ? 1.0 : sw[k]; };
+
+  std::vector<std::uint32_t> match(n, KdTree::none);  // in visiting order
+  std::vector<double> dist2(n);
+  std::vector<Eigen::Vector3d> moved_pts(n);
+  Eigen::Matrix4d current = internal::to_eigen(initial);
+
+  struct Stats {
+    std::size_t pairs = 0;
+    double rms = 0, fitness = 0, cutoff = 0;
+  };
+  // Pairs every source point (moved by `current`), rejects, trims; returns the statistics.
+  auto correspond = [&]() {
+    const Eigen::Matrix3d a = current.topLeftCorner<3, 3>();
+    const Eigen::Vector3d b = current.topRightCorner<3, 1>();
+    internal::for_blocks(n, 2048, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        const auto& s = sp[k];
+        const Eigen::Vector3d p = a * Eigen::Vector3d(s[0], s[1], s[2]) + b;
+        moved_pts[k] = p;
+        double d2 = 0;
+        const std::uint32_t j = target.tree().nearest({p[0], p[1], p[2]}, max_d2, d2, match[k]);
+        match[k] = j;
+        dist2[k] = d2;
+        if (j != KdTree::none && normals) {
+          const auto& ns = sn[k];
+          const Eigen::Vector3d m = a * Eigen::Vector3d(ns[0], ns[1], ns[2]);
+          const auto& nt = tc.normals[j];
+          const double c = (m[0] * nt[0] + m[1] * nt[1] + m[2] * nt[2]) / std::max(m.norm(), 1e-300);
+          if (c < min_cos) dist2[k] = -1;  // rejected, but keep the match as the next hint
+        }
+      }
+    });
+    // Trimming keeps the `keep` closest valid pairs. Their cutoff comes from per-block
+    // histograms of the squared distances (merged in block order), then an exact selection
+    // among the few values of the one bin that holds it; the sums are per fixed block too, so
+    // the statistics are the same with any number of threads.
+    constexpr std::size_t block = 4096, bins = 1024;
+    const std::size_t blocks = (n + block - 1) / block;
+    auto valid = [&](std::size_t k) { return match[k] != KdTree::none && dist2[k] >= 0; };
+    auto bin_of = [&](double d2) {
+      return std::min<std::size_t>(bins - 1, static_cast<std::size_t>(d2 / max_d2 * bins));
+    };
+    std::vector<std::uint32_t> hist(blocks * bins, 0);
+    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t bi = b0; bi < b1; ++bi)
+        for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k)
+          if (valid(k)) ++hist[bi * bins + bin_of(dist2[k])];
+    });
+    std::vector<std::size_t> total(bins, 0);
+    for (std::size_t bi = 0; bi < blocks; ++bi)
+      for (std::size_t c = 0; c < bins; ++c) total[c] += hist[bi * bins + c];
+    const std::size_t n_valid = std::accumulate(total.begin(), total.end(), std::size_t(0));
+    Stats st;
+    st.fitness = static_cast<double>(n_valid) / static_cast<double>(n);
+    if (n_valid == 0) return st;
+    std::size_t keep = static_cast<std::size_t>(std::ceil(options.trim_fraction * static_cast<double>(n_valid)));
+    keep = std::clamp<std::size_t>(keep, 1, n_valid);
+    std::size_t cut_bin = 0, before = 0;
+    while (before + total[cut_bin] < keep) before += total[cut_bin++];
+    std::vector<double> in_bin;
+    in_bin.reserve(total[cut_bin]);
+    for (std::size_t k = 0; k < n; ++k)
+      if (valid(k) && bin_of(dist2[k]) == cut_bin) in_bin.push_back(dist2[k]);
+    const std::size_t rank = keep - before - 1;
+    std::nth_element(in_bin.begin(), in_bin.begin() + rank, in_bin.end());
+    st.cutoff = in_bin[rank];
+    std::vector<std::array<double, 3>> sums(blocks, {0.0, 0.0, 0.0});  // sum w d2, sum w, pairs
+    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t bi = b0; bi < b1; ++bi) {
+        std::array<double, 3> s{0.0, 0.0, 0.0};
+        for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
+          if (!valid(k) || dist2[k] > st.cutoff) continue;
+          const double w = weight(k);
+          s[0] += w * dist2[k], s[1] += w, s[2] += 1;
+        }
+        sums[bi] = s;
+      }
+    });
+    double sum = 0, sw = 0, pairs = 0;
+    for (const auto& s : sums) sum += s[0], sw += s[1], pairs += s[2];
+    st.pairs = static_cast<std::size_t>(pairs);
+    st.rms = sw > 0 ? std::sqrt(sum / sw) : 0;
+    return st;
+  };
+
+  IcpResult result;
+  Stats st = correspond();
+  double prev_rms = st.rms, prev_fit = st.fitness;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (!progress.report("icp", static_cast<double>(it) / std::max(1, options.max_iterations))) {
+      result.cancelled = true;
+      break;
+    }
+    if (st.pairs < 6) break;
+    auto used = [&](std::size_t k) { return match[k] != KdTree::none && dist2[k] >= 0 && dist2[k] <= st.cutoff; };
+    auto moved = [&](std::size_t k) -> const Eigen::Vector3d& { return moved_pts[k]; };
+    Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
+    bool solved = false;
+    if (to_plane) {
+      // Linearised point-to-plane, about the target's centroid c for conditioning: minimise
+      // sum w ((p + s p + w x p + t - q) . n)^2 over (w, t[, s]), p and q relative to c.
+      // Sums per fixed block, added in block order: the same result with any thread count.
+      constexpr std::size_t block = 4096;
+      const std::size_t blocks = (n + block - 1) / block;
+      auto accumulate = [&](auto dim_tag, Eigen::MatrixXd& A_out, Eigen::VectorXd& g_out) {
+        constexpr int D = decltype(dim_tag)::value;
+        using Mat = Eigen::Matrix<double, D, D>;
+        using Vec = Eigen::Matrix<double, D, 1>;
+        std::vector<Mat> ab(blocks, Mat::Zero());
+        std::vector<Vec> gb(blocks, Vec::Zero());
+        internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+          for (std::size_t bi = b0; bi < b1; ++bi) {
+            Mat acc = Mat::Zero();
+            Vec g = Vec::Zero();
+            for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
+              if (!used(k)) continue;
+              const Eigen::Vector3d p = moved(k) - centre;
+              const auto& qt = tc.points[match[k]];
+              const auto& nt = tc.normals[match[k]];
+              const Eigen::Vector3d q = Eigen::Vector3d(qt[0], qt[1], qt[2]) - centre, nq(nt[0], nt[1], nt[2]);
+              const double w = weight(k);
+              Vec row;
+              row.template head<3>() = p.cross(nq);
+              row.template segment<3>(3) = nq;
+              if constexpr (D == 7) row[6] = p.dot(nq);
+              acc.template selfadjointView<Eigen::Upper>().rankUpdate(row, w);
+              g.noalias() += (w * (q - p).dot(nq)) * row;
+            }
+            ab[bi] = acc;
+            gb[bi] = g;
+          }
+        });
+        Mat A = Mat::Zero();
+        Vec g = Vec::Zero();
+        for (std::size_t bi = 0; bi < blocks; ++bi) A += ab[bi], g += gb[bi];
+        A_out = A.template selfadjointView<Eigen::Upper>();
+        g_out = g;
+      };
+      const int dim = options.with_scale ? 7 : 6;
+      Eigen::MatrixXd Ad;
+      Eigen::VectorXd gd;
+      if (options.with_scale)
+        accumulate(std::integral_constant<int, 7>(), Ad, gd);
+      else
+        accumulate(std::integral_constant<int, 6>(), Ad, gd);
+      // Degenerate (a plane slides in itself, a cylinder turns about its axis): fall back.
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Ad, Eigen::EigenvaluesOnly);
+      const double lmax = es.eigenvalues()[dim - 1], lmin = es.eigenvalues()[0];
+      if (lmax > 0 && lmin > 1e-9 * lmax) {
+        const Eigen::VectorXd x = Ad.ldlt().solve(gd);
+        // A scale step is limited to 10%: with trimming, shrinking everything onto a small
+        // patch also lowers the residual, and one large step could start that collapse.
+        const double scale = options.with_scale ? 1.0 + std::clamp(x[6], -0.1, 0.1) : 1.0;
+        const Eigen::Matrix3d r = scale * internal::rotation_from(x.head<3>());
+        step.topLeftCorner<3, 3>() = r;
+        step.topRightCorner<3, 1>() = x.segment<3>(3) + centre - r * centre;
+        solved = x.allFinite() && scale > 0;
+      }
+    }
+    if (!solved) {
+      std::vector<Eigen::Vector3d> p, q;
+      std::vector<double> w;
+      p.reserve(st.pairs), q.reserve(st.pairs), w.reserve(st.pairs);
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!used(k)) continue;
+        p.push_back(moved(k));
+        const auto& qt = tc.points[match[k]];
+        q.emplace_back(qt[0], qt[1], qt[2]);
+        w.push_back(weight(k));
+      }
+      step = internal::umeyama(p, q, w, options.with_scale);
+    }
+    current = step * current;
+    ++result.iterations;
+    st = correspond();
+    const bool small_rms = std::abs(st.rms - prev_rms) <= options.relative_rmse * st.rms + exact;
+    const bool small_fit = std::abs(st.fitness - prev_fit) <= options.relative_fitness * std::max(st.fitness, 1e-300);
+    prev_rms = st.rms, prev_fit = st.fitness;
+    if (small_rms && small_fit) {
+      result.converged = true;
+      if (!options.ignore_convergence) break;
+    }
+  }
+  progress.report("icp", 1.0);
+  result.transform = internal::from_eigen(current);
+  result.rms = st.rms;
+  result.fitness = st.fitness;
+  result.scale = std::cbrt(std::abs(current.topLeftCorner<3, 3>().determinant()));
+  result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace graft
