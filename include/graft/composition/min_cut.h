@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Stage 2 of composition: the weighted N6 voxel graph (eq. 1-2 of the paper) and its minimal
+// cut with Boost's Boykov-Kolmogorov max-flow, on flat arrays.
+#pragma once
+
+#include <graft/composition/voxel_grid.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace graft {
+
+/// How a cut attempt ended. Only `cut` carries labels.
+enum class CutStatus {
+  cut,         ///< labels and cost are valid
+  no_overlap,  ///< no voxel holds both surfaces: the models do not meet in the volume
+  no_keep_a,   ///< no constrained face of A lies in the volume
+  no_keep_b,   ///< no constrained face of B lies in the volume
+  conflict,    ///< a voxel holds constrained faces of both models (see conflict_voxel)
+};
+const char* to_string(CutStatus s) noexcept;
+
+/// Per-voxel distances of eq. 2, by voxel kind: boundary 1, intersection 1/(10k), empty
+/// 1/(100 n k), with k intersection voxels among n. k = 0 gives intersection = empty = 0.
+struct KindDistances {
+  double empty = 0, boundary = 1, intersection = 0;
+};
+KindDistances eq2_distances(std::size_t voxels, std::size_t intersection_voxels);
+
+struct MinCutResult {
+  CutStatus status = CutStatus::cut;
+  /// One byte per voxel: 0 = labelled "model A" (source side), 1 = "model B" (sink side).
+  std::vector<std::uint8_t> labels;
+  double cost = 0;  ///< sum of the capacities of the N6 edges between differently labelled voxels
+  double flow = 0;  ///< the max-flow value Boykov-Kolmogorov returned (equals cost up to rounding)
+  std::array<std::size_t, 3> kinds{0, 0, 0};  ///< voxel counts: empty, boundary, intersection
+  std::size_t keep_a_voxels = 0, keep_b_voxels = 0;
+  std::size_t conflict_voxel = 0;  ///< with status conflict: the first such voxel's index
+  double bytes_per_voxel = 0;      ///< memory of the graph and the solver's per-vertex arrays
+  double seconds_build = 0, seconds_flow = 0;
+};
+
+/// The minimal cut of the N6 grid graph of `raster`: voxels with voxel_keep_a tied to the
+/// source, with voxel_keep_b to the sink (infinite capacity); the edge between neighbours p, q
+/// weighs min(dist_p, dist_q) (eq. 1), with dist from `voxel_distance` when it is given (one
+/// finite, non-negative value per voxel: a pluggable distance) or eq. 2 otherwise.
+///
+/// The graph is implicit: capacities come from the voxel bits (or `voxel_distance`), and one
+/// float per undirected edge holds the residual of its +x/+y/+z arc (the opposite arc's is
+/// 2c minus it), so the whole cut needs about 30 bytes per voxel, Boost's own arrays included.
+/// Residuals below 1e-6 of an edge's capacity count as saturated (float rounding), so `cost`
+/// can exceed the exact minimum by at most that fraction per cut edge.
+/// Throws Error(invalid_argument) when `voxel_distance` has the wrong size or a negative or
+/// non-finite value; Error(resource_limit) for more than 2^29 voxels. Deterministic.
+/// Complexity: Boykov-Kolmogorov, near-linear in the voxels on grids in practice.
+MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance = nullptr);
+
+}  // namespace graft

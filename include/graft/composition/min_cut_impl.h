@@ -1,0 +1,373 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Definitions for min_cut.h: an implicit N6 grid graph modelling the Boost.Graph concepts
+// Boykov-Kolmogorov needs (VertexList, EdgeList, Incidence), with its property maps on flat
+// arrays. Compiled once into graft::instances (src/instances/composition.cpp).
+#pragma once
+
+#include <graft/composition/min_cut.h>
+#include <graft/core/error.h>
+
+#include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#include <boost/graph/graph_traits.hpp>
+#include <boost/graph/properties.hpp>
+#include <boost/iterator/counting_iterator.hpp>
+#include <boost/property_map/property_map.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <string>
+
+namespace graft {
+namespace internal {
+
+// The forward-iterator typedefs and derived operators of an iterator over arc ids.
+template <class D>
+struct ArcIteratorBase {
+  using iterator_category = std::forward_iterator_tag;
+  using value_type = std::uint32_t;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const std::uint32_t*;
+  using reference = std::uint32_t;
+  D operator++(int) {
+    D t = static_cast<D&>(*this);
+    ++static_cast<D&>(*this);
+    return t;
+  }
+  friend bool operator!=(const D& a, const D& b) { return !(a == b); }
+};
+
+// Vertices: voxels 0..n-1, then the source n and the sink n+1.
+// Arcs: 8 ids per voxel v: v*8+d, d = 0..5 the arcs to the -x,+x,-y,+y,-z,+z neighbours,
+// d = 6 the arc from v to its terminal, d = 7 the arc from its terminal to v (a voxel has a
+// terminal when it is constrained: keep_a -> source, keep_b -> sink; never both).
+class VoxelFlowGraph {
+ public:
+  using vertex_descriptor = std::uint32_t;
+  using edge_descriptor = std::uint32_t;
+  using directed_category = boost::directed_tag;
+  using edge_parallel_category = boost::allow_parallel_edge_tag;
+  struct traversal_category : boost::incidence_graph_tag, boost::vertex_list_graph_tag, boost::edge_list_graph_tag {};
+  using vertices_size_type = std::uint32_t;
+  using edges_size_type = std::uint32_t;
+  using degree_size_type = std::uint32_t;
+  static vertex_descriptor null_vertex() { return std::numeric_limits<std::uint32_t>::max(); }
+
+  // Out-arcs of one vertex: a bit mask of d for a voxel, or a list of voxels for a terminal.
+  class out_edge_iterator : public ArcIteratorBase<out_edge_iterator> {
+   public:
+    using ArcIteratorBase<out_edge_iterator>::operator++;
+    out_edge_iterator() = default;
+    out_edge_iterator(std::uint32_t base, unsigned mask, const std::uint32_t* list)
+        : base_(base), mask_(mask), list_(list) {}
+    edge_descriptor operator*() const {
+      return list_ ? *list_ * 8u + 7u : base_ + static_cast<std::uint32_t>(__builtin_ctz(mask_));
+    }
+    out_edge_iterator& operator++() {
+      if (list_)
+        ++list_;
+      else
+        mask_ &= mask_ - 1;
+      return *this;
+    }
+    bool operator==(const out_edge_iterator& o) const { return mask_ == o.mask_ && list_ == o.list_; }
+
+   private:
+    std::uint32_t base_ = 0;
+    unsigned mask_ = 0;
+    const std::uint32_t* list_ = nullptr;
+  };
+
+  // Every arc: per voxel its out-arcs and the arc from its terminal (d = 7).
+  class edge_iterator : public ArcIteratorBase<edge_iterator> {
+   public:
+    using ArcIteratorBase<edge_iterator>::operator++;
+    edge_iterator() = default;
+    edge_iterator(const VoxelFlowGraph* g, std::uint32_t v) : g_(g), v_(v) { settle(); }
+    edge_descriptor operator*() const { return v_ * 8u + static_cast<std::uint32_t>(__builtin_ctz(mask_)); }
+    edge_iterator& operator++() {
+      mask_ &= mask_ - 1;
+      if (!mask_) ++v_, settle();
+      return *this;
+    }
+    bool operator==(const edge_iterator& o) const { return v_ == o.v_ && mask_ == o.mask_; }
+
+   private:
+    void settle() {
+      for (; v_ < g_->n_; ++v_) {
+        mask_ = g_->arc_mask(v_) | (g_->terminal(v_) != null_vertex() ? 0x80u : 0u);
+        if (mask_) return;
+      }
+      mask_ = 0;
+    }
+    const VoxelFlowGraph* g_ = nullptr;
+    std::uint32_t v_ = 0;
+    unsigned mask_ = 0;
+  };
+
+  using vertex_iterator = boost::counting_iterator<std::uint32_t>;
+
+  VoxelFlowGraph(const VoxelRaster& r) : bits_(r.bits.data()) {
+    nx_ = r.grid.dims[0], ny_ = r.grid.dims[1], nz_ = r.grid.dims[2];
+    n_ = static_cast<std::uint32_t>(r.grid.size());
+    stride_ = {1u, nx_, nx_ * ny_};
+    for (std::uint32_t v = 0; v < n_; ++v) {
+      if (bits_[v] & voxel_keep_a) sources_.push_back(v);
+      if (bits_[v] & voxel_keep_b) sinks_.push_back(v);
+    }
+  }
+
+  std::uint32_t voxels() const { return n_; }
+  std::uint32_t source_vertex() const { return n_; }
+  std::uint32_t sink_vertex() const { return n_ + 1; }
+  std::uint32_t stride(int axis) const { return stride_[axis]; }
+
+  // The terminal a voxel is tied to, or null_vertex().
+  std::uint32_t terminal(std::uint32_t v) const {
+    const std::uint8_t b = bits_[v];
+    return (b & voxel_keep_a) ? n_ : (b & voxel_keep_b) ? n_ + 1 : null_vertex();
+  }
+  // Bits d = 0..6 of the arcs leaving voxel v.
+  unsigned arc_mask(std::uint32_t v) const {
+    const std::uint32_t x = v % nx_, yz = v / nx_, y = yz % ny_, z = yz / ny_;
+    unsigned m = 0;
+    if (x > 0) m |= 1u;
+    if (x + 1 < nx_) m |= 2u;
+    if (y > 0) m |= 4u;
+    if (y + 1 < ny_) m |= 8u;
+    if (z > 0) m |= 16u;
+    if (z + 1 < nz_) m |= 32u;
+    if (terminal(v) != null_vertex()) m |= 64u;
+    return m;
+  }
+  std::uint32_t neighbour(std::uint32_t v, unsigned d) const {
+    return d & 1u ? v + stride_[d >> 1] : v - stride_[d >> 1];
+  }
+  std::uint32_t arc_source(edge_descriptor e) const {
+    const std::uint32_t v = e >> 3;
+    return (e & 7u) == 7u ? terminal(v) : v;
+  }
+  std::uint32_t arc_target(edge_descriptor e) const {
+    const std::uint32_t v = e >> 3, d = e & 7u;
+    return d < 6 ? neighbour(v, d) : d == 6 ? terminal(v) : v;
+  }
+  std::pair<out_edge_iterator, out_edge_iterator> out_arcs(std::uint32_t v) const {
+    if (v < n_) return {out_edge_iterator(v * 8u, arc_mask(v), nullptr), out_edge_iterator(v * 8u, 0, nullptr)};
+    const auto& list = v == n_ ? sources_ : sinks_;
+    return {out_edge_iterator(0, 0, list.data()), out_edge_iterator(0, 0, list.data() + list.size())};
+  }
+  std::uint32_t degree(std::uint32_t v) const {
+    if (v < n_) return static_cast<std::uint32_t>(__builtin_popcount(arc_mask(v)));
+    return static_cast<std::uint32_t>((v == n_ ? sources_ : sinks_).size());
+  }
+  std::uint32_t arc_count() const {
+    std::uint64_t inner = 2ull * ((nx_ - 1ull) * ny_ * nz_ + nx_ * (ny_ - 1ull) * nz_ + nx_ * ny_ * (nz_ - 1ull));
+    return static_cast<std::uint32_t>(inner + 2 * (sources_.size() + sinks_.size()));
+  }
+
+ private:
+  friend class edge_iterator;
+  const std::uint8_t* bits_;
+  std::uint32_t nx_ = 0, ny_ = 0, nz_ = 0, n_ = 0;
+  std::array<std::uint32_t, 3> stride_{};
+  std::vector<std::uint32_t> sources_, sinks_;
+};
+
+// Boost.Graph free functions, found by argument-dependent lookup.
+inline std::pair<VoxelFlowGraph::vertex_iterator, VoxelFlowGraph::vertex_iterator> vertices(const VoxelFlowGraph& g) {
+  return {VoxelFlowGraph::vertex_iterator(0u), VoxelFlowGraph::vertex_iterator(g.voxels() + 2u)};
+}
+inline std::uint32_t num_vertices(const VoxelFlowGraph& g) { return g.voxels() + 2u; }
+inline std::pair<VoxelFlowGraph::edge_iterator, VoxelFlowGraph::edge_iterator> edges(const VoxelFlowGraph& g) {
+  return {VoxelFlowGraph::edge_iterator(&g, 0), VoxelFlowGraph::edge_iterator(&g, g.voxels())};
+}
+inline std::uint32_t num_edges(const VoxelFlowGraph& g) { return g.arc_count(); }
+inline std::uint32_t source(std::uint32_t e, const VoxelFlowGraph& g) { return g.arc_source(e); }
+inline std::uint32_t target(std::uint32_t e, const VoxelFlowGraph& g) { return g.arc_target(e); }
+inline std::pair<VoxelFlowGraph::out_edge_iterator, VoxelFlowGraph::out_edge_iterator> out_edges(
+    std::uint32_t v, const VoxelFlowGraph& g) {
+  return g.out_arcs(v);
+}
+inline std::uint32_t out_degree(std::uint32_t v, const VoxelFlowGraph& g) { return g.degree(v); }
+
+// Capacities (read-only, computed) and residuals (one float per undirected edge).
+struct VoxelCapacity {
+  using key_type = std::uint32_t;
+  using value_type = float;
+  using reference = float;
+  using category = boost::readable_property_map_tag;
+  const VoxelFlowGraph* g;
+  const float* dist;             // per voxel, or null: by kind
+  std::array<float, 3> by_kind;  // empty, boundary, intersection
+  const std::uint8_t* bits;
+  float voxel(std::uint32_t v) const { return dist ? dist[v] : by_kind[static_cast<int>(voxel_kind(bits[v]))]; }
+  // Capacity of the undirected edge from voxel v along d (< 6).
+  float edge(std::uint32_t v, unsigned d) const { return std::min(voxel(v), voxel(g->neighbour(v, d))); }
+  float operator()(std::uint32_t e) const {
+    const std::uint32_t v = e >> 3, d = e & 7u;
+    if (d < 6) return edge(v, d);
+    const bool to_sink = g->terminal(v) == g->sink_vertex();
+    // v -> sink and source -> v are infinite; v -> source and sink -> v have capacity 0.
+    return (d == 6) == to_sink ? std::numeric_limits<float>::infinity() : 0.0f;
+  }
+};
+inline float get(const VoxelCapacity& c, std::uint32_t e) { return c(e); }
+
+struct VoxelResidual {
+  using key_type = std::uint32_t;
+  using value_type = float;
+  using reference = float;
+  using category = boost::read_write_property_map_tag;
+  const VoxelCapacity* cap;
+  float* res;  // 3 per voxel: the residual of the arcs to +x, +y, +z
+  static constexpr float tolerance = 1e-6f;
+};
+inline float get(const VoxelResidual& r, std::uint32_t e) {
+  const std::uint32_t v = e >> 3, d = e & 7u;
+  if (d >= 6) return (*r.cap)(e);  // terminal arcs: infinite ones stay infinite, the others 0
+  const float c = r.cap->edge(v, d);
+  float x;
+  if (d & 1u)
+    x = r.res[v * 3u + (d >> 1)];
+  else  // the opposite arc of the neighbour's canonical one
+    x = 2.0f * c - r.res[r.cap->g->neighbour(v, d) * 3u + (d >> 1)];
+  return x > VoxelResidual::tolerance * c ? x : 0.0f;
+}
+// Boykov-Kolmogorov writes an arc and then its reverse with the change mirrored; both are one
+// number here, so only writes to canonical (+x, +y, +z) arcs are kept. Writes to terminal arcs
+// are dropped: an infinite arc's residual stays infinite, and the flow back into a terminal is
+// never used by an augmenting path.
+inline void put(const VoxelResidual& r, std::uint32_t e, float value) {
+  const std::uint32_t d = e & 7u;
+  if (d < 6 && (d & 1u)) r.res[(e >> 3) * 3u + (d >> 1)] = value;
+}
+
+struct VoxelReverse {
+  using key_type = std::uint32_t;
+  using value_type = std::uint32_t;
+  using reference = std::uint32_t;
+  using category = boost::readable_property_map_tag;
+  const VoxelFlowGraph* g;
+};
+inline std::uint32_t get(const VoxelReverse& r, std::uint32_t e) {
+  const std::uint32_t v = e >> 3, d = e & 7u;
+  if (d < 6) return r.g->neighbour(v, d) * 8u + (d ^ 1u);
+  return e ^ 1u;  // 6 <-> 7
+}
+
+// Vertex maps on narrow arrays: colour in a byte, distance and predecessor arc in 32 bits.
+struct ByteColorMap {
+  using key_type = std::uint32_t;
+  using value_type = boost::default_color_type;
+  using reference = boost::default_color_type;
+  using category = boost::read_write_property_map_tag;
+  std::uint8_t* c;
+};
+inline boost::default_color_type get(const ByteColorMap& m, std::uint32_t v) {
+  return static_cast<boost::default_color_type>(m.c[v]);
+}
+inline void put(const ByteColorMap& m, std::uint32_t v, boost::default_color_type x) {
+  m.c[v] = static_cast<std::uint8_t>(x);
+}
+
+}  // namespace internal
+
+const char* to_string(CutStatus s) noexcept {
+  switch (s) {
+    case CutStatus::cut:
+      return "cut";
+    case CutStatus::no_overlap:
+      return "no_overlap";
+    case CutStatus::no_keep_a:
+      return "no_keep_a";
+    case CutStatus::no_keep_b:
+      return "no_keep_b";
+    case CutStatus::conflict:
+      return "conflict";
+  }
+  return "unknown";
+}
+
+KindDistances eq2_distances(std::size_t n, std::size_t k) {
+  KindDistances d;
+  if (k == 0 || n == 0) return {0, 1, 0};
+  d.boundary = 1;
+  d.intersection = 1.0 / (10.0 * static_cast<double>(k));
+  d.empty = 1.0 / (100.0 * static_cast<double>(n) * static_cast<double>(k));
+  return d;
+}
+
+MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const std::size_t n = raster.grid.size();
+  if (raster.bits.size() != n)
+    throw Error(ErrorCategory::invalid_argument, "min_cut: the raster's bits do not match its grid");
+  if (n > (std::size_t(1) << 29))
+    throw Error(
+        ErrorCategory::resource_limit,
+        "min_cut: " + std::to_string(n) + " voxels is more than the 2^29 a cut supports; use a coarser resolution");
+  if (voxel_distance) {
+    if (voxel_distance->size() != n)
+      throw Error(ErrorCategory::invalid_argument, "min_cut: voxel_distance needs one value per voxel (" +
+                                                       std::to_string(n) + "), not " +
+                                                       std::to_string(voxel_distance->size()));
+    for (float x : *voxel_distance)
+      if (!(x >= 0) || !std::isfinite(x))
+        throw Error(ErrorCategory::invalid_argument, "min_cut: voxel_distance holds a negative or non-finite value");
+  }
+  MinCutResult r;
+  bool conflict = false;
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::uint8_t b = raster.bits[v];
+    ++r.kinds[static_cast<int>(voxel_kind(b))];
+    r.keep_a_voxels += (b & voxel_keep_a) != 0;
+    r.keep_b_voxels += (b & voxel_keep_b) != 0;
+    if (!conflict && (b & voxel_keep_a) && (b & voxel_keep_b)) conflict = true, r.conflict_voxel = v;
+  }
+  if (conflict) return r.status = CutStatus::conflict, r;
+  if (r.keep_a_voxels == 0) return r.status = CutStatus::no_keep_a, r;
+  if (r.keep_b_voxels == 0) return r.status = CutStatus::no_keep_b, r;
+  if (!voxel_distance && r.kinds[2] == 0) return r.status = CutStatus::no_overlap, r;
+
+  internal::VoxelFlowGraph g(raster);
+  const KindDistances kd = eq2_distances(n, r.kinds[2]);
+  internal::VoxelCapacity cap{
+      &g,
+      voxel_distance ? voxel_distance->data() : nullptr,
+      {static_cast<float>(kd.empty), static_cast<float>(kd.boundary), static_cast<float>(kd.intersection)},
+      raster.bits.data()};
+  std::vector<float> residual(3 * n, 0.0f);
+  internal::VoxelResidual res{&cap, residual.data()};
+  std::vector<std::uint8_t> color(n + 2, 0);
+  std::vector<std::uint32_t> distance(n + 2, 0), predecessor(n + 2, 0);
+  const auto t1 = Clock::now();
+  r.flow = boost::boykov_kolmogorov_max_flow(
+      g, cap, res, internal::VoxelReverse{&g},
+      boost::make_iterator_property_map(predecessor.begin(), boost::typed_identity_property_map<std::uint32_t>()),
+      internal::ByteColorMap{color.data()},
+      boost::make_iterator_property_map(distance.begin(), boost::typed_identity_property_map<std::uint32_t>()),
+      boost::typed_identity_property_map<std::uint32_t>(), g.source_vertex(), g.sink_vertex());
+  const auto t2 = Clock::now();
+  // The source side is what the source tree reached (black); the rest is the sink's side.
+  r.labels.resize(n);
+  for (std::size_t v = 0; v < n; ++v) r.labels[v] = color[v] == static_cast<std::uint8_t>(boost::black_color) ? 0 : 1;
+  double cost = 0;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const unsigned m = g.arc_mask(v);
+    for (unsigned d = 1; d < 6; d += 2)
+      if ((m >> d) & 1u && r.labels[v] != r.labels[g.neighbour(v, d)]) cost += cap.edge(v, d);
+  }
+  r.cost = cost;
+  r.status = CutStatus::cut;
+  // Ours: bits (1) + residuals (12) + colour (1) + distance (4) + predecessor (4); Boost's:
+  // a timestamp (8, a long) and two bit vectors.
+  r.bytes_per_voxel = 1 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 +
+                      4.0 * static_cast<double>(r.keep_a_voxels + r.keep_b_voxels) / static_cast<double>(n);
+  r.seconds_build = std::chrono::duration<double>(t1 - t0).count();
+  r.seconds_flow = std::chrono::duration<double>(t2 - t1).count();
+  return r;
+}
+
+}  // namespace graft

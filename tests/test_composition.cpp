@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Composition stages, each alone: joint rasterization, the voxel min cut.
+#include "support/reference_min_cut.h"
+#include "test_support.h"
+
+#include <graft/composition/min_cut.h>
+#include <graft/composition/rasterize.h>
+
+#include <CGAL/intersections.h>
+
+#include <cmath>
+
+using namespace graft;
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+// A closed torus about the z axis through `centre` (major radius R, minor r), outward.
+SurfaceMesh torus(double R, double r, std::array<double, 3> centre, int nu = 48, int nv = 24) {
+  test::Soup s;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv;
+      s.points.push_back({centre[0] + (R + r * std::cos(v)) * std::cos(u),
+                          centre[1] + (R + r * std::cos(v)) * std::sin(u), centre[2] + r * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::size_t>((i % nu) * nv + (j % nv)); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      s.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return test::to_mesh(s);
+}
+
+// Faces whose centroid satisfies `pred`.
+template <class P>
+std::vector<std::size_t> faces_where(const SurfaceMesh& m, P pred) {
+  std::vector<std::size_t> out;
+  for (auto f : m.faces()) {
+    auto h = m.halfedge(f);
+    const auto c = CGAL::centroid(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+    if (pred(c)) out.push_back(f.idx());
+  }
+  return out;
+}
+
+VoxelRaster make_raster(std::array<double, 3> lo, std::array<double, 3> hi, std::uint32_t longest) {
+  VoxelRaster r;
+  const double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  r.grid.h = ext / longest;
+  r.grid.origin = lo;
+  for (int k = 0; k < 3; ++k) r.grid.dims[k] = std::max<std::uint32_t>(1, std::ceil((hi[k] - lo[k]) / r.grid.h));
+  r.bits.assign(r.grid.size(), 0);
+  return r;
+}
+
+// The two overlapping tori of the paper's Fig. 11, rasterized, A kept on the left, B on the right.
+VoxelRaster two_tori(std::uint32_t longest) {
+  // The tubes cross near (0, +-0.8); elsewhere they are at least 0.4 apart.
+  const SurfaceMesh a = torus(1.0, 0.2, {-0.6, 0, 0}), b = torus(1.0, 0.2, {0.6, 0, 0});
+  VoxelRaster r = make_raster({-2.1, -1.5, -0.5}, {2.1, 1.5, 0.5}, longest);
+  rasterize_surface(a, faces_where(a, [](const Point_3& p) { return p.x() < -1.4; }), voxel_a, voxel_keep_a, r);
+  rasterize_surface(b, faces_where(b, [](const Point_3& p) { return p.x() > 1.4; }), voxel_b, voxel_keep_b, r);
+  return r;
+}
+
+}  // namespace
+
+TEST(Rasterize, MatchesBruteForceTriangleBoxTests) {
+  const SurfaceMesh m = test::to_mesh(test::sphere_soup(1.0, {0.05, -0.02, 0.03}, 12, 24));
+  const auto keep = faces_where(m, [](const Point_3& p) { return p.z() > 0.5; });
+  VoxelRaster r = make_raster({-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}, 13);
+  rasterize_surface(m, keep, voxel_a, voxel_keep_a, r);
+  std::vector<char> kept(m.number_of_faces(), 0);
+  for (auto f : keep) kept[f] = 1;
+  std::size_t marked = 0;
+  for (std::uint32_t z = 0; z < r.grid.dims[2]; ++z)
+    for (std::uint32_t y = 0; y < r.grid.dims[1]; ++y)
+      for (std::uint32_t x = 0; x < r.grid.dims[0]; ++x) {
+        const auto lo = r.grid.low_corner(x, y, z);
+        const CGAL::Bbox_3 box(lo[0], lo[1], lo[2], lo[0] + r.grid.h, lo[1] + r.grid.h, lo[2] + r.grid.h);
+        std::uint8_t want = 0;
+        for (auto f : m.faces()) {
+          auto h = m.halfedge(f);
+          const Kernel::Triangle_3 t(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+          if (CGAL::do_intersect(t, box)) want |= voxel_a | (kept[f.idx()] ? voxel_keep_a : 0);
+        }
+        ASSERT_EQ(r.bits[r.grid.index(x, y, z)], want) << "voxel " << x << "," << y << "," << z;
+        marked += want != 0;
+      }
+  EXPECT_GT(marked, 100u);
+  // A second model goes into the same raster without disturbing the first's bits.
+  const SurfaceMesh m2 = test::to_mesh(test::sphere_soup(0.5, {0.3, 0.3, 0.3}));
+  VoxelRaster both = r;
+  rasterize_surface(m2, {}, voxel_b, voxel_keep_b, both);
+  for (std::size_t v = 0; v < r.bits.size(); ++v) ASSERT_EQ(both.bits[v] & (voxel_a | voxel_keep_a), r.bits[v]);
+  test::expect_error([&] { rasterize_surface(m, {m.number_of_faces()}, voxel_a, voxel_keep_a, r); },
+                     ErrorCategory::invalid_argument, {"out of range"});
+}
+
+TEST(MinCut, AsCheapAsTheTextbookCutOnTwoTori) {
+  for (std::uint32_t longest : {32u, 48u}) {
+    const VoxelRaster r = two_tori(longest);
+    const MinCutResult cut = min_cut(r);
+    ASSERT_EQ(cut.status, CutStatus::cut);
+    const test::ReferenceCut ref = test::reference_min_cut(r);
+    EXPECT_NEAR(cut.cost, ref.cost, 1e-5 * ref.cost) << longest;
+    EXPECT_NEAR(cut.flow, cut.cost, 1e-4 * cut.cost);
+    EXPECT_GT(cut.kinds[2], 0u);
+    // The constraints hold, and the cut crosses no boundary voxel edge: it is cheaper than one.
+    for (std::size_t v = 0; v < r.bits.size(); ++v) {
+      if (r.bits[v] & voxel_keep_a) ASSERT_EQ(cut.labels[v], 0);
+      if (r.bits[v] & voxel_keep_b) ASSERT_EQ(cut.labels[v], 1);
+    }
+    // Where the cut goes through one surface only (cost 1 an edge: where the voxelized
+    // intersection curve leaves a gap) it is next to the intersection, never elsewhere.
+    const auto& g = r.grid;
+    auto near_intersection = [&](std::size_t v) {
+      const auto c = g.coords(v);
+      for (int dz = -2; dz <= 2; ++dz)
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) {
+            const long x = long(c[0]) + dx, y = long(c[1]) + dy, z = long(c[2]) + dz;
+            if (x < 0 || y < 0 || z < 0 || x >= long(g.dims[0]) || y >= long(g.dims[1]) || z >= long(g.dims[2]))
+              continue;
+            if (voxel_kind(r.bits[g.index(x, y, z)]) == VoxelKind::intersection) return true;
+          }
+      return false;
+    };
+    std::size_t through_one = 0;
+    for (std::size_t v = 0; v < r.bits.size(); ++v) {
+      const auto c = g.coords(v);
+      for (int axis = 0; axis < 3; ++axis) {
+        if (c[axis] + 1 >= g.dims[axis]) continue;
+        const std::size_t q = v + (axis == 0 ? 1 : axis == 1 ? g.dims[0] : std::size_t(g.dims[0]) * g.dims[1]);
+        if (cut.labels[v] == cut.labels[q] || voxel_kind(r.bits[v]) != VoxelKind::boundary ||
+            voxel_kind(r.bits[q]) != VoxelKind::boundary)
+          continue;
+        ++through_one;
+        EXPECT_TRUE(near_intersection(v)) << "cut edge far from the intersection at voxel " << v;
+      }
+    }
+    EXPECT_NEAR(cut.cost, static_cast<double>(through_one), 0.5);  // the rest costs under 1 in all
+    EXPECT_LT(cut.bytes_per_voxel, 40.0);
+    EXPECT_GT(ref.bytes_per_voxel, 10 * cut.bytes_per_voxel);
+  }
+}
+
+TEST(MinCut, ReversedConstraintsGiveTheComplement) {
+  VoxelRaster r = two_tori(32);
+  VoxelRaster swapped = r;
+  for (auto& b : swapped.bits) {
+    const std::uint8_t ka = b & voxel_keep_a, kb = b & voxel_keep_b;
+    b = static_cast<std::uint8_t>((b & ~(voxel_keep_a | voxel_keep_b)) | (ka ? voxel_keep_b : 0) |
+                                  (kb ? voxel_keep_a : 0));
+  }
+  const MinCutResult c1 = min_cut(r), c2 = min_cut(swapped);
+  ASSERT_EQ(c2.status, CutStatus::cut);
+  EXPECT_NEAR(c1.cost, c2.cost, 1e-5 * c1.cost);
+}
+
+TEST(MinCut, FollowsAPluggableDistance) {
+  VoxelRaster r = make_raster({0, 0, 0}, {10, 4, 4}, 10);
+  std::vector<float> dist(r.grid.size(), 1.0f);
+  for (std::uint32_t z = 0; z < 4; ++z)
+    for (std::uint32_t y = 0; y < 4; ++y) {
+      r.bits[r.grid.index(0, y, z)] = voxel_a | voxel_keep_a;
+      r.bits[r.grid.index(9, y, z)] = voxel_b | voxel_keep_b;
+      dist[r.grid.index(6, y, z)] = 0.01f;  // a cheap wall at x = 6
+    }
+  const MinCutResult cut = min_cut(r, &dist);
+  ASSERT_EQ(cut.status, CutStatus::cut);
+  EXPECT_NEAR(cut.cost, 16 * 0.01, 1e-6);
+  for (std::uint32_t z = 0; z < 4; ++z)
+    for (std::uint32_t y = 0; y < 4; ++y) {
+      for (std::uint32_t x = 0; x <= 5; ++x) EXPECT_EQ(cut.labels[r.grid.index(x, y, z)], 0);
+      for (std::uint32_t x = 7; x < 10; ++x) EXPECT_EQ(cut.labels[r.grid.index(x, y, z)], 1);
+    }
+  std::vector<float> bad(r.grid.size(), -1.0f);
+  test::expect_error([&] { min_cut(r, &bad); }, ErrorCategory::invalid_argument, {"negative"});
+}
+
+TEST(MinCut, ReportsWhyItCannotCut) {
+  VoxelRaster r = two_tori(20);
+  EXPECT_EQ(min_cut(r).status, CutStatus::cut);
+  VoxelRaster conflict = r;
+  conflict.bits[37] |= voxel_keep_a | voxel_keep_b;
+  const MinCutResult c = min_cut(conflict);
+  EXPECT_EQ(c.status, CutStatus::conflict);
+  EXPECT_EQ(c.conflict_voxel, 37u);
+  VoxelRaster no_a = r;
+  for (auto& b : no_a.bits) b &= ~voxel_keep_a;
+  EXPECT_EQ(min_cut(no_a).status, CutStatus::no_keep_a);
+  VoxelRaster apart = make_raster({0, 0, 0}, {4, 1, 1}, 4);
+  apart.bits = {voxel_a | voxel_keep_a, 0, 0, voxel_b | voxel_keep_b};
+  EXPECT_EQ(min_cut(apart).status, CutStatus::no_overlap);
+}
