@@ -49,7 +49,7 @@ struct MinCutResult {
 ///
 /// The graph is implicit: capacities come from the voxel bits (or `voxel_distance`), and one
 /// float per undirected edge holds the residual of its +x/+y/+z arc (the opposite arc's is
-/// 2c minus it), so the whole cut needs about 30 bytes per voxel, Boost's own arrays included.
+/// 2c minus it), so the whole cut needs about 34 bytes per voxel, Boost's own arrays included.
 /// Residuals below 1e-6 of an edge's capacity count as saturated (float rounding), so `cost`
 /// can exceed the exact minimum by at most that fraction per cut edge.
 /// Throws Error(invalid_argument) when `voxel_distance` has the wrong size or a negative or

@@ -19,6 +19,12 @@
 #include <limits>
 #include <string>
 
+#if defined(__GNUC__) || defined(__clang__)
+#define GRAFT_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define GRAFT_HOT_INLINE inline
+#endif
+
 namespace graft {
 namespace internal {
 
@@ -198,10 +204,8 @@ struct VoxelCapacity {
   using reference = float;
   using category = boost::readable_property_map_tag;
   const VoxelFlowGraph* g;
-  const float* dist;             // per voxel, or null: by kind
-  std::array<float, 3> by_kind;  // empty, boundary, intersection
-  const std::uint8_t* bits;
-  float voxel(std::uint32_t v) const { return dist ? dist[v] : by_kind[static_cast<int>(voxel_kind(bits[v]))]; }
+  const float* dist;  // per voxel
+  float voxel(std::uint32_t v) const { return dist[v]; }
   // Capacity of the undirected edge from voxel v along d (< 6).
   float edge(std::uint32_t v, unsigned d) const { return std::min(voxel(v), voxel(g->neighbour(v, d))); }
   float operator()(std::uint32_t e) const {
@@ -212,7 +216,7 @@ struct VoxelCapacity {
     return (d == 6) == to_sink ? std::numeric_limits<float>::infinity() : 0.0f;
   }
 };
-inline float get(const VoxelCapacity& c, std::uint32_t e) { return c(e); }
+GRAFT_HOT_INLINE float get(const VoxelCapacity& c, std::uint32_t e) { return c(e); }
 
 struct VoxelResidual {
   using key_type = std::uint32_t;
@@ -223,7 +227,7 @@ struct VoxelResidual {
   float* res;  // 3 per voxel: the residual of the arcs to +x, +y, +z
   static constexpr float tolerance = 1e-6f;
 };
-inline float get(const VoxelResidual& r, std::uint32_t e) {
+GRAFT_HOT_INLINE float get(const VoxelResidual& r, std::uint32_t e) {
   const std::uint32_t v = e >> 3, d = e & 7u;
   if (d >= 6) return (*r.cap)(e);  // terminal arcs: infinite ones stay infinite, the others 0
   const float c = r.cap->edge(v, d);
@@ -238,7 +242,7 @@ inline float get(const VoxelResidual& r, std::uint32_t e) {
 // number here, so only writes to canonical (+x, +y, +z) arcs are kept. Writes to terminal arcs
 // are dropped: an infinite arc's residual stays infinite, and the flow back into a terminal is
 // never used by an augmenting path.
-inline void put(const VoxelResidual& r, std::uint32_t e, float value) {
+GRAFT_HOT_INLINE void put(const VoxelResidual& r, std::uint32_t e, float value) {
   const std::uint32_t d = e & 7u;
   if (d < 6 && (d & 1u)) r.res[(e >> 3) * 3u + (d >> 1)] = value;
 }
@@ -333,11 +337,15 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
 
   internal::VoxelFlowGraph g(raster);
   const KindDistances kd = eq2_distances(n, r.kinds[2]);
-  internal::VoxelCapacity cap{
-      &g,
-      voxel_distance ? voxel_distance->data() : nullptr,
-      {static_cast<float>(kd.empty), static_cast<float>(kd.boundary), static_cast<float>(kd.intersection)},
-      raster.bits.data()};
+  // Per-voxel distances in one flat array: an edge's capacity is then two loads and a min.
+  std::vector<float> own_distance;
+  if (!voxel_distance) {
+    const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
+                            static_cast<float>(kd.intersection)};
+    own_distance.resize(n);
+    for (std::size_t v = 0; v < n; ++v) own_distance[v] = table[static_cast<int>(voxel_kind(raster.bits[v]))];
+  }
+  internal::VoxelCapacity cap{&g, voxel_distance ? voxel_distance->data() : own_distance.data()};
   std::vector<float> residual(3 * n, 0.0f);
   internal::VoxelResidual res{&cap, residual.data()};
   std::vector<std::uint8_t> color(n + 2, 0);
@@ -361,9 +369,9 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
   }
   r.cost = cost;
   r.status = CutStatus::cut;
-  // Ours: bits (1) + residuals (12) + colour (1) + distance (4) + predecessor (4); Boost's:
+  // Ours: bits (1) + distance (4) + residuals (12) + colour (1) + distance (4) + predecessor (4); Boost's:
   // a timestamp (8, a long) and two bit vectors.
-  r.bytes_per_voxel = 1 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 +
+  r.bytes_per_voxel = 1 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 +
                       4.0 * static_cast<double>(r.keep_a_voxels + r.keep_b_voxels) / static_cast<double>(n);
   r.seconds_build = std::chrono::duration<double>(t1 - t0).count();
   r.seconds_flow = std::chrono::duration<double>(t2 - t1).count();
