@@ -5,6 +5,10 @@
 
 #include <graft/composition/min_cut.h>
 #include <graft/composition/rasterize.h>
+#include <graft/composition/transition_surface.h>
+#include <graft/core/mesh_report.h>
+
+#include <CGAL/Polygon_mesh_processing/measure.h>
 
 #include <CGAL/intersections.h>
 
@@ -196,4 +200,37 @@ TEST(MinCut, ReportsWhyItCannotCut) {
   VoxelRaster apart = make_raster({0, 0, 0}, {4, 1, 1}, 4);
   apart.bits = {voxel_a | voxel_keep_a, 0, 0, voxel_b | voxel_keep_b};
   EXPECT_EQ(min_cut(apart).status, CutStatus::no_overlap);
+}
+
+TEST(TransitionSurface, IsTheVoxelSidesBetweenTheLabels) {
+  // A 3x3x3 block labelled B inside A: a closed surface of 54 sides facing into B.
+  VoxelGrid g;
+  g.h = 0.5;
+  g.origin = {1, 2, 3};
+  g.dims = {7, 6, 5};
+  std::vector<std::uint8_t> labels(g.size(), 0);
+  for (std::uint32_t z = 1; z < 4; ++z)
+    for (std::uint32_t y = 2; y < 5; ++y)
+      for (std::uint32_t x = 3; x < 6; ++x) labels[g.index(x, y, z)] = 1;
+  const TransitionSurface s = transition_surface(g, labels);
+  EXPECT_EQ(s.quads.size(), 54u);
+  SurfaceMesh m;
+  transition_surface_mesh(s, m);
+  const MeshReport rep = inspect_mesh(m);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(m.number_of_faces(), 108u);
+  EXPECT_NEAR(CGAL::Polygon_mesh_processing::volume(m), -27 * 0.125, 1e-12);  // faces point into B
+  // A wall across the grid: an open sheet on one plane, facing +x (from A to B).
+  std::vector<std::uint8_t> halves(g.size(), 0);
+  for (std::size_t v = 0; v < g.size(); ++v) halves[v] = g.coords(v)[0] >= 4;
+  const TransitionSurface w = transition_surface(g, halves);
+  EXPECT_EQ(w.quads.size(), 30u);
+  for (const auto& q : w.quads) {
+    for (auto i : q) EXPECT_DOUBLE_EQ(w.points[i][0], 1 + 4 * 0.5);
+    const auto &a = w.points[q[0]], &b = w.points[q[1]], &c = w.points[q[2]];
+    const double nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]);
+    EXPECT_GT(nx, 0);
+  }
+  test::expect_error([&] { transition_surface(g, {}); }, ErrorCategory::invalid_argument, {"label"});
 }

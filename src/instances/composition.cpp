@@ -3,6 +3,7 @@
 // graft::SurfaceMesh.
 #include <graft/composition/min_cut_impl.h>
 #include <graft/composition/rasterize_impl.h>
+#include <graft/composition/transition_surface_impl.h>
 
 namespace graft {
 template void rasterize_surface<SurfaceMesh>(const SurfaceMesh&, const std::vector<std::size_t>&, std::uint8_t,
