@@ -152,7 +152,7 @@ TEST(MinCut, AsCheapAsTheTextbookCutOnTwoTori) {
   }
 }
 
-TEST(MinCut, ReversedConstraintsGiveTheComplement) {
+TEST(MinCut, ReversedConstraintsFindACutOfTheSameCost) {
   VoxelRaster r = two_tori(32);
   VoxelRaster swapped = r;
   for (auto& b : swapped.bits) {
@@ -163,6 +163,9 @@ TEST(MinCut, ReversedConstraintsGiveTheComplement) {
   const MinCutResult c1 = min_cut(r), c2 = min_cut(swapped);
   ASSERT_EQ(c2.status, CutStatus::cut);
   EXPECT_NEAR(c1.cost, c2.cost, 1e-5 * c1.cost);
+  // The sides swap: what was kept from A is now on B's side and the reverse.
+  for (std::size_t v = 0; v < r.bits.size(); ++v)
+    if (r.bits[v] & (voxel_keep_a | voxel_keep_b)) ASSERT_NE(c1.labels[v], c2.labels[v]);
 }
 
 TEST(MinCut, FollowsAPluggableDistance) {
