@@ -3,12 +3,20 @@
 #include "support/reference_min_cut.h"
 #include "test_support.h"
 
+#include <graft/composition/compose.h>
 #include <graft/composition/min_cut.h>
 #include <graft/composition/rasterize.h>
 #include <graft/composition/transition_surface.h>
 #include <graft/core/mesh_report.h>
 
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <CGAL/intersections.h>
 
@@ -236,4 +244,206 @@ TEST(TransitionSurface, IsTheVoxelSidesBetweenTheLabels) {
     EXPECT_GT(nx, 0);
   }
   test::expect_error([&] { transition_surface(g, {}); }, ErrorCategory::invalid_argument, {"label"});
+}
+
+namespace {
+
+// Distances from points to a mesh's surface.
+class SurfaceDistance {
+ public:
+  explicit SurfaceDistance(const SurfaceMesh& m) : mesh_(m), tree_(faces(mesh_).first, faces(mesh_).second, mesh_) {
+    tree_.accelerate_distance_queries();
+  }
+  double operator()(const Point_3& p) const { return std::sqrt(tree_.squared_distance(p)); }
+
+ private:
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  SurfaceMesh mesh_;
+  Tree tree_;
+};
+
+// Two tori of the same shape, one shifted by a quarter of its tube radius and meshed
+// differently: overlapping surfaces that cross each other, as two scans of one object would.
+struct Tori {
+  SurfaceMesh a = torus(1.0, 0.2, {0, 0, 0}, 48, 24), b = torus(1.0, 0.2, {0.05, 0.02, 0}, 40, 20);
+  std::vector<std::size_t> left_a() const {
+    return faces_where(a, [](const Point_3& p) { return p.x() < -0.7; });
+  }
+  std::vector<std::size_t> right_a() const {
+    return faces_where(a, [](const Point_3& p) { return p.x() > 0.7; });
+  }
+  std::vector<std::size_t> left_b() const {
+    return faces_where(b, [](const Point_3& p) { return p.x() < -0.7; });
+  }
+  std::vector<std::size_t> right_b() const {
+    return faces_where(b, [](const Point_3& p) { return p.x() > 0.7; });
+  }
+};
+
+// Checks what compose() guarantees for closed inputs; returns the report.
+MeshReport expect_valid_composition(const SurfaceMesh& out, const ComposeResult& r, const SurfaceMesh& a,
+                                    const SurfaceMesh& b) {
+  EXPECT_EQ(r.status, ComposeStatus::composed) << r.message;
+  InspectOptions io;
+  io.self_intersections = true;
+  const MeshReport rep = inspect_mesh(out, io);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.self_intersections.value_or(1), 0u);
+  EXPECT_EQ(r.open_loops, 0u);
+  EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out));
+  EXPECT_EQ(r.face_origin.size(), out.number_of_faces());
+  const SurfaceDistance da(a), db(b);
+  const double diag = std::sqrt(3.0) * r.grid.h;
+  double worst = 0;
+  for (auto v : out.vertices()) worst = std::max(worst, std::min(da(out.point(v)), db(out.point(v))));
+  EXPECT_LE(worst, diag);
+  return rep;
+}
+
+}  // namespace
+
+TEST(Compose, TwoToriMakeOneTorus) {
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 64;
+  opt.keep_surface = true;
+  SurfaceMesh out;
+  const ComposeResult r = compose(t.a, t.left_a(), t.b, t.right_b(), opt, out);
+  const MeshReport rep = expect_valid_composition(out, r, t.a, t.b);
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(rep.genus.value_or(-1), 1);
+  EXPECT_EQ(r.seam_loops, 2u);
+  // The seam lies where the tori meet: its vertices are near both surfaces.
+  const SurfaceDistance da(t.a), db(t.b);
+  for (auto f : out.faces()) {
+    if (r.face_origin[f.idx()] != FaceOrigin::seam) continue;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) {
+      EXPECT_LE(da(out.point(v)), 3 * r.grid.h);
+      EXPECT_LE(db(out.point(v)), 3 * r.grid.h);
+    }
+  }
+  // The left of A and the right of B are in, each as given.
+  EXPECT_NEAR(rep.bbox_min[0], -1.2, 0.01);
+  EXPECT_NEAR(rep.bbox_max[0], 1.25, 0.01);
+  EXPECT_GT(r.transition_surface.number_of_faces(), 0u);
+}
+
+TEST(Compose, ReversedConstraintsGiveTheOtherHalves) {
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 64;
+  SurfaceMesh one, other;
+  const ComposeResult r1 = compose(t.a, t.left_a(), t.b, t.right_b(), opt, one);
+  const ComposeResult r2 = compose(t.a, t.right_a(), t.b, t.left_b(), opt, other);
+  const MeshReport rep = expect_valid_composition(other, r2, t.a, t.b);
+  EXPECT_EQ(rep.genus.value_or(-1), 1);
+  // Now A gives the right and B the left: the extremes swap models.
+  EXPECT_NEAR(rep.bbox_min[0], -1.15, 0.01);
+  EXPECT_NEAR(rep.bbox_max[0], 1.2, 0.01);
+  // Faces of A in one result are where B's are in the other (complementary halves).
+  double xa1 = 0, xa2 = 0;
+  std::size_t na1 = 0, na2 = 0;
+  for (auto f : one.faces())
+    if (r1.face_origin[f.idx()] == FaceOrigin::a) xa1 += one.point(one.target(one.halfedge(f))).x(), ++na1;
+  for (auto f : other.faces())
+    if (r2.face_origin[f.idx()] == FaceOrigin::a) xa2 += other.point(other.target(other.halfedge(f))).x(), ++na2;
+  EXPECT_LT(xa1 / na1, -0.3);
+  EXPECT_GT(xa2 / na2, 0.3);
+}
+
+TEST(Compose, ResolutionsAgreeUpToTheVoxelSize) {
+  const Tori t;
+  SurfaceMesh coarse, fine;
+  ComposeOptions o1, o2;
+  o1.resolution = 40;
+  o2.resolution = 64;
+  const ComposeResult r1 = compose(t.a, t.left_a(), t.b, t.right_b(), o1, coarse);
+  const ComposeResult r2 = compose(t.a, t.left_a(), t.b, t.right_b(), o2, fine);
+  expect_valid_composition(coarse, r1, t.a, t.b);
+  expect_valid_composition(fine, r2, t.a, t.b);
+  const SurfaceDistance dc(coarse), df(fine);
+  for (auto v : fine.vertices()) EXPECT_LE(dc(fine.point(v)), 2 * r1.grid.h);
+  for (auto v : coarse.vertices()) EXPECT_LE(df(coarse.point(v)), 2 * r1.grid.h);
+}
+
+TEST(Compose, ATransitionVolumeHoldsTheSeam) {
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 48;
+  opt.volume = std::array<double, 6>{-0.3, -1.5, -0.5, 0.3, 1.5, 0.5};  // a slab across the middle
+  SurfaceMesh out;
+  const ComposeResult r = compose(t.a, t.left_a(), t.b, t.right_b(), opt, out);
+  ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+  // Outside the slab each side keeps its own model, joined inside it: still one torus.
+  const MeshReport rep = expect_valid_composition(out, r, t.a, t.b);
+  EXPECT_EQ(rep.genus.value_or(-1), 1);
+  EXPECT_EQ(r.seam_loops, 2u);
+  for (auto f : out.faces()) {
+    if (r.face_origin[f.idx()] != FaceOrigin::seam) continue;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) {
+      const auto& p = out.point(v);
+      EXPECT_TRUE(p.x() >= -0.3 - 1e-9 && p.x() <= 0.3 + 1e-9) << p;
+    }
+  }
+}
+
+TEST(Compose, SaysWhenItCannot) {
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 32;
+  SurfaceMesh out;
+  SurfaceMesh far = t.b;
+  for (auto v : far.vertices()) far.point(v) = far.point(v) + Kernel::Vector_3(10, 0, 0);
+  // (far apart, the union's box is mostly empty: cut it coarsely)
+  EXPECT_EQ(compose(t.a, t.left_a(), far, t.right_b(), opt, out).status, ComposeStatus::no_overlap);
+  EXPECT_EQ(out.number_of_faces(), 0u);
+  // Both models kept where they cross: the constraints conflict.
+  const auto all_a = faces_where(t.a, [](const Point_3&) { return true; });
+  const auto all_b = faces_where(t.b, [](const Point_3&) { return true; });
+  const ComposeResult c = compose(t.a, all_a, t.b, all_b, opt, out);
+  EXPECT_EQ(c.status, ComposeStatus::conflict);
+  EXPECT_NE(c.message.find("around ("), std::string::npos);
+  test::expect_error([&] { compose(t.a, {}, t.b, t.right_b(), opt, out); }, ErrorCategory::invalid_argument, {"keep"});
+  ComposeOptions huge;
+  huge.resolution = 5000;
+  test::expect_error([&] { compose(t.a, t.left_a(), t.b, t.right_b(), huge, out); }, ErrorCategory::resource_limit,
+                     {"MiB"});
+}
+
+TEST(Compose, WithoutStitchingGivesTheTwoClippedModels) {
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 64;
+  opt.stitch = false;
+  SurfaceMesh a, b;
+  const ComposeResult r = compose(t.a, t.left_a(), t.b, t.right_b(), opt, a, &b);
+  ASSERT_EQ(r.status, ComposeStatus::composed);
+  const MeshReport ra = inspect_mesh(a), rb = inspect_mesh(b);
+  EXPECT_EQ(ra.border_loops, 2u);
+  EXPECT_EQ(rb.border_loops, 2u);
+  EXPECT_TRUE(ra.manifold() && rb.manifold());
+  // Constrained faces are untouched: every kept face of A is in the clipped A.
+  EXPECT_GE(a.number_of_faces(), t.left_a().size());
+}
+
+TEST(Compose, PolyhedronGivesTheSameMesh) {
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 40;
+  SurfaceMesh out;
+  const ComposeResult r = compose(t.a, t.left_a(), t.b, t.right_b(), opt, out);
+  using Polyhedron = CGAL::Polyhedron_3<Kernel>;
+  Polyhedron pa, pb, pout;
+  CGAL::copy_face_graph(t.a, pa);
+  CGAL::copy_face_graph(t.b, pb);
+  const ComposeResult rp = compose(pa, t.left_a(), pb, t.right_b(), opt, pout);
+  ASSERT_EQ(rp.status, ComposeStatus::composed) << rp.message;
+  EXPECT_EQ(rp.cut_cost, r.cut_cost);
+  const MeshReport rep = inspect_mesh(pout);
+  EXPECT_EQ(rep.faces, out.number_of_faces());
+  EXPECT_TRUE(rep.closed);
+  EXPECT_EQ(rep.genus.value_or(-1), 1);
+  EXPECT_DOUBLE_EQ(rep.area, inspect_mesh(out).area);
 }

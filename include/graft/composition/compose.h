@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Minimal-cut model composition (the paper's §3-4): two placed models and "keep" faces on
+// each in, one mesh out, joined where the models are closest.
+#pragma once
+
+#include <graft/composition/min_cut.h>
+#include <graft/composition/stitch.h>
+#include <graft/composition/voxel_grid.h>
+#include <graft/core/config.h>
+#include <graft/core/progress.h>
+#include <graft/core/types.h>
+
+#include <CGAL/boost/graph/copy_face_graph.h>
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace graft {
+
+struct ComposeOptions {
+  /// The transition volume (x0, y0, z0, x1, y1, z1): where the models may join. Default:
+  /// the bounding box of both models, padded by one voxel on each side.
+  std::optional<std::array<double, 6>> volume;
+  /// Voxels along the volume's longest side; 0: voxel_size if set, else the default.
+  std::uint32_t resolution = 0;
+  double voxel_size = 0;  ///< the voxel side, when resolution is 0
+  /// Default resolution: 96 along the longest side, lowered to fit memory_budget.
+  std::uint32_t default_resolution = 96;
+  /// Memory the voxel stages may use. An explicit resolution or voxel size that needs more is
+  /// an Error(resource_limit) saying how much it would need.
+  std::size_t memory_budget = std::size_t(1) << 30;
+  /// A per-voxel distance replacing eq. 2 (one finite value >= 0 per voxel of the raster it
+  /// is given, e.g. a continuous distance between the two surfaces). Empty: eq. 2.
+  std::function<std::vector<float>(const VoxelRaster&)> voxel_distance;
+  bool stitch = true;            ///< false: return the two clipped models (the paper's Fig. 9)
+  int smooth_iterations = 3;     ///< Laplacian passes near the seam (§4.5); 0: none
+  double smooth_distance = 1.5;  ///< in voxel sides: how far from the seam vertices move
+  double smooth_weight = 0.5;    ///< how far each pass moves a vertex towards its neighbours' mean
+  bool keep_labels = false;      ///< fill ComposeResult::labels
+  bool keep_surface = false;     ///< fill ComposeResult::transition_surface
+  ProgressCallback progress;
+};
+
+enum class ComposeStatus {
+  composed,    ///< the output holds the composition
+  no_overlap,  ///< the models do not meet in the transition volume
+  no_keep_a,   ///< no constrained face of A lies in the transition volume
+  no_keep_b,   ///< no constrained face of B lies in the transition volume
+  conflict,    ///< constrained faces of A and B share a voxel (message says where)
+  cancelled,   ///< the progress callback asked to stop
+};
+const char* to_string(ComposeStatus s) noexcept;
+
+struct ComposeResult {
+  ComposeStatus status = ComposeStatus::composed;
+  std::string message;                  ///< for a status other than composed: what and where
+  std::vector<FaceOrigin> face_origin;  ///< per face of the output (of output A, then B, without stitching)
+  VoxelGrid grid;
+  std::array<std::size_t, 3> voxel_kinds{0, 0, 0};  ///< empty, boundary, intersection (k)
+  double cut_cost = 0;
+  std::size_t seam_loops = 0, open_loops = 0;  ///< border loops zipped, and left open
+  std::vector<std::uint8_t> labels;            ///< with keep_labels: 0 = A, 1 = B, per voxel
+  SurfaceMesh transition_surface;              ///< with keep_surface
+  double ms_rasterize = 0, ms_cut = 0, ms_clip = 0, ms_stitch = 0, ms_total = 0;
+};
+
+/// Composes `a` and `b` (already placed) into `out`: keeps the faces `keep_a` of A and
+/// `keep_b` of B (indices in the order of faces(), as from select_faces), finds the cheapest
+/// place to switch from one to the other by a minimal cut of the voxel graph of the
+/// transition volume, clips both models there and zips their borders into one mesh.
+///
+/// Requires triangle meshes without non-manifold vertices, non-empty keep lists with indices
+/// in range (Error(invalid_mesh) / Error(invalid_argument) otherwise, naming the problem).
+/// Guarantees with status composed: `out` is consistently oriented; it is closed and
+/// manifold when A and B are closed and every clipped border found its partner
+/// (open_loops == 0); constrained faces are unchanged; every vertex is within a voxel
+/// diagonal of A or B. Without stitching, `out` is clipped A and `out_b` (required then)
+/// clipped B. Expected failures come back as a status with `out` left empty.
+/// Complexity: rasterization O(F + voxels), the cut near-linear in the voxels in practice.
+/// Deterministic, with or without TBB.
+template <class FaceGraph>
+ComposeResult compose(const FaceGraph& a, const std::vector<std::size_t>& keep_a, const FaceGraph& b,
+                      const std::vector<std::size_t>& keep_b, const ComposeOptions& options, FaceGraph& out,
+                      FaceGraph* out_b = nullptr);
+// (defined below: a thin layer over the SurfaceMesh pipeline; other mesh types are copied in
+// and out, faces in order)
+
+/// The grid compose() would use for these models and options (resolution, budget, volume).
+/// Throws Error(resource_limit) when an explicit resolution exceeds the budget.
+VoxelGrid composition_grid(const std::array<double, 6>& models_box, const ComposeOptions& options);
+
+namespace internal {
+// The pipeline itself, on graft::SurfaceMesh (compiled into graft::instances).
+ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,
+                                     const std::vector<std::size_t>& keep_b, const ComposeOptions& opt,
+                                     SurfaceMesh& out, SurfaceMesh* out_b);
+}  // namespace internal
+
+template <class FaceGraph>
+ComposeResult compose(const FaceGraph& a, const std::vector<std::size_t>& keep_a, const FaceGraph& b,
+                      const std::vector<std::size_t>& keep_b, const ComposeOptions& options, FaceGraph& out,
+                      FaceGraph* out_b) {
+  if constexpr (std::is_same_v<FaceGraph, SurfaceMesh>) {
+    return internal::compose_surface_meshes(a, keep_a, b, keep_b, options, out, out_b);
+  } else {
+    SurfaceMesh sa, sb, so, sob;
+    CGAL::copy_face_graph(a, sa);  // faces keep their order, so keep indices stay valid
+    CGAL::copy_face_graph(b, sb);
+    ComposeResult r = internal::compose_surface_meshes(sa, keep_a, sb, keep_b, options, so, out_b ? &sob : nullptr);
+    clear(out);
+    CGAL::copy_face_graph(so, out);
+    if (out_b) {
+      clear(*out_b);
+      CGAL::copy_face_graph(sob, *out_b);
+    }
+    return r;
+  }
+}
+
+}  // namespace graft

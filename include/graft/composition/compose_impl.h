@@ -1,0 +1,305 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Definitions for compose.h. The pipeline runs on graft::SurfaceMesh (compiled once into
+// graft::instances); other FaceGraph types are copied in and out.
+#pragma once
+
+#include <graft/composition/clip.h>
+#include <graft/composition/compose.h>
+#include <graft/composition/rasterize.h>
+#include <graft/composition/transition_surface.h>
+#include <graft/core/error.h>
+#include <graft/core/mesh_report.h>
+
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace graft {
+namespace internal {
+
+// Splits, near the cut, edges longer than a voxel along which the label changes more than
+// the endpoints show, so that clipping one edge at its first crossing is right. Edges of
+// constrained faces are left alone (those faces stay exactly as given).
+inline void refine_near_cut(SurfaceMesh& m, const std::vector<char>& fixed_face, const VoxelGrid& g,
+                            const std::vector<std::uint8_t>& labels) {
+  for (int round = 0; round < 3; ++round) {
+    std::vector<SurfaceMesh::Edge_index> todo;
+    for (auto e : m.edges()) {
+      const auto h = m.halfedge(e);
+      const auto f0 = m.face(h), f1 = m.face(m.opposite(h));
+      if ((f0 != SurfaceMesh::null_face() && f0.idx() < fixed_face.size() && fixed_face[f0.idx()]) ||
+          (f1 != SurfaceMesh::null_face() && f1.idx() < fixed_face.size() && fixed_face[f1.idx()]))
+        continue;
+      const auto p = m.point(m.source(h)), q = m.point(m.target(h));
+      const double len = std::sqrt(CGAL::squared_distance(p, q));
+      if (len <= g.h) continue;
+      const int steps = static_cast<int>(std::ceil(2 * len / g.h));
+      const std::uint8_t lp = label_at(g, labels, {p.x(), p.y(), p.z()});
+      const std::uint8_t lq = label_at(g, labels, {q.x(), q.y(), q.z()});
+      int changes = 0;
+      std::uint8_t last = lp;
+      for (int s = 1; s <= steps; ++s) {
+        const double t = static_cast<double>(s) / steps;
+        const std::uint8_t l = label_at(
+            g, labels, {p.x() + t * (q.x() - p.x()), p.y() + t * (q.y() - p.y()), p.z() + t * (q.z() - p.z())});
+        changes += l != last;
+        last = l;
+      }
+      if (changes > (lp != lq ? 1 : 0)) todo.push_back(e);
+    }
+    if (todo.empty()) return;
+    CGAL::Polygon_mesh_processing::split_long_edges(todo, 0.5 * g.h, m);
+  }
+}
+
+inline void soup_to_mesh(const std::vector<std::array<double, 3>>& pts,
+                         const std::vector<std::array<std::uint32_t, 3>>& tris, SurfaceMesh& out) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  std::vector<Point_3> points;
+  points.reserve(pts.size());
+  for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
+  std::vector<std::array<std::size_t, 3>> polys;
+  polys.reserve(tris.size());
+  for (const auto& t : tris) polys.push_back({t[0], t[1], t[2]});
+  out.clear();
+  if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) PMP::orient_polygon_soup(points, polys);  // splits pinches
+  PMP::polygon_soup_to_polygon_mesh(points, polys, out);
+}
+
+// With a user transition volume, constrained faces outside it act through the faces where
+// their part of the mesh enters the volume: those are constrained in their place (found by a
+// walk over the faces outside the volume, starting from the constrained ones).
+inline std::vector<std::size_t> keep_in_volume(const SurfaceMesh& m, const std::vector<std::size_t>& keep,
+                                               const VoxelGrid& g) {
+  const auto top = g.high();
+  const CGAL::Bbox_3 box(g.origin[0], g.origin[1], g.origin[2], top[0], top[1], top[2]);
+  const std::size_t nf = m.number_of_faces();
+  std::vector<char> meets(nf, 0), seen(nf, 0);
+  for (auto f : m.faces()) {
+    CGAL::Bbox_3 b;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) b += m.point(v).bbox();
+    meets[f.idx()] = CGAL::do_overlap(b, box);
+  }
+  std::vector<std::size_t> out;
+  std::vector<SurfaceMesh::Face_index> stack;
+  for (auto f : keep) {
+    if (meets[f]) {
+      out.push_back(f);
+      continue;
+    }
+    if (seen[f]) continue;
+    seen[f] = 1;
+    stack.assign(1, SurfaceMesh::Face_index(static_cast<SurfaceMesh::size_type>(f)));
+    while (!stack.empty()) {
+      const auto x = stack.back();
+      stack.pop_back();
+      for (auto h : CGAL::halfedges_around_face(m.halfedge(x), m)) {
+        const auto y = m.face(m.opposite(h));
+        if (y == SurfaceMesh::null_face() || seen[y.idx()]) continue;
+        seen[y.idx()] = 1;
+        if (meets[y.idx()])
+          out.push_back(y.idx());
+        else
+          stack.push_back(y);
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+inline double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,
+                                     const std::vector<std::size_t>& keep_b, const ComposeOptions& opt,
+                                     SurfaceMesh& out, SurfaceMesh* out_b) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!opt.stitch && !out_b)
+    throw Error(ErrorCategory::invalid_argument, "compose: without stitching, a second output mesh is needed for B");
+  MeshRequirements needs;
+  require(inspect_mesh(a), needs, "mesh A");
+  require(inspect_mesh(b), needs, "mesh B");
+  for (const auto* k : {&keep_a, &keep_b}) {
+    const bool is_a = k == &keep_a;
+    const std::size_t nf = is_a ? a.number_of_faces() : b.number_of_faces();
+    if (k->empty())
+      throw Error(ErrorCategory::invalid_argument,
+                  std::string("compose: no face of ") + (is_a ? "A" : "B") + " is marked to keep",
+                  "select at least one face of each model that the result must contain");
+    for (auto f : *k)
+      if (f >= nf)
+        throw Error(ErrorCategory::invalid_argument, std::string("compose: keep face ") + std::to_string(f) + " of " +
+                                                         (is_a ? "A" : "B") + " is out of range (" +
+                                                         std::to_string(nf) + " faces)");
+  }
+  Progress progress(opt.progress);
+  ComposeResult r;
+  out.clear();
+  if (out_b) out_b->clear();
+
+  std::array<double, 6> box;
+  {
+    CGAL::Bbox_3 bb;
+    for (auto v : a.vertices()) bb += a.point(v).bbox();
+    for (auto v : b.vertices()) bb += b.point(v).bbox();
+    box = {bb.xmin(), bb.ymin(), bb.zmin(), bb.xmax(), bb.ymax(), bb.zmax()};
+  }
+  VoxelRaster raster;
+  raster.grid = composition_grid(box, opt);
+  r.grid = raster.grid;
+  raster.bits.assign(raster.grid.size(), 0);
+  auto t = std::chrono::steady_clock::now();
+  rasterize_surface(a, opt.volume ? keep_in_volume(a, keep_a, raster.grid) : keep_a, voxel_a, voxel_keep_a, raster);
+  if (!progress.report("rasterize", 0.5)) return r.status = ComposeStatus::cancelled, r;
+  rasterize_surface(b, opt.volume ? keep_in_volume(b, keep_b, raster.grid) : keep_b, voxel_b, voxel_keep_b, raster);
+  r.ms_rasterize = ms_since(t);
+  if (!progress.report("cut", 0)) return r.status = ComposeStatus::cancelled, r;
+
+  t = std::chrono::steady_clock::now();
+  std::vector<float> custom;
+  if (opt.voxel_distance) custom = opt.voxel_distance(raster);
+  MinCutResult cut = min_cut(raster, opt.voxel_distance ? &custom : nullptr);
+  r.ms_cut = ms_since(t);
+  r.voxel_kinds = cut.kinds;
+  r.cut_cost = cut.cost;
+  switch (cut.status) {
+    case CutStatus::cut:
+      break;
+    case CutStatus::no_overlap:
+      r.status = ComposeStatus::no_overlap;
+      r.message = "the models do not meet in the transition volume: no voxel holds both surfaces";
+      return r;
+    case CutStatus::no_keep_a:
+      r.status = ComposeStatus::no_keep_a;
+      r.message = "no face of A marked to keep lies in the transition volume";
+      return r;
+    case CutStatus::no_keep_b:
+      r.status = ComposeStatus::no_keep_b;
+      r.message = "no face of B marked to keep lies in the transition volume";
+      return r;
+    case CutStatus::conflict: {
+      const auto c = raster.grid.coords(cut.conflict_voxel);
+      const auto lo = raster.grid.low_corner(c[0], c[1], c[2]);
+      const double hh = 0.5 * raster.grid.h;
+      r.status = ComposeStatus::conflict;
+      r.message = "faces of A and of B marked to keep meet in one voxel, around (" + std::to_string(lo[0] + hh) + ", " +
+                  std::to_string(lo[1] + hh) + ", " + std::to_string(lo[2] + hh) +
+                  "): keep less of one model there, or use a finer resolution";
+      return r;
+    }
+  }
+  if (opt.keep_surface) transition_surface_mesh(transition_surface(raster.grid, cut.labels), r.transition_surface);
+  if (!progress.report("clip", 0)) return r.status = ComposeStatus::cancelled, r;
+
+  t = std::chrono::steady_clock::now();
+  std::vector<char> fixed_a(a.number_of_faces(), 0), fixed_b(b.number_of_faces(), 0);
+  for (auto f : keep_a) fixed_a[f] = 1;
+  for (auto f : keep_b) fixed_b[f] = 1;
+  SurfaceMesh ra = a, rb = b;
+  ra.collect_garbage();
+  rb.collect_garbage();
+  refine_near_cut(ra, fixed_a, raster.grid, cut.labels);
+  refine_near_cut(rb, fixed_b, raster.grid, cut.labels);
+  const std::vector<std::uint8_t> zone = seam_zone(raster, 0);
+  const ClippedPart ca = clip_to_label(ra, raster.grid, cut.labels, 0, &zone);
+  const ClippedPart cb = clip_to_label(rb, raster.grid, cut.labels, 1, &zone);
+  r.ms_clip = ms_since(t);
+  if (!progress.report("stitch", 0)) return r.status = ComposeStatus::cancelled, r;
+
+  t = std::chrono::steady_clock::now();
+  auto is_fixed = [&](const std::vector<char>& fixed, std::size_t f) { return f < fixed.size() && fixed[f]; };
+  if (!opt.stitch) {
+    soup_to_mesh(ca.points, ca.triangles, out);
+    soup_to_mesh(cb.points, cb.triangles, *out_b);
+    r.face_origin.assign(out.number_of_faces(), FaceOrigin::a);
+    r.face_origin.insert(r.face_origin.end(), out_b->number_of_faces(), FaceOrigin::b);
+  } else {
+    StitchOptions so;
+    so.pair_distance = 3 * raster.grid.h;
+    so.smooth_iterations = opt.smooth_iterations;
+    so.smooth_distance = opt.smooth_distance * raster.grid.h;
+    so.smooth_weight = opt.smooth_weight;
+    std::vector<std::uint8_t> fixed;
+    for (auto f : ca.face_origin) fixed.push_back(is_fixed(fixed_a, f));
+    for (auto f : cb.face_origin) fixed.push_back(is_fixed(fixed_b, f));
+    const StitchedMesh s = stitch(ca, cb, so, fixed);
+    r.seam_loops = s.paired_loops;
+    r.open_loops = s.unpaired_loops;
+    soup_to_mesh(s.points, s.triangles, out);
+    r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
+  }
+  r.ms_stitch = ms_since(t);
+  if (opt.keep_labels) r.labels = std::move(cut.labels);
+  r.ms_total = ms_since(t0);
+  return r;
+}
+
+}  // namespace internal
+
+const char* to_string(ComposeStatus s) noexcept {
+  switch (s) {
+    case ComposeStatus::composed:
+      return "composed";
+    case ComposeStatus::no_overlap:
+      return "no_overlap";
+    case ComposeStatus::no_keep_a:
+      return "no_keep_a";
+    case ComposeStatus::no_keep_b:
+      return "no_keep_b";
+    case ComposeStatus::conflict:
+      return "conflict";
+    case ComposeStatus::cancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
+VoxelGrid composition_grid(const std::array<double, 6>& models_box, const ComposeOptions& opt) {
+  std::array<double, 6> box = opt.volume ? *opt.volume : models_box;
+  for (int k = 0; k < 3; ++k)
+    if (!(box[k + 3] > box[k]) || !std::isfinite(box[k]) || !std::isfinite(box[k + 3]))
+      throw Error(ErrorCategory::invalid_argument, "compose: the transition volume is empty or not finite",
+                  "give x0,y0,z0,x1,y1,z1 with x0 < x1, y0 < y1, z0 < z1");
+  const double ext = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
+  constexpr double bytes_per_voxel = 40;  // raster, cut and labels (see min_cut)
+  auto voxels_at = [&](double h) {
+    double n = 1;
+    for (int k = 0; k < 3; ++k) n *= std::ceil((box[k + 3] - box[k]) / h) + (opt.volume ? 0 : 2);
+    return n;
+  };
+  double h;
+  const bool explicit_choice = opt.resolution > 0 || opt.voxel_size > 0;
+  if (opt.resolution > 0)
+    h = ext / opt.resolution;
+  else if (opt.voxel_size > 0)
+    h = opt.voxel_size;
+  else {
+    h = ext / std::max<std::uint32_t>(1, opt.default_resolution);
+    while (voxels_at(h) * bytes_per_voxel > static_cast<double>(opt.memory_budget)) h *= 1.1;
+  }
+  const double need = voxels_at(h) * bytes_per_voxel;
+  if (explicit_choice && need > static_cast<double>(opt.memory_budget))
+    throw Error(ErrorCategory::resource_limit,
+                "compose: " + std::to_string(static_cast<long long>(voxels_at(h))) + " voxels would need about " +
+                    std::to_string(static_cast<long long>(need / (1 << 20))) + " MiB, over the budget of " +
+                    std::to_string(opt.memory_budget >> 20) + " MiB",
+                "choose a coarser resolution or a larger memory_budget");
+  if (voxels_at(h) > double(std::size_t(1) << 29))
+    throw Error(ErrorCategory::resource_limit, "compose: more than 2^29 voxels", "choose a coarser resolution");
+  VoxelGrid g;
+  g.h = h;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t n = static_cast<std::uint32_t>(std::ceil((box[k + 3] - box[k]) / h));
+    g.dims[k] = std::max<std::uint32_t>(1, n) + (opt.volume ? 0 : 2);
+    g.origin[k] = opt.volume ? box[k] : box[k] - h;  // one voxel of padding around the models
+  }
+  return g;
+}
+
+}  // namespace graft

@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Definitions for stitch.h (compiled into graft::instances).
+#pragma once
+
+#include <graft/composition/stitch.h>
+#include <graft/core/error.h>
+#include <graft/registration/kd_tree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <unordered_map>
+
+namespace graft {
+namespace internal {
+
+// The border loops of an indexed triangle set, each as its vertices in the direction of the
+// triangles' own edges (u -> v of a triangle whose edge v -> u has no triangle).
+inline std::vector<std::vector<std::uint32_t>> border_loops(const std::vector<std::array<std::uint32_t, 3>>& tris) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  std::multimap<std::uint32_t, std::uint32_t> next;  // border edges u -> v
+  for (const auto& [e, count] : directed)
+    if (!directed.count({e.second, e.first})) next.emplace(e.first, e.second);
+  std::vector<std::vector<std::uint32_t>> loops;
+  while (!next.empty()) {
+    auto it = next.begin();
+    const std::uint32_t start = it->first;
+    std::vector<std::uint32_t> loop{start};
+    std::uint32_t at = it->second;
+    next.erase(it);
+    while (at != start) {
+      loop.push_back(at);
+      auto jt = next.find(at);
+      if (jt == next.end()) break;  // an open chain (non-manifold input): keep what we have
+      at = jt->second;
+      next.erase(jt);
+    }
+    if (loop.size() >= 3) loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+}  // namespace internal
+
+StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOptions& opt,
+                    const std::vector<std::uint8_t>& fixed) {
+  StitchedMesh out;
+  const std::uint32_t off = static_cast<std::uint32_t>(a.points.size());
+  out.points = a.points;
+  out.points.insert(out.points.end(), b.points.begin(), b.points.end());
+  for (std::size_t t = 0; t < a.triangles.size(); ++t) {
+    out.triangles.push_back(a.triangles[t]);
+    out.origin.push_back(FaceOrigin::a);
+    out.source_face.push_back(a.face_origin[t]);
+  }
+  for (std::size_t t = 0; t < b.triangles.size(); ++t) {
+    const auto& x = b.triangles[t];
+    out.triangles.push_back({x[0] + off, x[1] + off, x[2] + off});
+    out.origin.push_back(FaceOrigin::b);
+    out.source_face.push_back(b.face_origin[t]);
+  }
+  const auto& P = out.points;
+  auto d2 = [&](std::uint32_t i, std::uint32_t j) {
+    const double x = P[i][0] - P[j][0], y = P[i][1] - P[j][1], z = P[i][2] - P[j][2];
+    return x * x + y * y + z * z;
+  };
+  auto loops_a = internal::border_loops(a.triangles);
+  auto loops_b = internal::border_loops(b.triangles);
+  for (auto& l : loops_b)
+    for (auto& v : l) v += off;
+  // Mean distance from loop x's vertices to loop y (brute force: loops are short).
+  auto mean_gap = [&](const std::vector<std::uint32_t>& x, const std::vector<std::uint32_t>& y) {
+    double s = 0;
+    for (auto i : x) {
+      double best = std::numeric_limits<double>::infinity();
+      for (auto j : y) best = std::min(best, d2(i, j));
+      s += std::sqrt(best);
+    }
+    return s / static_cast<double>(x.size());
+  };
+  struct Candidate {
+    double gap;
+    std::size_t ia, ib;
+  };
+  std::vector<Candidate> cands;
+  for (std::size_t i = 0; i < loops_a.size(); ++i)
+    for (std::size_t j = 0; j < loops_b.size(); ++j) {
+      const double g = std::max(mean_gap(loops_a[i], loops_b[j]), mean_gap(loops_b[j], loops_a[i]));
+      if (g <= opt.pair_distance) cands.push_back({g, i, j});
+    }
+  std::sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) {
+    return x.gap != y.gap ? x.gap < y.gap : (x.ia != y.ia ? x.ia < y.ia : x.ib < y.ib);
+  });
+  std::vector<char> used_a(loops_a.size(), 0), used_b(loops_b.size(), 0);
+  for (const auto& c : cands) {
+    if (used_a[c.ia] || used_b[c.ib]) continue;
+    used_a[c.ia] = used_b[c.ib] = 1;
+    ++out.paired_loops;
+    const auto& la = loops_a[c.ia];
+    std::vector<std::uint32_t> lb(loops_b[c.ib].rbegin(), loops_b[c.ib].rend());  // against B's orientation
+    std::size_t sa = 0, sb = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < la.size(); ++i)
+      for (std::size_t j = 0; j < lb.size(); ++j)
+        if (const double d = d2(la[i], lb[j]); d < best) best = d, sa = i, sb = j;
+    const std::size_t na = la.size(), nb = lb.size();
+    auto A = [&](std::size_t i) { return la[(sa + i) % na]; };
+    auto B = [&](std::size_t j) { return lb[(sb + j) % nb]; };
+    std::size_t i = 0, j = 0;
+    while (i < na || j < nb) {
+      const bool advance_a = j == nb || (i < na && d2(A(i + 1), B(j)) <= d2(A(i), B(j + 1)));
+      if (advance_a) {
+        out.triangles.push_back({A(i + 1), A(i), B(j)});
+        ++i;
+      } else {
+        out.triangles.push_back({B(j), B(j + 1), A(i)});
+        ++j;
+      }
+      out.origin.push_back(FaceOrigin::seam);
+      out.source_face.push_back(0);
+    }
+  }
+  out.unpaired_loops = (loops_a.size() + loops_b.size()) - 2 * out.paired_loops;
+
+  // Smoothing: vertices within smooth_distance of a cut vertex, Laplacian, fixed ones kept.
+  if (opt.smooth_iterations > 0 && opt.smooth_weight > 0) {
+    const std::size_t n = out.points.size();
+    std::vector<KdTree::Point> seam;
+    for (std::size_t v = 0; v < a.points.size(); ++v)
+      if (a.on_cut[v]) seam.push_back(a.points[v]);
+    for (std::size_t v = 0; v < b.points.size(); ++v)
+      if (b.on_cut[v]) seam.push_back(b.points[v]);
+    if (!seam.empty()) {
+      const KdTree tree(seam, false);
+      std::vector<char> moves(n, 0);
+      const double r2 = opt.smooth_distance * opt.smooth_distance;
+      for (std::size_t v = 0; v < n; ++v) {
+        double dd = 0;
+        moves[v] = tree.nearest(out.points[v], r2, dd) != KdTree::none;
+      }
+      for (std::size_t t = 0; t < fixed.size() && t < out.triangles.size(); ++t)
+        if (fixed[t])
+          for (auto v : out.triangles[t]) moves[v] = 0;
+      std::vector<std::vector<std::uint32_t>> nbr(n);
+      for (const auto& t : out.triangles)
+        for (int k = 0; k < 3; ++k) {
+          nbr[t[k]].push_back(t[(k + 1) % 3]);
+          nbr[t[k]].push_back(t[(k + 2) % 3]);
+        }
+      for (auto& l : nbr) std::sort(l.begin(), l.end()), l.erase(std::unique(l.begin(), l.end()), l.end());
+      for (int it = 0; it < opt.smooth_iterations; ++it) {
+        std::vector<std::array<double, 3>> next = out.points;
+        for (std::size_t v = 0; v < n; ++v) {
+          if (!moves[v] || nbr[v].empty()) continue;
+          std::array<double, 3> m{0, 0, 0};
+          for (auto u : nbr[v])
+            for (int k = 0; k < 3; ++k) m[k] += out.points[u][k];
+          for (int k = 0; k < 3; ++k)
+            next[v][k] = (1 - opt.smooth_weight) * out.points[v][k] + opt.smooth_weight * m[k] / nbr[v].size();
+        }
+        out.points.swap(next);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace graft
