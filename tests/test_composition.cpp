@@ -8,6 +8,9 @@
 #include <graft/composition/rasterize.h>
 #include <graft/composition/transition_surface.h>
 #include <graft/core/mesh_report.h>
+#include <graft/core/selection.h>
+#include <graft/core/transform_mesh.h>
+#include <graft/io/read_mesh.h>
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/Polyhedron_3.h>
@@ -446,4 +449,46 @@ TEST(Compose, PolyhedronGivesTheSameMesh) {
   EXPECT_TRUE(rep.closed);
   EXPECT_EQ(rep.genus.value_or(-1), 1);
   EXPECT_DOUBLE_EQ(rep.area, inspect_mesh(out).area);
+}
+
+namespace {
+// Pairs of intersecting faces of a composition that the inputs did not have: any pair with a
+// seam face, or a face of A against a face of B.
+std::size_t new_self_intersections(const SurfaceMesh& out, const ComposeResult& r) {
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(out, std::back_inserter(pairs));
+  std::size_t fresh = 0;
+  for (const auto& [f, g] : pairs) {
+    const FaceOrigin a = r.face_origin[f.idx()], b = r.face_origin[g.idx()];
+    fresh += a == FaceOrigin::seam || b == FaceOrigin::seam || a != b;
+  }
+  return fresh;
+}
+}  // namespace
+
+TEST(Compose, ACowsHeadOnABull) {
+  SurfaceMesh cow, bull;
+  read_mesh(test::sample("cow.off"), cow);
+  read_mesh(test::sample("bull.off"), bull);
+  const auto head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
+  const auto body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));  // its rear, before turning
+  transform_mesh(bull, parse_transform("mirror:1,0,0"));                       // now facing +x, as the cow
+  for (std::uint32_t res : {64u, 96u}) {
+    ComposeOptions opt;
+    opt.resolution = res;
+    SurfaceMesh out;
+    const ComposeResult r = compose(cow, head, bull, body, opt, out);
+    ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+    const MeshReport rep = inspect_mesh(out);
+    EXPECT_TRUE(rep.closed) << res;
+    EXPECT_TRUE(rep.manifold());
+    EXPECT_EQ(rep.components, 1u);
+    EXPECT_EQ(rep.genus.value_or(-1), 0);
+    EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out));
+    EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
+    EXPECT_EQ(r.new_self_intersections, 0u);
+    // The head is the cow's and the hind legs are the bull's, where each was.
+    EXPECT_NEAR(rep.bbox_max[0], 0.5, 1e-6);
+    EXPECT_NEAR(rep.bbox_min[0], -0.5, 1e-6);
+  }
 }

@@ -2,6 +2,7 @@
 // The foundation subcommands of `graft`: info, render, select, transform.
 #include "cli.h"
 
+#include <graft/composition/compose.h>
 #include <graft/core/selection.h>
 #include <graft/registration/align.h>
 #include <graft/core/transform_mesh.h>
@@ -368,6 +369,144 @@ void add_align(CLI::App& app, int& status) {
       write_json(x->json, j, inputs);
     }
     status = r.cancelled ? 1 : 0;
+  });
+}
+
+namespace {
+std::array<double, 6> parse_box(const std::string& text) {
+  std::array<double, 6> b{};
+  std::istringstream is(text);
+  char comma = 0;
+  for (int i = 0; i < 6; ++i)
+    if (!(is >> b[i]) || (i < 5 && !(is >> comma && comma == ',')))
+      throw Error(ErrorCategory::invalid_argument, "--volume '" + text + "' is not x0,y0,z0,x1,y1,z1");
+  return b;
+}
+}  // namespace
+
+void add_compose(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("compose",
+                                 "Compose two placed meshes: keep the selected parts, join them where the "
+                                 "models are closest (minimal cut in a voxel grid), stitch one mesh");
+  struct Args {
+    std::string a, b, keep_a, keep_b, move_a, move_b, volume, out, labels_out, surface_out, json, format = "off";
+    std::uint32_t resolution = 0;
+    double voxel_size = 0;
+    bool no_stitch = false;
+    int smooth = 3;
+  };
+  auto x = std::make_shared<Args>();
+  cmd->add_option("A", x->a, "the first model")->required();
+  cmd->add_option("B", x->b, "the second model")->required();
+  cmd->add_option("--keep-a", x->keep_a, "faces of A the result must contain (a selection, in A's own coordinates)")
+      ->required();
+  cmd->add_option("--keep-b", x->keep_b, "faces of B the result must contain (in B's own coordinates)")->required();
+  cmd->add_option("--move-a", x->move_a, "a transform applied to A after selecting");
+  cmd->add_option("--move-b", x->move_b, "a transform applied to B after selecting");
+  cmd->add_option("--volume", x->volume, "the transition volume x0,y0,z0,x1,y1,z1 (default: both models' box)");
+  auto* res = cmd->add_option("--resolution", x->resolution, "voxels along the volume's longest side");
+  cmd->add_option("--voxel-size", x->voxel_size, "the voxel side")->excludes(res);
+  cmd->add_flag("--no-stitch", x->no_stitch, "write the two clipped models: -o is a prefix (PREFIX_a, PREFIX_b)");
+  cmd->add_option("--format", x->format, "with --no-stitch: off, ply or obj")
+      ->check(CLI::IsMember({"off", "ply", "obj"}));
+  cmd->add_option("--smooth", x->smooth, "smoothing passes near the seam (default 3)");
+  cmd->add_option("-o,--output", x->out, "the composed mesh (.ply: faces coloured by origin)")->required();
+  cmd->add_option("--labels-out", x->labels_out, "write the voxel labels (text: a header, then one digit per voxel)");
+  cmd->add_option("--surface-out", x->surface_out, "write the transition surface as a mesh");
+  add_json_option(cmd, x->json);
+  cmd->callback([x, &status] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Selection sel_a = parse_selection(x->keep_a), sel_b = parse_selection(x->keep_b);
+    const Transform move_a = x->move_a.empty() ? Transform() : parse_transform(x->move_a);
+    const Transform move_b = x->move_b.empty() ? Transform() : parse_transform(x->move_b);
+    ComposeOptions opt;
+    if (!x->volume.empty()) opt.volume = parse_box(x->volume);
+    opt.resolution = x->resolution;
+    opt.voxel_size = x->voxel_size;
+    opt.stitch = !x->no_stitch;
+    opt.smooth_iterations = x->smooth;
+    opt.keep_labels = !x->labels_out.empty();
+    opt.keep_surface = !x->surface_out.empty();
+    LoadedMesh a = load(x->a), b = load(x->b);
+    std::vector<std::filesystem::path> inputs{a.path, b.path};
+    for (const auto* sel : {&sel_a, &sel_b})
+      if (auto* fl = std::get_if<FaceListSelection>(sel)) inputs.emplace_back(fl->source);
+    const std::string out_a = x->no_stitch ? x->out + "_a." + x->format : x->out;
+    const std::string out_b = x->no_stitch ? x->out + "_b." + x->format : std::string();
+    check_outputs({out_a, out_b, x->labels_out, x->surface_out, x->json}, inputs);
+    SelectionOptions so;
+    so.progress = terminal_progress();
+    const auto keep_a = select_faces(a.mesh, sel_a, so, "A '" + x->a + "'");
+    const auto keep_b = select_faces(b.mesh, sel_b, so, "B '" + x->b + "'");
+    transform_mesh(a.mesh, move_a);
+    transform_mesh(b.mesh, move_b);
+    opt.progress = terminal_progress();
+    SurfaceMesh out, clipped_b;
+    const ComposeResult r = compose(a.mesh, keep_a, b.mesh, keep_b, opt, out, x->no_stitch ? &clipped_b : nullptr);
+    std::printf("status: %s\n", to_string(r.status));
+    if (r.status != ComposeStatus::composed) std::printf("reason: %s\n", r.message.c_str());
+    std::printf("grid: %ux%ux%u (voxel %.6g)\n", r.grid.dims[0], r.grid.dims[1], r.grid.dims[2], r.grid.h);
+    std::printf("voxels: %zu empty, %zu boundary, %zu intersection\ncut_cost: %.9g\n", r.voxel_kinds[0],
+                r.voxel_kinds[1], r.voxel_kinds[2], r.cut_cost);
+    if (r.status == ComposeStatus::composed) {
+      WriteOptions wo;
+      wo.inputs = inputs;
+      if (x->no_stitch) {
+        write_mesh(out_a, out, wo);
+        write_mesh(out_b, clipped_b, wo);
+        std::cout << "wrote " << out_a << " and " << out_b << "\n";
+      } else {
+        const Rgb colour[3] = {{200, 200, 205}, {235, 120, 40}, {60, 130, 220}};  // A, B, seam
+        for (auto o : r.face_origin) wo.face_colors.push_back(colour[static_cast<int>(o)]);
+        write_mesh(out_a, out, wo);
+        const MeshReport rep = inspect_mesh(out);
+        std::printf("faces: %zu\nclosed: %s\nseam_loops: %zu\nopen_loops: %zu\n", rep.faces,
+                    rep.closed ? "true" : "false", r.seam_loops, r.open_loops);
+        std::cout << "wrote " << out_a << "\n";
+      }
+      if (!x->labels_out.empty()) {
+        io::write_file_atomically(
+            x->labels_out,
+            [&](std::ostream& os) {
+              os << "graft-voxel-labels 1\ndims " << r.grid.dims[0] << ' ' << r.grid.dims[1] << ' ' << r.grid.dims[2]
+                 << "\norigin " << r.grid.origin[0] << ' ' << r.grid.origin[1] << ' ' << r.grid.origin[2] << "\nh "
+                 << r.grid.h << "\n# one line per (y, z), x fastest; 0 = A, 1 = B\n";
+              for (std::size_t i = 0; i < r.labels.size(); ++i)
+                os << char('0' + r.labels[i]) << ((i + 1) % r.grid.dims[0] == 0 ? "\n" : "");
+            },
+            inputs);
+        std::cout << "wrote " << x->labels_out << "\n";
+      }
+      if (!x->surface_out.empty()) {
+        WriteOptions plain;
+        plain.inputs = inputs;
+        write_mesh(x->surface_out, r.transition_surface, plain);
+        std::cout << "wrote " << x->surface_out << "\n";
+      }
+    }
+    if (!x->json.empty()) {
+      Json j;
+      j["a"] = x->a;
+      j["b"] = x->b;
+      j["status"] = to_string(r.status);
+      if (!r.message.empty()) j["reason"] = r.message;
+      j["grid"] = std::vector<std::uint32_t>{r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]};
+      j["voxel_size"] = r.grid.h;
+      j["voxels_empty"] = r.voxel_kinds[0];
+      j["voxels_boundary"] = r.voxel_kinds[1];
+      j["voxels_intersection"] = r.voxel_kinds[2];
+      j["cut_cost"] = r.cut_cost;
+      j["seam_loops"] = r.seam_loops;
+      j["open_loops"] = r.open_loops;
+      j["ms_rasterize"] = r.ms_rasterize;
+      j["ms_cut"] = r.ms_cut;
+      j["ms_clip"] = r.ms_clip;
+      j["ms_stitch"] = r.ms_stitch;
+      j["ms_total"] = r.ms_total;
+      j["seconds"] = seconds_since(t0);
+      write_json(x->json, j, inputs);
+    }
+    status = r.status == ComposeStatus::composed ? 0 : 3;
   });
 }
 

@@ -64,8 +64,14 @@ struct ComposeResult {
   std::array<std::size_t, 3> voxel_kinds{0, 0, 0};  ///< empty, boundary, intersection (k)
   double cut_cost = 0;
   std::size_t seam_loops = 0, open_loops = 0;  ///< border loops zipped, and left open
-  std::vector<std::uint8_t> labels;            ///< with keep_labels: 0 = A, 1 = B, per voxel
-  SurfaceMesh transition_surface;              ///< with keep_surface
+  std::size_t filled_loops = 0;                ///< pin-holes (under 8 voxel sides around) closed by a fan
+  std::size_t dropped_pieces = 0;              ///< slivers the cut made that hold no constrained face, removed
+  /// Pairs of faces near the seam that intersect and did not in the inputs (a seam face, or A
+  /// against B), after smoothing; 0 unless even extra smoothing could not unfold the seam.
+  std::size_t new_self_intersections = 0;
+  int extra_smoothing = 0;           ///< smoothing passes added to unfold the seam
+  std::vector<std::uint8_t> labels;  ///< with keep_labels: 0 = A, 1 = B, per voxel
+  SurfaceMesh transition_surface;    ///< with keep_surface
   double ms_rasterize = 0, ms_cut = 0, ms_clip = 0, ms_stitch = 0, ms_total = 0;
 };
 

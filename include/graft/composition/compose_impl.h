@@ -13,8 +13,10 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <chrono>
+#include <numeric>
 #include <cmath>
 
 namespace graft {
@@ -110,6 +112,67 @@ inline std::vector<std::size_t> keep_in_volume(const SurfaceMesh& m, const std::
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
+}
+
+// Pieces the cut made: connected parts of the stitched mesh that the cut touched (they have a
+// vertex on the transition surface) but that hold no constrained face, such as a sliver of one
+// model left on the other's side. Untouched parts of the models (a separate component in its
+// own region) stay. Returns how many pieces went.
+inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uint8_t>& fixed,
+                                     const std::vector<std::uint8_t>& cut_point) {
+  const std::size_t n = s.points.size();
+  std::vector<std::uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& t : s.triangles)
+    for (int k = 1; k < 3; ++k) {
+      const auto a = find(t[0]), b = find(t[k]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<char> kept_root(n, 0), cut_root(n, 0);
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    if (t < fixed.size() && fixed[t]) kept_root[find(s.triangles[t][0])] = 1;
+  for (std::size_t v = 0; v < n && v < cut_point.size(); ++v)
+    if (cut_point[v]) cut_root[find(static_cast<std::uint32_t>(v))] = 1;
+  std::vector<char> dropped_root(n, 0);
+  StitchedMesh out;
+  out.points = s.points;
+  out.paired_loops = s.paired_loops, out.unpaired_loops = s.unpaired_loops, out.filled_loops = s.filled_loops;
+  out.smoothable = s.smoothable;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const auto root = find(s.triangles[t][0]);
+    if (cut_root[root] && !kept_root[root]) {
+      dropped_root[root] = 1;
+      continue;
+    }
+    out.triangles.push_back(s.triangles[t]);
+    out.origin.push_back(s.origin[t]);
+    out.source_face.push_back(s.source_face[t]);
+  }
+  s = std::move(out);
+  return static_cast<std::size_t>(std::count(dropped_root.begin(), dropped_root.end(), 1));
+}
+
+// Pairs of intersecting faces near the seam that the inputs cannot have had: one of them is a
+// seam face, or one is of A and the other of B. Faces keep the stitched order in `m`.
+inline std::size_t seam_self_intersections(const SurfaceMesh& m, const StitchedMesh& s) {
+  std::vector<SurfaceMesh::Face_index> near;
+  for (auto f : m.faces()) {
+    bool touches = false;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) touches = touches || s.smoothable[v.idx()];
+    if (touches || s.origin[f.idx()] == FaceOrigin::seam) near.push_back(f);
+  }
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(near, m, std::back_inserter(pairs));
+  std::size_t fresh = 0;
+  for (const auto& [f, g] : pairs) {
+    const FaceOrigin a = s.origin[f.idx()], b = s.origin[g.idx()];
+    fresh += a == FaceOrigin::seam || b == FaceOrigin::seam || a != b;
+  }
+  return fresh;
 }
 
 inline double ms_since(std::chrono::steady_clock::time_point t) {
@@ -222,16 +285,31 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   } else {
     StitchOptions so;
     so.pair_distance = 3 * raster.grid.h;
+    so.fill_perimeter = 8 * raster.grid.h;
     so.smooth_iterations = opt.smooth_iterations;
     so.smooth_distance = opt.smooth_distance * raster.grid.h;
     so.smooth_weight = opt.smooth_weight;
     std::vector<std::uint8_t> fixed;
     for (auto f : ca.face_origin) fixed.push_back(is_fixed(fixed_a, f));
     for (auto f : cb.face_origin) fixed.push_back(is_fixed(fixed_b, f));
-    const StitchedMesh s = stitch(ca, cb, so, fixed);
+    StitchedMesh s = stitch(ca, cb, so, fixed);
+    std::vector<std::uint8_t> cut_point(ca.on_cut);
+    cut_point.insert(cut_point.end(), cb.on_cut.begin(), cb.on_cut.end());
+    r.dropped_pieces = drop_loose_pieces(s, fixed, cut_point);
     r.seam_loops = s.paired_loops;
     r.open_loops = s.unpaired_loops;
+    r.filled_loops = s.filled_loops;
     soup_to_mesh(s.points, s.triangles, out);
+    // Zipping two loops that are not alike can fold the seam into a neighbouring face; more
+    // smoothing unfolds it. Check the faces near the seam and smooth again while any of them
+    // meets another face that it did not meet in the inputs (up to a few rounds).
+    for (int round = 0; round < 6 && opt.smooth_weight > 0; ++round) {
+      r.new_self_intersections = seam_self_intersections(out, s);
+      if (r.new_self_intersections == 0) break;
+      smooth_seam(s, 3, opt.smooth_weight);
+      r.extra_smoothing += 3;
+      soup_to_mesh(s.points, s.triangles, out);
+    }
     r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
   }
   r.ms_stitch = ms_since(t);

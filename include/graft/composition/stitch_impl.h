@@ -45,6 +45,30 @@ inline std::vector<std::vector<std::uint32_t>> border_loops(const std::vector<st
 
 }  // namespace internal
 
+void smooth_seam(StitchedMesh& m, int iterations, double weight) {
+  if (iterations <= 0 || !(weight > 0)) return;
+  const std::size_t n = m.points.size();
+  std::vector<std::vector<std::uint32_t>> nbr(n);
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (m.smoothable[t[k]]) {
+        nbr[t[k]].push_back(t[(k + 1) % 3]);
+        nbr[t[k]].push_back(t[(k + 2) % 3]);
+      }
+  for (auto& l : nbr) std::sort(l.begin(), l.end()), l.erase(std::unique(l.begin(), l.end()), l.end());
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<std::array<double, 3>> next = m.points;
+    for (std::size_t v = 0; v < n; ++v) {
+      if (!m.smoothable[v] || nbr[v].empty()) continue;
+      std::array<double, 3> c{0, 0, 0};
+      for (auto u : nbr[v])
+        for (int k = 0; k < 3; ++k) c[k] += m.points[u][k];
+      for (int k = 0; k < 3; ++k) next[v][k] = (1 - weight) * m.points[v][k] + weight * c[k] / nbr[v].size();
+    }
+    m.points.swap(next);
+  }
+}
+
 StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOptions& opt,
                     const std::vector<std::uint8_t>& fixed) {
   StitchedMesh out;
@@ -123,48 +147,48 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
       out.source_face.push_back(0);
     }
   }
-  out.unpaired_loops = (loops_a.size() + loops_b.size()) - 2 * out.paired_loops;
-
-  // Smoothing: vertices within smooth_distance of a cut vertex, Laplacian, fixed ones kept.
-  if (opt.smooth_iterations > 0 && opt.smooth_weight > 0) {
-    const std::size_t n = out.points.size();
-    std::vector<KdTree::Point> seam;
-    for (std::size_t v = 0; v < a.points.size(); ++v)
-      if (a.on_cut[v]) seam.push_back(a.points[v]);
-    for (std::size_t v = 0; v < b.points.size(); ++v)
-      if (b.on_cut[v]) seam.push_back(b.points[v]);
-    if (!seam.empty()) {
-      const KdTree tree(seam, false);
-      std::vector<char> moves(n, 0);
-      const double r2 = opt.smooth_distance * opt.smooth_distance;
-      for (std::size_t v = 0; v < n; ++v) {
-        double dd = 0;
-        moves[v] = tree.nearest(out.points[v], r2, dd) != KdTree::none;
+  // Pin-holes: short loops without a partner are closed by a fan (against the loop's edges).
+  auto fill_small = [&](const std::vector<std::vector<std::uint32_t>>& loops, const std::vector<char>& used) {
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      if (used[i]) continue;
+      const auto& l = loops[i];
+      double perimeter = 0;
+      for (std::size_t k = 0; k < l.size(); ++k) perimeter += std::sqrt(d2(l[k], l[(k + 1) % l.size()]));
+      if (!(perimeter <= opt.fill_perimeter)) {
+        ++out.unpaired_loops;
+        continue;
       }
-      for (std::size_t t = 0; t < fixed.size() && t < out.triangles.size(); ++t)
-        if (fixed[t])
-          for (auto v : out.triangles[t]) moves[v] = 0;
-      std::vector<std::vector<std::uint32_t>> nbr(n);
-      for (const auto& t : out.triangles)
-        for (int k = 0; k < 3; ++k) {
-          nbr[t[k]].push_back(t[(k + 1) % 3]);
-          nbr[t[k]].push_back(t[(k + 2) % 3]);
-        }
-      for (auto& l : nbr) std::sort(l.begin(), l.end()), l.erase(std::unique(l.begin(), l.end()), l.end());
-      for (int it = 0; it < opt.smooth_iterations; ++it) {
-        std::vector<std::array<double, 3>> next = out.points;
-        for (std::size_t v = 0; v < n; ++v) {
-          if (!moves[v] || nbr[v].empty()) continue;
-          std::array<double, 3> m{0, 0, 0};
-          for (auto u : nbr[v])
-            for (int k = 0; k < 3; ++k) m[k] += out.points[u][k];
-          for (int k = 0; k < 3; ++k)
-            next[v][k] = (1 - opt.smooth_weight) * out.points[v][k] + opt.smooth_weight * m[k] / nbr[v].size();
-        }
-        out.points.swap(next);
+      for (std::size_t k = 1; k + 1 < l.size(); ++k) {
+        out.triangles.push_back({l[0], l[k + 1], l[k]});
+        out.origin.push_back(FaceOrigin::seam);
+        out.source_face.push_back(0);
       }
+      ++out.filled_loops;
     }
+  };
+  fill_small(loops_a, used_a);
+  fill_small(loops_b, used_b);
+
+  // Smoothing: vertices within smooth_distance of a cut vertex, fixed ones excepted.
+  const std::size_t n = out.points.size();
+  out.smoothable.assign(n, 0);
+  std::vector<KdTree::Point> seam;
+  for (std::size_t v = 0; v < a.points.size(); ++v)
+    if (a.on_cut[v]) seam.push_back(a.points[v]);
+  for (std::size_t v = 0; v < b.points.size(); ++v)
+    if (b.on_cut[v]) seam.push_back(b.points[v]);
+  if (!seam.empty()) {
+    const KdTree tree(seam, false);
+    const double r2 = opt.smooth_distance * opt.smooth_distance;
+    for (std::size_t v = 0; v < n; ++v) {
+      double dd = 0;
+      out.smoothable[v] = tree.nearest(out.points[v], r2, dd) != KdTree::none;
+    }
+    for (std::size_t t = 0; t < fixed.size() && t < out.triangles.size(); ++t)
+      if (fixed[t])
+        for (auto v : out.triangles[t]) out.smoothable[v] = 0;
   }
+  smooth_seam(out, opt.smooth_iterations, opt.smooth_weight);
   return out;
 }
 
