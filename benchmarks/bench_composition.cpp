@@ -6,8 +6,10 @@
 // Boost's examples build one (tests/support/reference_min_cut.h).
 #include "support/reference_min_cut.h"
 
+#include <graft/composition/compose.h>
 #include <graft/composition/min_cut.h>
 #include <graft/composition/rasterize.h>
+#include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
 #include <graft/io/read_mesh.h>
 
@@ -96,7 +98,42 @@ void table1_sizes(benchmark::internal::Benchmark* b) {
     b->Args({s[0], s[1], s[2]});
 }
 
+// Compose/104x76x92: the whole composition (rasterize, cut, clip, stitch, smooth) of a cow's
+// head onto a bull's body, on a grid of exactly that size (voxel side 0.01).
+void Compose(benchmark::State& state) {
+  static const auto input = [] {
+    struct In {
+      graft::SurfaceMesh cow, bull;
+      std::vector<std::size_t> head, body;
+    } in;
+    graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/cow.off", in.cow);
+    graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/bull.off", in.bull);
+    in.head = graft::select_faces(in.cow, graft::parse_selection("box:0.3,-1,-1,1,1,1"));
+    in.body = graft::select_faces(in.bull, graft::parse_selection("box:0,-1,-1,1,1,1"));
+    graft::transform_mesh(in.bull, graft::parse_transform("mirror:1,0,0"));
+    return in;
+  }();
+  graft::ComposeOptions opt;
+  opt.volume = std::array<double, 6>{-0.52, -0.38, -0.46, 0.52, 0.38, 0.46};
+  opt.voxel_size = 0.01;
+  graft::ComposeResult r;
+  std::size_t faces = 0;
+  for (auto _ : state) {
+    graft::SurfaceMesh out;
+    r = graft::compose(input.cow, input.head, input.bull, input.body, opt, out);
+    faces = out.number_of_faces();
+  }
+  state.SetLabel(std::to_string(r.grid.dims[0]) + "x" + std::to_string(r.grid.dims[1]) + "x" +
+                 std::to_string(r.grid.dims[2]) + " " + graft::to_string(r.status));
+  state.counters["faces"] = static_cast<double>(faces);
+  state.counters["ms_rasterize"] = r.ms_rasterize;
+  state.counters["ms_cut"] = r.ms_cut;
+  state.counters["ms_clip"] = r.ms_clip;
+  state.counters["ms_stitch"] = r.ms_stitch;
+}
+
 }  // namespace
 
+BENCHMARK(Compose)->Name("Compose/104x76x92")->Unit(benchmark::kMillisecond);
 BENCHMARK(MinCut)->Apply(table1_sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(MinCut_baseline)->Apply(table1_sizes)->Unit(benchmark::kMillisecond)->Iterations(1);

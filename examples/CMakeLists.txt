@@ -7,11 +7,18 @@ add_executable(quickstart quickstart.cpp)
 target_link_libraries(quickstart PRIVATE graft_instances)
 set_target_properties(quickstart PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(compose_models compose_models.cpp)
+target_link_libraries(compose_models PRIVATE graft_instances)
+set_target_properties(compose_models PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 # The examples run as tests too, so that the README's code keeps working.
 if(GRAFT_BUILD_TESTS)
   add_test(NAME example_quickstart COMMAND quickstart ${GRAFT_SAMPLE_DATA_DIR}/camel.off ${CMAKE_CURRENT_BINARY_DIR})
   add_test(NAME example_select_part COMMAND select_part ${GRAFT_SAMPLE_DATA_DIR}/camel.off
     ${CMAKE_CURRENT_BINARY_DIR}/select_part)
+  add_test(NAME example_compose_models COMMAND compose_models ${GRAFT_SAMPLE_DATA_DIR}/cow.off
+    ${GRAFT_SAMPLE_DATA_DIR}/bull.off ${CMAKE_CURRENT_BINARY_DIR}/compose_models)
+  set_tests_properties(example_compose_models PROPERTIES PASS_REGULAR_EXPRESSION "closed, 1 component.*wrote .*composed.png")
   set_tests_properties(example_quickstart PROPERTIES PASS_REGULAR_EXPRESSION "head faces; wrote .*moved.ply")
   set_tests_properties(example_select_part PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*selection.ply and .*selection.png")
 endif()

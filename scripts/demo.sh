@@ -3,8 +3,9 @@
 # The first command: installs what is missing, builds, and runs the main job on CGAL's sample
 # meshes, leaving its outputs and pictures in out/demo/.
 #
-# Today's main job (composition is not there yet): validate the camel and the head, pick the
-# camel's head as an SDF segment, place a mirrored copy of the camel beside it, and draw both.
+# The main job: compose a cow's head onto a bull's body with the minimal cut (the example
+# program, then the same with the graft command, keeping the voxel labels and the transition
+# surface); before that, the foundation's steps on the camel (validate, select, move, draw).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -20,6 +21,10 @@ build/bin/select_part "$data/camel.off" "$out"
 "$g" select "$data/camel.off" --select "segment:0,0.33,0.5" -o "$out/camel_head.ply" --faces-out "$out/camel_head_faces.txt" --json "$out/camel_head.json"
 "$g" transform "$out/camel_head.ply" -t "mirror:1,0,0;rotate:0,1,0,180;translate:0.6,0,0" -o "$out/camel_turned.ply" --json "$out/camel_turned.json"
 "$g" render "$out/camel_head.ply" "$out/camel_turned.ply" -o "$out/demo.png" --view iso --size 800
+build/bin/compose_models "$data/cow.off" "$data/bull.off" "$out/compose" 64
+"$g" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" --keep-b "box:0,-1,-1,1,1,1" --move-b "mirror:1,0,0" --resolution 64 -o "$out/cow_head_on_bull.ply" --surface-out "$out/transition_surface.off" --labels-out "$out/voxel_labels.txt" --json "$out/compose.json"
+"$g" info "$out/cow_head_on_bull.ply" --self-intersections --json "$out/cow_head_on_bull_info.json"
+"$g" render "$out/cow_head_on_bull.ply" -o "$out/cow_head_on_bull.png" --view front --size 800
 set +x
 echo
-echo "demo: outputs are in $(pwd)/$out (open demo.png; the .ply files open in MeshLab or Blender)"
+echo "demo: outputs are in $(pwd)/$out (open cow_head_on_bull.png and demo.png; the .ply files open in MeshLab or Blender)"

@@ -124,6 +124,36 @@ if run align_prep 0 transform "$data/camel.off" -t "rotate:1,2,3,140;translate:0
 fi
 fails_cleanly align_empty_part "selects no face" align "$data/camel.off" "$data/head.off" --part-a sphere:100,100,100,0.1
 fails_cleanly align_overwrite "refusing to write over the input" align "$tmp/camel_ref.off" "$tmp/camel_moved.off" -o "$tmp/camel_moved.off"
+# --- compose: a cow's head on a bull ---
+if run compose 0 compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" --keep-b "box:0,-1,-1,1,1,1" \
+     --move-b "mirror:1,0,0" --resolution 64 -o "$tmp/cowbull.ply" --surface-out "$tmp/surface.off" \
+     --labels-out "$tmp/labels.txt" --json "$tmp/compose.json"; then
+  has compose out "status: composed"
+  has compose out "closed: true"
+  if run info_composed 0 info "$tmp/cowbull.ply"; then
+    has info_composed out "closed: true"
+    has info_composed out "components: 1"
+  fi
+  if grep -q '"status": "composed"' "$tmp/compose.json" && grep -q '"ms_cut"' "$tmp/compose.json" &&
+     grep -q '"voxels_intersection"' "$tmp/compose.json"; then ok; else ko "compose json lacks status/timings/counts"; fi
+  dims=$(sed -n 2p "$tmp/labels.txt")
+  if [ "$(head -1 "$tmp/labels.txt")" = "graft-voxel-labels 1" ] && [ -n "$dims" ]; then ok; else ko "labels file header"; fi
+  if run info_surface 0 info "$tmp/surface.off"; then has info_surface out "faces: "; fi
+fi
+if run compose_split 0 compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" --keep-b "box:0,-1,-1,1,1,1" \
+     --move-b "mirror:1,0,0" --resolution 48 --no-stitch --format ply -o "$tmp/parts"; then
+  if [ -s "$tmp/parts_a.ply" ] && [ -s "$tmp/parts_b.ply" ]; then ok; else ko "--no-stitch did not write PREFIX_a.ply and PREFIX_b.ply"; fi
+fi
+# constraints that meet: a status, not an error; nothing written
+if run compose_conflict 3 compose "$data/cow.off" "$data/bull.off" --keep-a "box:-1,-1,-1,1,1,1" --keep-b "box:-1,-1,-1,1,1,1" \
+     --resolution 32 -o "$tmp/never.ply"; then
+  has compose_conflict out "status: conflict"
+  if [ -e "$tmp/never.ply" ]; then ko "a failed composition wrote its output"; else ok; fi
+fi
+fails_cleanly compose_bad_volume "x0,y0,z0,x1,y1,z1" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
+  --keep-b "box:0,-1,-1,1,1,1" --volume 1,2,3 -o "$tmp/x.ply"
+fails_cleanly compose_too_fine "MiB" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
+  --keep-b "box:0,-1,-1,1,1,1" --resolution 20000 -o "$tmp/x.ply"
 if run help 0 --help; then has help out "info"; fi
 
 echo "cli: $passed passed, $failed failed"
