@@ -118,10 +118,19 @@ TEST(Rasterize, MatchesBruteForceTriangleBoxTests) {
 TEST(MinCut, AsCheapAsTheTextbookCutOnTwoTori) {
   for (std::uint32_t longest : {32u, 48u}) {
     const VoxelRaster r = two_tori(longest);
-    const MinCutResult cut = min_cut(r);
+    const MinCutResult cut = min_cut(r, nullptr, true);  // the whole grid: the same problem
     ASSERT_EQ(cut.status, CutStatus::cut);
     const test::ReferenceCut ref = test::reference_min_cut(r);
     EXPECT_NEAR(cut.cost, ref.cost, 1e-5 * ref.cost) << longest;
+    // The surface-voxel cut (the default) is as cheap within 1%, and keeps the constraints.
+    const MinCutResult fast = min_cut(r);
+    ASSERT_EQ(fast.status, CutStatus::cut);
+    EXPECT_LE(fast.cost, 1.01 * ref.cost) << longest;
+    EXPECT_LT(fast.bytes_per_voxel, cut.bytes_per_voxel);
+    for (std::size_t v = 0; v < r.bits.size(); ++v) {
+      if (r.bits[v] & voxel_keep_a) ASSERT_EQ(fast.labels[v], 0);
+      if (r.bits[v] & voxel_keep_b) ASSERT_EQ(fast.labels[v], 1);
+    }
     EXPECT_NEAR(cut.flow, cut.cost, 1e-4 * cut.cost);
     EXPECT_GT(cut.kinds[2], 0u);
     // The constraints hold, and the cut crosses no boundary voxel edge: it is cheaper than one.

@@ -158,11 +158,12 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
 
 // Pairs of intersecting faces near the seam that the inputs cannot have had: one of them is a
 // seam face, or one is of A and the other of B. Faces keep the stitched order in `m`.
-inline std::size_t seam_self_intersections(const SurfaceMesh& m, const StitchedMesh& s) {
+inline std::size_t seam_self_intersections(const SurfaceMesh& m, const StitchedMesh& s, bool numbered) {
   std::vector<SurfaceMesh::Face_index> near;
   for (auto f : m.faces()) {
-    bool touches = false;
-    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) touches = touches || s.smoothable[v.idx()];
+    bool touches = !numbered;  // without the soup's numbering, check every face
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
+      touches = touches || (v.idx() < s.smoothable.size() && s.smoothable[v.idx()]);
     if (touches || s.origin[f.idx()] == FaceOrigin::seam) near.push_back(f);
   }
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
@@ -303,12 +304,27 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     // Zipping two loops that are not alike can fold the seam into a neighbouring face; more
     // smoothing unfolds it. Check the faces near the seam and smooth again while any of them
     // meets another face that it did not meet in the inputs (up to a few rounds).
+    // When the mesh's vertices are the soup's points in order (no pinch was split), a round
+    // only moves points; otherwise the mesh is rebuilt and every face is checked.
+    auto same_numbering = [&] {
+      if (out.number_of_vertices() != s.points.size()) return false;
+      for (auto v : out.vertices())
+        if (out.point(v) != Point_3(s.points[v.idx()][0], s.points[v.idx()][1], s.points[v.idx()][2])) return false;
+      return true;
+    };
+    bool numbered = same_numbering();
     for (int round = 0; round < 6 && opt.smooth_weight > 0; ++round) {
-      r.new_self_intersections = seam_self_intersections(out, s);
+      r.new_self_intersections = seam_self_intersections(out, s, numbered);
       if (r.new_self_intersections == 0) break;
       smooth_seam(s, 3, opt.smooth_weight);
       r.extra_smoothing += 3;
-      soup_to_mesh(s.points, s.triangles, out);
+      if (numbered) {
+        for (auto v : out.vertices())
+          out.point(v) = Point_3(s.points[v.idx()][0], s.points[v.idx()][1], s.points[v.idx()][2]);
+      } else {
+        soup_to_mesh(s.points, s.triangles, out);
+        numbered = same_numbering();
+      }
     }
     r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
   }

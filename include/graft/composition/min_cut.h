@@ -47,14 +47,24 @@ struct MinCutResult {
 /// weighs min(dist_p, dist_q) (eq. 1), with dist from `voxel_distance` when it is given (one
 /// finite, non-negative value per voxel: a pluggable distance) or eq. 2 otherwise.
 ///
-/// The graph is implicit: capacities come from the voxel bits (or `voxel_distance`), and one
-/// float per undirected edge holds the residual of its +x/+y/+z arc (the opposite arc's is
-/// 2c minus it), so the whole cut needs about 34 bytes per voxel, Boost's own arrays included.
+/// With eq. 2 and `full_grid` false (the default) the cut runs on the voxels that hold a
+/// surface only: the empty voxels' weight, 1/(100 n k), is taken to 0, which makes them join
+/// nothing. The labels of the surface voxels are then a minimum of eq. 2 up to the empty
+/// voxels' share (under 6/(100 k) in all, less than one intersection voxel's weight; tests
+/// check the cost against the full grid's), and empty voxels take the label of the nearest
+/// surface voxel. This is what makes the cut fast: a few percent of the grid, about 8 bytes
+/// per voxel. `full_grid` true (or a `voxel_distance`) cuts the whole grid, about 34 bytes
+/// per voxel, Boost's own arrays included.
+///
+/// The graph is implicit: capacities come from the distances, and one float per undirected
+/// edge holds the residual of its +x/+y/+z arc (the opposite arc's is 2c minus it).
 /// Residuals below 1e-6 of an edge's capacity count as saturated (float rounding), so `cost`
-/// can exceed the exact minimum by at most that fraction per cut edge.
+/// can exceed the exact minimum by at most that fraction per cut edge. `cost` is always
+/// evaluated on the whole grid with the distances in force (eq. 2 including empty voxels).
 /// Throws Error(invalid_argument) when `voxel_distance` has the wrong size or a negative or
 /// non-finite value; Error(resource_limit) for more than 2^29 voxels. Deterministic.
-/// Complexity: Boykov-Kolmogorov, near-linear in the voxels on grids in practice.
-MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance = nullptr);
+/// Complexity: Boykov-Kolmogorov, near-linear in the graph's nodes on grids in practice.
+MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance = nullptr,
+                     bool full_grid = false);
 
 }  // namespace graft

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <numeric>
 #include <string>
 
 #if defined(__GNUC__) || defined(__clang__)
@@ -124,6 +125,18 @@ class VoxelFlowGraph {
     }
   }
 
+  // Sparse: the nodes are a subset of the voxels; nbr holds 6 neighbour ids per node (none
+  // for no neighbour), bits one byte per node.
+  VoxelFlowGraph(const std::vector<std::uint8_t>& node_bits, const std::vector<std::uint32_t>& nbr)
+      : bits_(node_bits.data()), nbr_(nbr.data()) {
+    n_ = static_cast<std::uint32_t>(node_bits.size());
+    for (std::uint32_t v = 0; v < n_; ++v) {
+      if (bits_[v] & voxel_keep_a) sources_.push_back(v);
+      if (bits_[v] & voxel_keep_b) sinks_.push_back(v);
+      for (int d = 0; d < 6; ++d) inner_arcs_ += nbr_[v * 6u + d] != null_vertex();
+    }
+  }
+
   std::uint32_t voxels() const { return n_; }
   std::uint32_t source_vertex() const { return n_; }
   std::uint32_t sink_vertex() const { return n_ + 1; }
@@ -136,6 +149,11 @@ class VoxelFlowGraph {
   }
   // Bits d = 0..6 of the arcs leaving voxel v.
   unsigned arc_mask(std::uint32_t v) const {
+    if (nbr_) {
+      unsigned m = terminal(v) != null_vertex() ? 64u : 0u;
+      for (unsigned d = 0; d < 6; ++d) m |= nbr_[v * 6u + d] != null_vertex() ? 1u << d : 0u;
+      return m;
+    }
     const std::uint32_t x = v % nx_, yz = v / nx_, y = yz % ny_, z = yz / ny_;
     unsigned m = 0;
     if (x > 0) m |= 1u;
@@ -148,6 +166,7 @@ class VoxelFlowGraph {
     return m;
   }
   std::uint32_t neighbour(std::uint32_t v, unsigned d) const {
+    if (nbr_) return nbr_[v * 6u + d];
     return d & 1u ? v + stride_[d >> 1] : v - stride_[d >> 1];
   }
   std::uint32_t arc_source(edge_descriptor e) const {
@@ -168,6 +187,7 @@ class VoxelFlowGraph {
     return static_cast<std::uint32_t>((v == n_ ? sources_ : sinks_).size());
   }
   std::uint32_t arc_count() const {
+    if (nbr_) return static_cast<std::uint32_t>(inner_arcs_ + 2 * (sources_.size() + sinks_.size()));
     std::uint64_t inner = 2ull * ((nx_ - 1ull) * ny_ * nz_ + nx_ * (ny_ - 1ull) * nz_ + nx_ * ny_ * (nz_ - 1ull));
     return static_cast<std::uint32_t>(inner + 2 * (sources_.size() + sinks_.size()));
   }
@@ -175,6 +195,8 @@ class VoxelFlowGraph {
  private:
   friend class edge_iterator;
   const std::uint8_t* bits_;
+  const std::uint32_t* nbr_ = nullptr;
+  std::uint64_t inner_arcs_ = 0;
   std::uint32_t nx_ = 0, ny_ = 0, nz_ = 0, n_ = 0;
   std::array<std::uint32_t, 3> stride_{};
   std::vector<std::uint32_t> sources_, sinks_;
@@ -302,7 +324,7 @@ KindDistances eq2_distances(std::size_t n, std::size_t k) {
   return d;
 }
 
-MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance) {
+MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance, bool full_grid) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const std::size_t n = raster.grid.size();
@@ -335,44 +357,136 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
   if (r.keep_b_voxels == 0) return r.status = CutStatus::no_keep_b, r;
   if (!voxel_distance && r.kinds[2] == 0) return r.status = CutStatus::no_overlap, r;
 
-  internal::VoxelFlowGraph g(raster);
   const KindDistances kd = eq2_distances(n, r.kinds[2]);
-  // Per-voxel distances in one flat array: an edge's capacity is then two loads and a min.
-  std::vector<float> own_distance;
-  if (!voxel_distance) {
-    const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
-                            static_cast<float>(kd.intersection)};
-    own_distance.resize(n);
-    for (std::size_t v = 0; v < n; ++v) own_distance[v] = table[static_cast<int>(voxel_kind(raster.bits[v]))];
+  const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
+                          static_cast<float>(kd.intersection)};
+  auto dist_of = [&](std::size_t v) {
+    return voxel_distance ? (*voxel_distance)[v] : table[static_cast<int>(voxel_kind(raster.bits[v]))];
+  };
+  // Runs Boykov-Kolmogorov on g with per-node distances; returns the node colours.
+  auto solve = [&](const internal::VoxelFlowGraph& g, const std::vector<float>& dist, double& flow) {
+    const std::size_t m = g.voxels();
+    internal::VoxelCapacity cap{&g, dist.data()};
+    std::vector<float> residual(3 * m, 0.0f);
+    internal::VoxelResidual res{&cap, residual.data()};
+    std::vector<std::uint8_t> color(m + 2, 0);
+    std::vector<std::uint32_t> distance(m + 2, 0), predecessor(m + 2, 0);
+    flow = boost::boykov_kolmogorov_max_flow(
+        g, cap, res, internal::VoxelReverse{&g},
+        boost::make_iterator_property_map(predecessor.begin(), boost::typed_identity_property_map<std::uint32_t>()),
+        internal::ByteColorMap{color.data()},
+        boost::make_iterator_property_map(distance.begin(), boost::typed_identity_property_map<std::uint32_t>()),
+        boost::typed_identity_property_map<std::uint32_t>(), g.source_vertex(), g.sink_vertex());
+    return color;
+  };
+  const std::uint8_t black = static_cast<std::uint8_t>(boost::black_color);
+  const VoxelGrid& grid = raster.grid;
+  r.labels.assign(n, 0);
+  auto t1 = Clock::now(), t2 = t1;
+  if (voxel_distance || full_grid) {
+    internal::VoxelFlowGraph g(raster);
+    std::vector<float> dist(n);
+    for (std::size_t v = 0; v < n; ++v) dist[v] = dist_of(v);
+    t1 = Clock::now();
+    const auto color = solve(g, dist, r.flow);
+    t2 = Clock::now();
+    // The source side is what the source tree reached (black); the rest is the sink's side.
+    for (std::size_t v = 0; v < n; ++v) r.labels[v] = color[v] == black ? 0 : 1;
+    // Ours: bits (1) + distance (4) + residuals (12) + colour (1) + distance (4) + predecessor
+    // (4); Boost's: a timestamp (8, a long) and two bit vectors.
+    r.bytes_per_voxel = 1 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 +
+                        4.0 * static_cast<double>(r.keep_a_voxels + r.keep_b_voxels) / static_cast<double>(n);
+  } else {
+    // Eq. 2 with the empty voxels' weight taken to 0: empty voxels then join nothing, so the
+    // graph is the voxels that hold a surface (a few percent of the grid). Their cut is a
+    // minimum of eq. 2 up to the empty voxels' share (below 6 / (100 k) in all, less than one
+    // intersection voxel's weight); empty voxels then take the label of the nearest surface
+    // voxel, and so do surface voxels in parts tied to neither terminal.
+    constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> id(n, none), node_voxel;
+    std::vector<std::uint8_t> node_bits;
+    for (std::size_t v = 0; v < n; ++v)
+      if (raster.bits[v] & (voxel_a | voxel_b | voxel_keep_a | voxel_keep_b)) {
+        id[v] = static_cast<std::uint32_t>(node_voxel.size());
+        node_voxel.push_back(static_cast<std::uint32_t>(v));
+        node_bits.push_back(raster.bits[v]);
+      }
+    const std::size_t m = node_voxel.size();
+    std::vector<std::uint32_t> nbr(6 * m, none);
+    std::vector<float> dist(m);
+    const std::size_t stride[3] = {1, grid.dims[0], std::size_t(grid.dims[0]) * grid.dims[1]};
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t v = node_voxel[i];
+      const auto c = grid.coords(v);
+      for (int axis = 0; axis < 3; ++axis) {
+        if (c[axis] > 0) nbr[6 * i + 2 * axis] = id[v - stride[axis]];
+        if (c[axis] + 1 < grid.dims[axis]) nbr[6 * i + 2 * axis + 1] = id[v + stride[axis]];
+      }
+      dist[i] = dist_of(v);
+    }
+    internal::VoxelFlowGraph g(node_bits, nbr);
+    t1 = Clock::now();
+    const auto color = solve(g, dist, r.flow);
+    t2 = Clock::now();
+    // Parts of the surface graph with no terminal: their label is not the cut's to decide.
+    std::vector<std::uint32_t> parent(m);
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (std::uint32_t i = 0; i < m; ++i)
+      for (int d = 1; d < 6; d += 2)
+        if (const std::uint32_t j = nbr[6 * i + d]; j != none) {
+          const auto a = find(i), b = find(j);
+          if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+    std::vector<char> tied(m, 0);
+    for (std::uint32_t i = 0; i < m; ++i)
+      if (node_bits[i] & (voxel_keep_a | voxel_keep_b)) tied[find(i)] = 1;
+    constexpr std::uint8_t unset = 255;
+    r.labels.assign(n, unset);
+    std::vector<std::uint32_t> queue;
+    queue.reserve(n);
+    for (std::uint32_t i = 0; i < m; ++i)
+      if (tied[find(i)]) {
+        r.labels[node_voxel[i]] = color[i] == black ? 0 : 1;
+        queue.push_back(node_voxel[i]);
+      }
+    // Breadth-first from the labelled voxels, in index order: deterministic nearest labels.
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::size_t v = queue[head];
+      const auto c = grid.coords(v);
+      for (int axis = 0; axis < 3; ++axis)
+        for (int dir = -1; dir <= 1; dir += 2) {
+          if ((dir < 0 && c[axis] == 0) || (dir > 0 && c[axis] + 1 >= grid.dims[axis])) continue;
+          const std::size_t q = dir < 0 ? v - stride[axis] : v + stride[axis];
+          if (r.labels[q] != unset) continue;
+          r.labels[q] = r.labels[v];
+          queue.push_back(static_cast<std::uint32_t>(q));
+        }
+    }
+    for (auto& l : r.labels)
+      if (l == unset) l = 1;  // cannot happen: the keep voxels are labelled and the grid is connected
+    const double surface = static_cast<double>(m) / static_cast<double>(n);
+    r.bytes_per_voxel =
+        1 + 4 + 1 + 4 /* the BFS queue */ + surface * (4 + 1 + 24 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25);
   }
-  internal::VoxelCapacity cap{&g, voxel_distance ? voxel_distance->data() : own_distance.data()};
-  std::vector<float> residual(3 * n, 0.0f);
-  internal::VoxelResidual res{&cap, residual.data()};
-  std::vector<std::uint8_t> color(n + 2, 0);
-  std::vector<std::uint32_t> distance(n + 2, 0), predecessor(n + 2, 0);
-  const auto t1 = Clock::now();
-  r.flow = boost::boykov_kolmogorov_max_flow(
-      g, cap, res, internal::VoxelReverse{&g},
-      boost::make_iterator_property_map(predecessor.begin(), boost::typed_identity_property_map<std::uint32_t>()),
-      internal::ByteColorMap{color.data()},
-      boost::make_iterator_property_map(distance.begin(), boost::typed_identity_property_map<std::uint32_t>()),
-      boost::typed_identity_property_map<std::uint32_t>(), g.source_vertex(), g.sink_vertex());
-  const auto t2 = Clock::now();
-  // The source side is what the source tree reached (black); the rest is the sink's side.
-  r.labels.resize(n);
-  for (std::size_t v = 0; v < n; ++v) r.labels[v] = color[v] == static_cast<std::uint8_t>(boost::black_color) ? 0 : 1;
+  // The cost of the labels under eq. 2 (or the given distance) on the whole grid.
   double cost = 0;
-  for (std::uint32_t v = 0; v < n; ++v) {
-    const unsigned m = g.arc_mask(v);
-    for (unsigned d = 1; d < 6; d += 2)
-      if ((m >> d) & 1u && r.labels[v] != r.labels[g.neighbour(v, d)]) cost += cap.edge(v, d);
+  {
+    const std::size_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2], sy = nx, sz = nx * ny;
+    for (std::size_t z = 0, v = 0; z < nz; ++z)
+      for (std::size_t y = 0; y < ny; ++y)
+        for (std::size_t x = 0; x < nx; ++x, ++v) {
+          const std::uint8_t l = r.labels[v];
+          if (x + 1 < nx && l != r.labels[v + 1]) cost += std::min(dist_of(v), dist_of(v + 1));
+          if (y + 1 < ny && l != r.labels[v + sy]) cost += std::min(dist_of(v), dist_of(v + sy));
+          if (z + 1 < nz && l != r.labels[v + sz]) cost += std::min(dist_of(v), dist_of(v + sz));
+        }
   }
   r.cost = cost;
   r.status = CutStatus::cut;
-  // Ours: bits (1) + distance (4) + residuals (12) + colour (1) + distance (4) + predecessor (4); Boost's:
-  // a timestamp (8, a long) and two bit vectors.
-  r.bytes_per_voxel = 1 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 +
-                      4.0 * static_cast<double>(r.keep_a_voxels + r.keep_b_voxels) / static_cast<double>(n);
   r.seconds_build = std::chrono::duration<double>(t1 - t0).count();
   r.seconds_flow = std::chrono::duration<double>(t2 - t1).count();
   return r;

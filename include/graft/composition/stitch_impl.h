@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
+#include <string>
 #include <unordered_map>
 
 namespace graft {
@@ -18,25 +18,38 @@ namespace internal {
 // The border loops of an indexed triangle set, each as its vertices in the direction of the
 // triangles' own edges (u -> v of a triangle whose edge v -> u has no triangle).
 inline std::vector<std::vector<std::uint32_t>> border_loops(const std::vector<std::array<std::uint32_t, 3>>& tris) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  // Directed edges as sorted 64-bit keys: a border edge u -> v is one whose v -> u is absent.
+  std::vector<std::uint64_t> directed;
+  directed.reserve(3 * tris.size());
   for (const auto& t : tris)
-    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
-  std::multimap<std::uint32_t, std::uint32_t> next;  // border edges u -> v
-  for (const auto& [e, count] : directed)
-    if (!directed.count({e.second, e.first})) next.emplace(e.first, e.second);
+    for (int k = 0; k < 3; ++k) directed.push_back((std::uint64_t(t[k]) << 32) | t[(k + 1) % 3]);
+  std::sort(directed.begin(), directed.end());
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> next;  // border edges u -> v, sorted by u
+  for (std::uint64_t e : directed) {
+    const std::uint32_t u = static_cast<std::uint32_t>(e >> 32), v = static_cast<std::uint32_t>(e);
+    if (!std::binary_search(directed.begin(), directed.end(), (std::uint64_t(v) << 32) | u)) next.emplace_back(u, v);
+  }
+  next.erase(std::unique(next.begin(), next.end()), next.end());
+  std::vector<char> used(next.size(), 0);
+  auto first_from = [&](std::uint32_t u) -> std::size_t {  // an unused border edge leaving u, or npos
+    auto it = std::lower_bound(next.begin(), next.end(), std::make_pair(u, std::uint32_t(0)));
+    for (; it != next.end() && it->first == u; ++it)
+      if (!used[it - next.begin()]) return static_cast<std::size_t>(it - next.begin());
+    return std::string::npos;
+  };
   std::vector<std::vector<std::uint32_t>> loops;
-  while (!next.empty()) {
-    auto it = next.begin();
-    const std::uint32_t start = it->first;
+  for (std::size_t s0 = 0; s0 < next.size(); ++s0) {
+    if (used[s0]) continue;
+    used[s0] = 1;
+    const std::uint32_t start = next[s0].first;
     std::vector<std::uint32_t> loop{start};
-    std::uint32_t at = it->second;
-    next.erase(it);
+    std::uint32_t at = next[s0].second;
     while (at != start) {
       loop.push_back(at);
-      auto jt = next.find(at);
-      if (jt == next.end()) break;  // an open chain (non-manifold input): keep what we have
-      at = jt->second;
-      next.erase(jt);
+      const std::size_t e = first_from(at);
+      if (e == std::string::npos) break;  // an open chain (non-manifold input): keep what we have
+      used[e] = 1;
+      at = next[e].second;
     }
     if (loop.size() >= 3) loops.push_back(std::move(loop));
   }
