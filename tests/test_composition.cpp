@@ -3,7 +3,9 @@
 #include "support/reference_min_cut.h"
 #include "test_support.h"
 
+#include <graft/composition/clip.h>
 #include <graft/composition/compose.h>
+#include <graft/composition/stitch.h>
 #include <graft/composition/min_cut.h>
 #include <graft/composition/rasterize.h>
 #include <graft/composition/transition_surface.h>
@@ -19,6 +21,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <CGAL/intersections.h>
@@ -500,4 +503,100 @@ TEST(Compose, ACowsHeadOnABull) {
     EXPECT_NEAR(rep.bbox_max[0], 0.5, 1e-6);
     EXPECT_NEAR(rep.bbox_min[0], -0.5, 1e-6);
   }
+}
+
+namespace {
+// Labels of a grid split by the plane x = x0 (0 below, 1 above), x0 on a voxel side.
+std::vector<std::uint8_t> half_space_labels(const VoxelGrid& g, std::uint32_t x0) {
+  std::vector<std::uint8_t> l(g.size());
+  for (std::size_t v = 0; v < g.size(); ++v) l[v] = g.coords(v)[0] >= x0;
+  return l;
+}
+}  // namespace
+
+TEST(Clip, CutsAtTheVoxelSideWithOneVertexPerEdge) {
+  const SurfaceMesh sphere = test::to_mesh(test::sphere_soup(1.0, {0.013, 0.007, 0.002}, 24, 48));
+  VoxelRaster r = make_raster({-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}, 24);
+  const std::uint32_t x0 = 12;  // the plane x = origin + 12 h = 0
+  const double plane = r.grid.origin[0] + x0 * r.grid.h;
+  const auto labels = half_space_labels(r.grid, x0);
+  const ClippedPart low = clip_to_label(sphere, r.grid, labels, 0);
+  std::size_t on_plane = 0;
+  for (std::size_t i = 0; i < low.points.size(); ++i) {
+    if (low.on_cut[i]) {
+      EXPECT_NEAR(low.points[i][0], plane, 1e-12);
+      ++on_plane;
+    } else {
+      EXPECT_LT(low.points[i][0], plane + 1e-12);
+    }
+  }
+  // One new vertex per mesh edge that crosses the plane (shared by its two faces).
+  std::size_t crossing = 0;
+  for (auto e : sphere.edges()) {
+    const double xa = sphere.point(sphere.vertex(e, 0)).x(), xb = sphere.point(sphere.vertex(e, 1)).x();
+    crossing += (xa < plane) != (xb < plane);
+  }
+  EXPECT_EQ(on_plane, crossing);
+  SurfaceMesh m;
+  std::vector<Point_3> pts;
+  for (const auto& p : low.points) pts.emplace_back(p[0], p[1], p[2]);
+  std::vector<std::vector<std::size_t>> polys;
+  for (const auto& t : low.triangles) polys.push_back({t[0], t[1], t[2]});
+  ASSERT_TRUE(CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polys));
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+  const MeshReport rep = inspect_mesh(m);
+  EXPECT_EQ(rep.border_loops, 1u);
+  EXPECT_TRUE(rep.manifold());
+  // The kept area is that of the zone below the plane: a fraction (1 - 0.013) / 2 of the sphere.
+  EXPECT_NEAR(rep.area, inspect_mesh(sphere).area * (1 - 0.013) / 2, 0.01);
+}
+
+TEST(Stitch, ZipsTwoHalvesIntoOneClosedMesh) {
+  // Two differently meshed spheres of nearly the same size, each clipped to its half.
+  const SurfaceMesh a = test::to_mesh(test::sphere_soup(1.0, {0, 0, 0}, 24, 48));
+  const SurfaceMesh b = test::to_mesh(test::sphere_soup(1.005, {0.004, 0, 0}, 20, 40));
+  VoxelRaster r = make_raster({-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}, 24);
+  const auto labels = half_space_labels(r.grid, 12);
+  const ClippedPart ca = clip_to_label(a, r.grid, labels, 0), cb = clip_to_label(b, r.grid, labels, 1);
+  StitchOptions so;
+  so.pair_distance = 3 * r.grid.h;
+  so.smooth_distance = 1.5 * r.grid.h;
+  const StitchedMesh s = stitch(ca, cb, so);
+  EXPECT_EQ(s.paired_loops, 1u);
+  EXPECT_EQ(s.unpaired_loops, 0u);
+  SurfaceMesh m;
+  std::vector<Point_3> pts;
+  for (const auto& p : s.points) pts.emplace_back(p[0], p[1], p[2]);
+  std::vector<std::vector<std::size_t>> polys;
+  for (const auto& t : s.triangles) polys.push_back({t[0], t[1], t[2]});
+  ASSERT_TRUE(CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polys));
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+  InspectOptions io;
+  io.self_intersections = true;
+  const MeshReport rep = inspect_mesh(m, io);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_EQ(rep.genus.value_or(-1), 0);
+  EXPECT_EQ(rep.self_intersections.value_or(1), 0u);
+  EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(m));
+  EXPECT_NEAR(rep.volume.value_or(0), 4.0 / 3 * 3.14159265358979, 0.1);
+  std::size_t seam = 0, loop_edges = 0;
+  for (auto o : s.origin) seam += o == FaceOrigin::seam;
+  for (auto c : ca.on_cut) loop_edges += c;
+  for (auto c : cb.on_cut) loop_edges += c;
+  EXPECT_EQ(seam, loop_edges);  // one triangle per border edge of either loop
+}
+
+TEST(MinCut, SurfaceVoxelCutIsAsCheapOnARealPair) {
+  SurfaceMesh cow, bull;
+  read_mesh(test::sample("cow.off"), cow);
+  read_mesh(test::sample("bull.off"), bull);
+  transform_mesh(bull, parse_transform("mirror:1,0,0"));
+  VoxelRaster r = make_raster({-0.55, -0.4, -0.45}, {0.55, 0.4, 0.45}, 40);
+  rasterize_surface(cow, select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1")), voxel_a, voxel_keep_a, r);
+  rasterize_surface(bull, select_faces(bull, parse_selection("box:-1,-1,-1,0,1,1")), voxel_b, voxel_keep_b, r);
+  const MinCutResult fast = min_cut(r);
+  ASSERT_EQ(fast.status, CutStatus::cut);
+  const test::ReferenceCut ref = test::reference_min_cut(r);
+  EXPECT_LE(fast.cost, 1.01 * ref.cost);
+  EXPECT_GE(fast.cost, (1 - 1e-5) * ref.cost);  // and not below the true minimum
 }
