@@ -506,6 +506,18 @@ TEST(Compose, ACowsHeadOnABull) {
 }
 
 namespace {
+// An indexed triangle set as a mesh; false when it is not a valid polygon mesh.
+bool soup_mesh(const std::vector<std::array<double, 3>>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
+               SurfaceMesh& m) {
+  std::vector<Point_3> pts;
+  for (const auto& p : points) pts.emplace_back(p[0], p[1], p[2]);
+  std::vector<std::vector<std::size_t>> polys;
+  for (const auto& t : tris) polys.push_back({t[0], t[1], t[2]});
+  if (!CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polys)) return false;
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+  return true;
+}
+
 // Labels of a grid split by the plane x = x0 (0 below, 1 above), x0 on a voxel side.
 std::vector<std::uint8_t> half_space_labels(const VoxelGrid& g, std::uint32_t x0) {
   std::vector<std::uint8_t> l(g.size());
@@ -538,12 +550,7 @@ TEST(Clip, CutsAtTheVoxelSideWithOneVertexPerEdge) {
   }
   EXPECT_EQ(on_plane, crossing);
   SurfaceMesh m;
-  std::vector<Point_3> pts;
-  for (const auto& p : low.points) pts.emplace_back(p[0], p[1], p[2]);
-  std::vector<std::vector<std::size_t>> polys;
-  for (const auto& t : low.triangles) polys.push_back({t[0], t[1], t[2]});
-  ASSERT_TRUE(CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polys));
-  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+  ASSERT_TRUE(soup_mesh(low.points, low.triangles, m));
   const MeshReport rep = inspect_mesh(m);
   EXPECT_EQ(rep.border_loops, 1u);
   EXPECT_TRUE(rep.manifold());
@@ -565,12 +572,7 @@ TEST(Stitch, ZipsTwoHalvesIntoOneClosedMesh) {
   EXPECT_EQ(s.paired_loops, 1u);
   EXPECT_EQ(s.unpaired_loops, 0u);
   SurfaceMesh m;
-  std::vector<Point_3> pts;
-  for (const auto& p : s.points) pts.emplace_back(p[0], p[1], p[2]);
-  std::vector<std::vector<std::size_t>> polys;
-  for (const auto& t : s.triangles) polys.push_back({t[0], t[1], t[2]});
-  ASSERT_TRUE(CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polys));
-  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+  ASSERT_TRUE(soup_mesh(s.points, s.triangles, m));
   InspectOptions io;
   io.self_intersections = true;
   const MeshReport rep = inspect_mesh(m, io);
