@@ -3,9 +3,10 @@
 # The first command: installs what is missing, builds, and runs the main job on CGAL's sample
 # meshes, leaving its outputs and pictures in out/demo/.
 #
-# The main job: compose a cow's head onto a bull's body with the minimal cut (the example
-# program, then the same with the graft command, keeping the voxel labels and the transition
-# surface); before that, the foundation's steps on the camel (validate, select, move, draw).
+# The main job: minimal-cut compositions of sample meshes: a cow's head onto a bull's body (the
+# example program, then the graft command, keeping the voxel labels and the transition
+# surface) and a centaur from the man and the cow; before that, the foundation's steps on the
+# camel (validate, select, move, draw).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -24,7 +25,13 @@ build/bin/select_part "$data/camel.off" "$out"
 build/bin/compose_models "$data/cow.off" "$data/bull.off" "$out/compose" 64
 "$g" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" --keep-b "box:0,-1,-1,1,1,1" --move-b "mirror:1,0,0" --resolution 64 -o "$out/cow_head_on_bull.ply" --surface-out "$out/transition_surface.off" --labels-out "$out/voxel_labels.txt" --json "$out/compose.json"
 "$g" info "$out/cow_head_on_bull.ply" --self-intersections --json "$out/cow_head_on_bull_info.json"
+# A centaur: the man's torso (above his waist) on the cow's hind half and legs.
+"$g" select "$data/cow.off" --select "box:-0.6,-0.4,-0.3,0.1,0.4,0.3" --faces-out "$out/cow_hind.txt"
+"$g" select "$data/cow.off" --select "box:-0.6,-0.4,-0.3,0.6,-0.15,0.3" --faces-out "$out/cow_legs.txt"
+sort -n -u "$out/cow_hind.txt" "$out/cow_legs.txt" >"$out/cow_keep.txt"
+"$g" compose "$data/man.off" "$data/cow.off" --keep-a "box:-1,-1,0.1,1,1,1" --keep-b "faces:$out/cow_keep.txt" --move-a "rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0" --resolution 96 -o "$out/centaur.ply" --surface-out "$out/centaur_transition_surface.off" --json "$out/centaur.json"
+"$g" render "$out/centaur.ply" -o "$out/centaur.png" --view front --size 800
 "$g" render "$out/cow_head_on_bull.ply" -o "$out/cow_head_on_bull.png" --view front --size 800
 set +x
 echo
-echo "demo: outputs are in $(pwd)/$out (open cow_head_on_bull.png and demo.png; the .ply files open in MeshLab or Blender)"
+echo "demo: outputs are in $(pwd)/$out (open centaur.png, cow_head_on_bull.png and demo.png; the .ply files open in MeshLab or Blender)"

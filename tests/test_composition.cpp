@@ -602,3 +602,30 @@ TEST(MinCut, SurfaceVoxelCutIsAsCheapOnARealPair) {
   EXPECT_LE(fast.cost, 1.01 * ref.cost);
   EXPECT_GE(fast.cost, (1 - 1e-5) * ref.cost);  // and not below the true minimum
 }
+
+TEST(Compose, ACentaurFromTheManAndTheCow) {
+  SurfaceMesh man, cow;
+  read_mesh(test::sample("man.off"), man);
+  read_mesh(test::sample("cow.off"), cow);
+  const auto torso = select_faces(man, parse_selection("box:-1,-1,0.1,1,1,1"));  // above his waist
+  auto body = select_faces(cow, parse_selection("box:-0.6,-0.4,-0.3,0.1,0.4,0.3"));  // hind half
+  const auto legs = select_faces(cow, parse_selection("box:-0.6,-0.4,-0.3,0.6,-0.15,0.3"));
+  body.insert(body.end(), legs.begin(), legs.end());
+  std::sort(body.begin(), body.end());
+  body.erase(std::unique(body.begin(), body.end()), body.end());
+  // Stand him up (+y), facing +x like the cow, waist in the cow's back.
+  transform_mesh(man, parse_transform("rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0"));
+  for (std::uint32_t res : {64u, 96u}) {
+    ComposeOptions opt;
+    opt.resolution = res;
+    SurfaceMesh out;
+    const ComposeResult r = compose(man, torso, cow, body, opt, out);
+    ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+    const MeshReport rep = inspect_mesh(out);
+    EXPECT_TRUE(rep.closed) << res;
+    EXPECT_TRUE(rep.manifold());
+    EXPECT_EQ(rep.components, 1u) << res;
+    EXPECT_EQ(r.open_loops, 0u) << res;
+    EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
+  }
+}

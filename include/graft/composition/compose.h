@@ -63,7 +63,8 @@ struct ComposeResult {
   VoxelGrid grid;
   std::array<std::size_t, 3> voxel_kinds{0, 0, 0};  ///< empty, boundary, intersection (k)
   double cut_cost = 0;
-  std::size_t seam_loops = 0, open_loops = 0;  ///< border loops zipped, and left open
+  std::size_t seam_loops = 0;  ///< pairs of border loops zipped
+  std::size_t open_loops = 0;  ///< border loops of the output (0 when A and B are closed and all paired)
   std::size_t filled_loops = 0;                ///< pin-holes (under 8 voxel sides around) closed by a fan
   std::size_t dropped_pieces = 0;              ///< slivers the cut made that hold no constrained face, removed
   /// Pairs of faces near the seam that intersect and did not in the inputs (a seam face, or A

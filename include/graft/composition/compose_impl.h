@@ -327,6 +327,16 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       }
     }
     r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
+    // Loops left open in the output (a loop without a partner may have gone with a sliver).
+    {
+      std::vector<char> seen(out.number_of_halfedges(), 0);
+      r.open_loops = 0;
+      for (auto h : out.halfedges()) {
+        if (!out.is_border(h) || seen[h.idx()]) continue;
+        ++r.open_loops;
+        for (auto x = h; !seen[x.idx()]; x = out.next(x)) seen[x.idx()] = 1;
+      }
+    }
   }
   r.ms_stitch = ms_since(t);
   if (opt.keep_labels) r.labels = std::move(cut.labels);
