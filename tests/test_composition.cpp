@@ -28,6 +28,10 @@
 
 #include <cmath>
 
+#if defined(CGAL_LINKED_WITH_TBB)
+#include <tbb/global_control.h>
+#endif
+
 using namespace graft;
 
 namespace {
@@ -607,7 +611,7 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
   SurfaceMesh man, cow;
   read_mesh(test::sample("man.off"), man);
   read_mesh(test::sample("cow.off"), cow);
-  const auto torso = select_faces(man, parse_selection("box:-1,-1,0.1,1,1,1"));  // above his waist
+  const auto torso = select_faces(man, parse_selection("box:-1,-1,0.1,1,1,1"));      // above his waist
   auto body = select_faces(cow, parse_selection("box:-0.6,-0.4,-0.3,0.1,0.4,0.3"));  // hind half
   const auto legs = select_faces(cow, parse_selection("box:-0.6,-0.4,-0.3,0.6,-0.15,0.3"));
   body.insert(body.end(), legs.begin(), legs.end());
@@ -628,4 +632,34 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
     EXPECT_EQ(r.open_loops, 0u) << res;
     EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
   }
+}
+
+TEST(Compose, SameInputSameOutputWithAnyThreadCount) {
+  SurfaceMesh cow, bull;
+  read_mesh(test::sample("cow.off"), cow);
+  read_mesh(test::sample("bull.off"), bull);
+  const auto head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
+  const auto body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));
+  transform_mesh(bull, parse_transform("mirror:1,0,0"));
+  ComposeOptions opt;
+  opt.resolution = 64;
+  auto run = [&] {
+    SurfaceMesh out;
+    const ComposeResult r = compose(cow, head, bull, body, opt, out);
+    EXPECT_EQ(r.status, ComposeStatus::composed);
+    std::vector<double> coords;
+    for (auto v : out.vertices())
+      for (int k = 0; k < 3; ++k) coords.push_back(out.point(v)[k]);
+    for (auto f : out.faces())
+      for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) coords.push_back(v.idx());
+    return coords;
+  };
+  const auto first = run();
+  EXPECT_EQ(run(), first);
+#if defined(CGAL_LINKED_WITH_TBB)
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    EXPECT_EQ(run(), first);  // bit for bit, on one thread
+  }
+#endif
 }
