@@ -16,6 +16,7 @@
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/Polyhedron_3.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -425,6 +426,10 @@ TEST(Compose, SaysWhenItCannot) {
   EXPECT_EQ(c.status, ComposeStatus::conflict);
   EXPECT_NE(c.message.find("around ("), std::string::npos);
   test::expect_error([&] { compose(t.a, {}, t.b, t.right_b(), opt, out); }, ErrorCategory::invalid_argument, {"keep"});
+  ComposeOptions tiny;
+  tiny.memory_budget = 100;  // no grid fits: an error, not a hang
+  test::expect_error([&] { compose(t.a, t.left_a(), t.b, t.right_b(), tiny, out); }, ErrorCategory::resource_limit,
+                     {"budget"});
   ComposeOptions huge;
   huge.resolution = 5000;
   test::expect_error([&] { compose(t.a, t.left_a(), t.b, t.right_b(), huge, out); }, ErrorCategory::resource_limit,
@@ -662,4 +667,31 @@ TEST(Compose, SameInputSameOutputWithAnyThreadCount) {
     EXPECT_EQ(run(), first);  // bit for bit, on one thread
   }
 #endif
+}
+
+TEST(Compose, KeepIndicesFollowFacesOrderEvenWithRemovedElements) {
+  const Tori t;
+  // The same torus A with a removed triangle in front of its faces (garbage not collected).
+  SurfaceMesh a;
+  const auto p0 = a.add_vertex(Point_3(5, 5, 5)), p1 = a.add_vertex(Point_3(6, 5, 5)),
+             p2 = a.add_vertex(Point_3(5, 6, 5));
+  const auto extra = a.add_face(p0, p1, p2);
+  std::vector<SurfaceMesh::Vertex_index> map;
+  for (auto v : t.a.vertices()) map.push_back(a.add_vertex(t.a.point(v)));
+  for (auto f : t.a.faces()) {
+    std::vector<SurfaceMesh::Vertex_index> poly;
+    for (auto v : CGAL::vertices_around_face(t.a.halfedge(f), t.a)) poly.push_back(map[v.idx()]);
+    a.add_face(poly);
+  }
+  CGAL::Euler::remove_face(a.halfedge(extra), a);
+  ASSERT_TRUE(a.has_garbage());
+  ComposeOptions opt;
+  opt.resolution = 40;
+  SurfaceMesh plain, with_garbage;
+  const ComposeResult r1 = compose(t.a, t.left_a(), t.b, t.right_b(), opt, plain);
+  const ComposeResult r2 = compose(a, t.left_a(), t.b, t.right_b(), opt, with_garbage);
+  ASSERT_EQ(r2.status, ComposeStatus::composed);
+  EXPECT_EQ(r1.cut_cost, r2.cut_cost);
+  EXPECT_EQ(plain.number_of_faces(), with_garbage.number_of_faces());
+  EXPECT_DOUBLE_EQ(inspect_mesh(plain).area, inspect_mesh(with_garbage).area);
 }

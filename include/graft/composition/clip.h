@@ -36,7 +36,7 @@ std::uint8_t label_at(const VoxelGrid& grid, const std::vector<std::uint8_t>& la
 /// Requires labels.size() == grid.size() (Error(invalid_argument) otherwise). O(F + the voxels
 /// the border edges pass through). Deterministic.
 /// `seam_zone` (optional, one byte per voxel): where the two surfaces are close (compose()
-/// passes the intersection voxels grown by two). A patch of the mesh outside `ours` that lies
+/// passes the intersection voxels, not grown). A patch of the mesh outside `ours` that lies
 /// wholly in the seam zone is kept instead of cut out: the cut can weave through the zone
 /// between the surfaces at almost no cost, and cutting such a patch out would leave a hole
 /// that the other model does not fill.

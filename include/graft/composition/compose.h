@@ -32,7 +32,8 @@ struct ComposeOptions {
   /// Default resolution: 96 along the longest side, lowered to fit memory_budget.
   std::uint32_t default_resolution = 96;
   /// Memory the voxel stages may use. An explicit resolution or voxel size that needs more is
-  /// an Error(resource_limit) saying how much it would need.
+  /// an Error(resource_limit) saying how much it would need; so is a budget too small for
+  /// any grid.
   std::size_t memory_budget = std::size_t(1) << 30;
   /// A per-voxel distance replacing eq. 2 (one finite value >= 0 per voxel of the raster it
   /// is given, e.g. a continuous distance between the two surfaces). Empty: eq. 2.
@@ -63,10 +64,10 @@ struct ComposeResult {
   VoxelGrid grid;
   std::array<std::size_t, 3> voxel_kinds{0, 0, 0};  ///< empty, boundary, intersection (k)
   double cut_cost = 0;
-  std::size_t seam_loops = 0;  ///< pairs of border loops zipped
-  std::size_t open_loops = 0;  ///< border loops of the output (0 when A and B are closed and all paired)
-  std::size_t filled_loops = 0;                ///< pin-holes (under 8 voxel sides around) closed by a fan
-  std::size_t dropped_pieces = 0;              ///< slivers the cut made that hold no constrained face, removed
+  std::size_t seam_loops = 0;      ///< pairs of border loops zipped
+  std::size_t open_loops = 0;      ///< border loops of the output (0 when A and B are closed and all paired)
+  std::size_t filled_loops = 0;    ///< pin-holes (under 8 voxel sides around) closed by a fan
+  std::size_t dropped_pieces = 0;  ///< slivers the cut made that hold no constrained face, removed
   /// Pairs of faces near the seam that intersect and did not in the inputs (a seam face, or A
   /// against B), after smoothing; 0 unless even extra smoothing could not unfold the seam.
   std::size_t new_self_intersections = 0;
@@ -85,11 +86,11 @@ struct ComposeResult {
 /// in range (Error(invalid_mesh) / Error(invalid_argument) otherwise, naming the problem).
 /// Guarantees with status composed: `out` is consistently oriented; it is closed and
 /// manifold when A and B are closed and every clipped border found its partner
-/// (open_loops == 0); constrained faces are unchanged; every vertex is within a voxel
-/// diagonal of A or B. Without stitching, `out` is clipped A and `out_b` (required then)
-/// clipped B. Expected failures come back as a status with `out` left empty.
-/// Complexity: rasterization O(F + voxels), the cut near-linear in the voxels in practice.
-/// Deterministic, with or without TBB.
+/// (open_loops == 0); constrained faces are unchanged; vertices farther than
+/// smooth_distance from the seam are A's and B's own (clipped edges end on voxel sides; the
+/// seam's neighbourhood is smoothed, so it can move by more than a voxel there). Without stitching, `out` is clipped A
+/// and `out_b` (required then) clipped B. Expected failures come back as a status with `out` left empty. Complexity:
+/// rasterization O(F + voxels), the cut near-linear in the voxels in practice. Deterministic, with or without TBB.
 template <class FaceGraph>
 ComposeResult compose(const FaceGraph& a, const std::vector<std::size_t>& keep_a, const FaceGraph& b,
                       const std::vector<std::size_t>& keep_b, const ComposeOptions& options, FaceGraph& out,

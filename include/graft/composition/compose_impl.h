@@ -14,6 +14,7 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
 
 #include <chrono>
 #include <numeric>
@@ -139,16 +140,27 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
     if (cut_point[v]) cut_root[find(static_cast<std::uint32_t>(v))] = 1;
   std::vector<char> dropped_root(n, 0);
   StitchedMesh out;
-  out.points = s.points;
   out.paired_loops = s.paired_loops, out.unpaired_loops = s.unpaired_loops, out.filled_loops = s.filled_loops;
-  out.smoothable = s.smoothable;
+  // The points of the kept triangles, renumbered in order (no isolated vertices in the output).
+  constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> number(n, none);
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
     const auto root = find(s.triangles[t][0]);
     if (cut_root[root] && !kept_root[root]) {
       dropped_root[root] = 1;
       continue;
     }
-    out.triangles.push_back(s.triangles[t]);
+    std::array<std::uint32_t, 3> tri;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t i = s.triangles[t][k];
+      if (number[i] == none) {
+        number[i] = static_cast<std::uint32_t>(out.points.size());
+        out.points.push_back(s.points[i]);
+        out.smoothable.push_back(s.smoothable[i]);
+      }
+      tri[k] = number[i];
+    }
+    out.triangles.push_back(tri);
     out.origin.push_back(s.origin[t]);
     out.source_face.push_back(s.source_face[t]);
   }
@@ -266,8 +278,6 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   for (auto f : keep_a) fixed_a[f] = 1;
   for (auto f : keep_b) fixed_b[f] = 1;
   SurfaceMesh ra = a, rb = b;
-  ra.collect_garbage();
-  rb.collect_garbage();
   refine_near_cut(ra, fixed_a, raster.grid, cut.labels);
   refine_near_cut(rb, fixed_b, raster.grid, cut.labels);
   const std::vector<std::uint8_t> zone = seam_zone(raster, 0);
@@ -313,9 +323,8 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       return true;
     };
     bool numbered = same_numbering();
-    for (int round = 0; round < 6 && opt.smooth_weight > 0; ++round) {
-      r.new_self_intersections = seam_self_intersections(out, s, numbered);
-      if (r.new_self_intersections == 0) break;
+    r.new_self_intersections = seam_self_intersections(out, s, numbered);
+    for (int round = 0; round < 6 && r.new_self_intersections > 0 && opt.smooth_weight > 0; ++round) {
       smooth_seam(s, 3, opt.smooth_weight);
       r.extra_smoothing += 3;
       if (numbered) {
@@ -325,6 +334,7 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
         soup_to_mesh(s.points, s.triangles, out);
         numbered = same_numbering();
       }
+      r.new_self_intersections = seam_self_intersections(out, s, numbered);
     }
     r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
     // Loops left open in the output (a loop without a partner may have gone with a sliver).
@@ -385,15 +395,16 @@ VoxelGrid composition_grid(const std::array<double, 6>& models_box, const Compos
     h = opt.voxel_size;
   else {
     h = ext / std::max<std::uint32_t>(1, opt.default_resolution);
-    while (voxels_at(h) * bytes_per_voxel > static_cast<double>(opt.memory_budget)) h *= 1.1;
+    for (int i = 0; i < 400 && voxels_at(h) * bytes_per_voxel > static_cast<double>(opt.memory_budget); ++i) h *= 1.1;
   }
   const double need = voxels_at(h) * bytes_per_voxel;
-  if (explicit_choice && need > static_cast<double>(opt.memory_budget))
+  if (need > static_cast<double>(opt.memory_budget))
     throw Error(ErrorCategory::resource_limit,
                 "compose: " + std::to_string(static_cast<long long>(voxels_at(h))) + " voxels would need about " +
                     std::to_string(static_cast<long long>(need / (1 << 20))) + " MiB, over the budget of " +
                     std::to_string(opt.memory_budget >> 20) + " MiB",
-                "choose a coarser resolution or a larger memory_budget");
+                explicit_choice ? "choose a coarser resolution or a larger memory_budget"
+                                : "the memory budget is too small for any grid: give a larger memory_budget");
   if (voxels_at(h) > double(std::size_t(1) << 29))
     throw Error(ErrorCategory::resource_limit, "compose: more than 2^29 voxels", "choose a coarser resolution");
   VoxelGrid g;

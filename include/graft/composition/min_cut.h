@@ -51,10 +51,11 @@ struct MinCutResult {
 /// surface only: the empty voxels' weight, 1/(100 n k), is taken to 0, which makes them join
 /// nothing. The labels of the surface voxels are then a minimum of eq. 2 up to the empty
 /// voxels' share (under 6/(100 k) in all, less than one intersection voxel's weight; tests
-/// check the cost against the full grid's), and empty voxels take the label of the nearest
-/// surface voxel. This is what makes the cut fast: a few percent of the grid, about 8 bytes
-/// per voxel. `full_grid` true (or a `voxel_distance`) cuts the whole grid, about 34 bytes
-/// per voxel, Boost's own arrays included.
+/// check the cost against the full grid's). Empty voxels take the label of the nearest
+/// surface voxel; a piece of surface tied to neither terminal takes one label, that of its
+/// first voxel reached from the labelled ones, so the cut never passes through it. This is what makes the cut fast: a
+/// few percent of the grid, 10-17 bytes per voxel (12 on the benchmarks' grids). `full_grid` true (or a
+/// `voxel_distance`) cuts the whole grid, about 34 bytes per voxel, Boost's own arrays included.
 ///
 /// The graph is implicit: capacities come from the distances, and one float per undirected
 /// edge holds the residual of its +x/+y/+z arc (the opposite arc's is 2c minus it).

@@ -57,7 +57,7 @@ class VoxelFlowGraph {
   using edge_parallel_category = boost::allow_parallel_edge_tag;
   struct traversal_category : boost::incidence_graph_tag, boost::vertex_list_graph_tag, boost::edge_list_graph_tag {};
   using vertices_size_type = std::uint32_t;
-  using edges_size_type = std::uint32_t;
+  using edges_size_type = std::uint64_t;
   using degree_size_type = std::uint32_t;
   static vertex_descriptor null_vertex() { return std::numeric_limits<std::uint32_t>::max(); }
 
@@ -186,10 +186,10 @@ class VoxelFlowGraph {
     if (v < n_) return static_cast<std::uint32_t>(__builtin_popcount(arc_mask(v)));
     return static_cast<std::uint32_t>((v == n_ ? sources_ : sinks_).size());
   }
-  std::uint32_t arc_count() const {
-    if (nbr_) return static_cast<std::uint32_t>(inner_arcs_ + 2 * (sources_.size() + sinks_.size()));
+  std::uint64_t arc_count() const {
+    if (nbr_) return inner_arcs_ + 2 * (sources_.size() + sinks_.size());
     std::uint64_t inner = 2ull * ((nx_ - 1ull) * ny_ * nz_ + nx_ * (ny_ - 1ull) * nz_ + nx_ * ny_ * (nz_ - 1ull));
-    return static_cast<std::uint32_t>(inner + 2 * (sources_.size() + sinks_.size()));
+    return inner + 2 * (sources_.size() + sinks_.size());
   }
 
  private:
@@ -210,7 +210,7 @@ inline std::uint32_t num_vertices(const VoxelFlowGraph& g) { return g.voxels() +
 inline std::pair<VoxelFlowGraph::edge_iterator, VoxelFlowGraph::edge_iterator> edges(const VoxelFlowGraph& g) {
   return {VoxelFlowGraph::edge_iterator(&g, 0), VoxelFlowGraph::edge_iterator(&g, g.voxels())};
 }
-inline std::uint32_t num_edges(const VoxelFlowGraph& g) { return g.arc_count(); }
+inline std::uint64_t num_edges(const VoxelFlowGraph& g) { return g.arc_count(); }
 inline std::uint32_t source(std::uint32_t e, const VoxelFlowGraph& g) { return g.arc_source(e); }
 inline std::uint32_t target(std::uint32_t e, const VoxelFlowGraph& g) { return g.arc_target(e); }
 inline std::pair<VoxelFlowGraph::out_edge_iterator, VoxelFlowGraph::out_edge_iterator> out_edges(
@@ -446,6 +446,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
       if (node_bits[i] & (voxel_keep_a | voxel_keep_b)) tied[find(i)] = 1;
     constexpr std::uint8_t unset = 255;
     r.labels.assign(n, unset);
+    std::vector<std::uint8_t> piece_label(m, unset);  // per root of an untied piece
     std::vector<std::uint32_t> queue;
     queue.reserve(n);
     for (std::uint32_t i = 0; i < m; ++i)
@@ -462,7 +463,13 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
           if ((dir < 0 && c[axis] == 0) || (dir > 0 && c[axis] + 1 >= grid.dims[axis])) continue;
           const std::size_t q = dir < 0 ? v - stride[axis] : v + stride[axis];
           if (r.labels[q] != unset) continue;
-          r.labels[q] = r.labels[v];
+          std::uint8_t l = r.labels[v];
+          if (id[q] != none) {  // a surface voxel of an untied piece: the whole piece takes one label
+            std::uint8_t& piece = piece_label[find(id[q])];
+            if (piece == unset) piece = l;
+            l = piece;
+          }
+          r.labels[q] = l;
           queue.push_back(static_cast<std::uint32_t>(q));
         }
     }
