@@ -487,6 +487,29 @@ std::size_t new_self_intersections(const SurfaceMesh& out, const ComposeResult& 
 }
 }  // namespace
 
+namespace {
+// Composes at `res` voxels along the longest side and checks what compose() guarantees for
+// closed inputs that pair up: one closed, manifold, outward piece, nothing left open, no
+// self-intersections the inputs did not have. Returns the output's report.
+MeshReport expect_one_closed_piece(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,
+                                   const std::vector<std::size_t>& keep_b, std::uint32_t res) {
+  ComposeOptions opt;
+  opt.resolution = res;
+  SurfaceMesh out;
+  const ComposeResult r = compose(a, keep_a, b, keep_b, opt, out);
+  EXPECT_EQ(r.status, ComposeStatus::composed) << r.message;
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed) << res;
+  EXPECT_TRUE(rep.manifold()) << res;
+  EXPECT_EQ(rep.components, 1u) << res;
+  EXPECT_EQ(r.open_loops, 0u) << res;
+  EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out)) << res;
+  EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
+  EXPECT_EQ(r.new_self_intersections, 0u) << res;
+  return rep;
+}
+}  // namespace
+
 TEST(Compose, ACowsHeadOnABull) {
   SurfaceMesh cow, bull;
   read_mesh(test::sample("cow.off"), cow);
@@ -495,19 +518,8 @@ TEST(Compose, ACowsHeadOnABull) {
   const auto body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));  // its rear, before turning
   transform_mesh(bull, parse_transform("mirror:1,0,0"));                       // now facing +x, as the cow
   for (std::uint32_t res : {64u, 96u}) {
-    ComposeOptions opt;
-    opt.resolution = res;
-    SurfaceMesh out;
-    const ComposeResult r = compose(cow, head, bull, body, opt, out);
-    ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
-    const MeshReport rep = inspect_mesh(out);
-    EXPECT_TRUE(rep.closed) << res;
-    EXPECT_TRUE(rep.manifold());
-    EXPECT_EQ(rep.components, 1u);
+    const MeshReport rep = expect_one_closed_piece(cow, head, bull, body, res);
     EXPECT_EQ(rep.genus.value_or(-1), 0);
-    EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out));
-    EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
-    EXPECT_EQ(r.new_self_intersections, 0u);
     // The head is the cow's and the hind legs are the bull's, where each was.
     EXPECT_NEAR(rep.bbox_max[0], 0.5, 1e-6);
     EXPECT_NEAR(rep.bbox_min[0], -0.5, 1e-6);
@@ -624,19 +636,7 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
   body.erase(std::unique(body.begin(), body.end()), body.end());
   // Stand him up (+y), facing +x like the cow, waist in the cow's back.
   transform_mesh(man, parse_transform("rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0"));
-  for (std::uint32_t res : {64u, 96u}) {
-    ComposeOptions opt;
-    opt.resolution = res;
-    SurfaceMesh out;
-    const ComposeResult r = compose(man, torso, cow, body, opt, out);
-    ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
-    const MeshReport rep = inspect_mesh(out);
-    EXPECT_TRUE(rep.closed) << res;
-    EXPECT_TRUE(rep.manifold());
-    EXPECT_EQ(rep.components, 1u) << res;
-    EXPECT_EQ(r.open_loops, 0u) << res;
-    EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
-  }
+  for (std::uint32_t res : {64u, 96u}) expect_one_closed_piece(man, torso, cow, body, res);
 }
 
 TEST(Compose, SameInputSameOutputWithAnyThreadCount) {
