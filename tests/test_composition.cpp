@@ -28,6 +28,7 @@
 #include <CGAL/intersections.h>
 
 #include <cmath>
+#include <set>
 
 #if defined(CGAL_LINKED_WITH_TBB)
 #include <tbb/global_control.h>
@@ -448,8 +449,24 @@ TEST(Compose, WithoutStitchingGivesTheTwoClippedModels) {
   EXPECT_EQ(ra.border_loops, 2u);
   EXPECT_EQ(rb.border_loops, 2u);
   EXPECT_TRUE(ra.manifold() && rb.manifold());
-  // Constrained faces are untouched: every kept face of A is in the clipped A.
-  EXPECT_GE(a.number_of_faces(), t.left_a().size());
+  // Constrained faces are untouched: each kept face of A and of B is in its clipped model with
+  // the same three corners, bit for bit, in the same cyclic order.
+  auto corners = [](const SurfaceMesh& m, SurfaceMesh::Face_index f) {
+    std::vector<Point_3> c;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(m.point(v));
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    return c;
+  };
+  auto contains_all = [&](const SurfaceMesh& clipped, const SurfaceMesh& model, const std::vector<std::size_t>& keep) {
+    std::set<std::vector<Point_3>> have;
+    for (auto f : clipped.faces()) have.insert(corners(clipped, f));
+    std::size_t found = 0;
+    for (auto f : keep)
+      found += have.count(corners(model, SurfaceMesh::Face_index(static_cast<SurfaceMesh::size_type>(f))));
+    return found;
+  };
+  EXPECT_EQ(contains_all(a, t.a, t.left_a()), t.left_a().size());
+  EXPECT_EQ(contains_all(b, t.b, t.right_b()), t.right_b().size());
 }
 
 TEST(Compose, PolyhedronGivesTheSameMesh) {

@@ -460,8 +460,8 @@ void add_compose(CLI::App& app, int& status) {
         for (auto o : r.face_origin) wo.face_colors.push_back(colour[static_cast<int>(o)]);
         write_mesh(out_a, out, wo);
         const MeshReport rep = inspect_mesh(out);
-        std::printf("faces: %zu\nclosed: %s\nseam_loops: %zu\nopen_loops: %zu\n", rep.faces,
-                    rep.closed ? "true" : "false", r.seam_loops, r.open_loops);
+        std::printf("faces: %zu\nclosed: %s\nseam_loops: %zu\nopen_loops: %zu\nnew_self_intersections: %zu\n",
+                    rep.faces, rep.closed ? "true" : "false", r.seam_loops, r.open_loops, r.new_self_intersections);
         std::cout << "wrote " << out_a << "\n";
       }
       if (!x->labels_out.empty()) {
@@ -498,6 +498,9 @@ void add_compose(CLI::App& app, int& status) {
       j["cut_cost"] = r.cut_cost;
       j["seam_loops"] = r.seam_loops;
       j["open_loops"] = r.open_loops;
+      j["filled_loops"] = r.filled_loops;
+      j["dropped_pieces"] = r.dropped_pieces;
+      j["new_self_intersections"] = r.new_self_intersections;
       j["ms_rasterize"] = r.ms_rasterize;
       j["ms_cut"] = r.ms_cut;
       j["ms_clip"] = r.ms_clip;

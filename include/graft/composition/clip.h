@@ -36,14 +36,14 @@ std::uint8_t label_at(const VoxelGrid& grid, const std::vector<std::uint8_t>& la
 /// Requires labels.size() == grid.size() (Error(invalid_argument) otherwise). O(F + the voxels
 /// the border edges pass through). Deterministic.
 /// `seam_zone` (optional, one byte per voxel): where the two surfaces are close (compose()
-/// passes the intersection voxels, not grown). A patch of the mesh outside `ours` that lies
+/// passes intersection_voxels()). A patch of the mesh outside `ours` that lies
 /// wholly in the seam zone is kept instead of cut out: the cut can weave through the zone
 /// between the surfaces at almost no cost, and cutting such a patch out would leave a hole
 /// that the other model does not fill.
 ClippedPart clip_to_label(const SurfaceMesh& mesh, const VoxelGrid& grid, const std::vector<std::uint8_t>& labels,
                           std::uint8_t ours, const std::vector<std::uint8_t>* seam_zone = nullptr);
 
-/// The voxels within `radius` (max norm) of a voxel with both surfaces: a seam zone for clip_to_label.
-std::vector<std::uint8_t> seam_zone(const VoxelRaster& raster, int radius = 2);
+/// One byte per voxel, 1 where both surfaces meet the voxel: a seam zone for clip_to_label.
+std::vector<std::uint8_t> intersection_voxels(const VoxelRaster& raster);
 
 }  // namespace graft

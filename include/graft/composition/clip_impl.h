@@ -14,9 +14,7 @@ namespace graft {
 namespace internal {
 
 inline std::array<long, 3> voxel_of(const VoxelGrid& g, const std::array<double, 3>& p) {
-  std::array<long, 3> c;
-  for (int k = 0; k < 3; ++k) c[k] = std::clamp<long>(g.cell(k, p[k]), 0, static_cast<long>(g.dims[k]) - 1);
-  return c;
+  return {g.clamped_cell(0, p[0]), g.clamped_cell(1, p[1]), g.clamped_cell(2, p[2])};
 }
 
 // Where the segment p -> q first enters a voxel not labelled `ours` (3D DDA from p's voxel).
@@ -70,21 +68,9 @@ std::uint8_t label_at(const VoxelGrid& g, const std::vector<std::uint8_t>& label
   return labels[g.index(c[0], c[1], c[2])];
 }
 
-std::vector<std::uint8_t> seam_zone(const VoxelRaster& raster, int radius) {
-  const VoxelGrid& g = raster.grid;
-  std::vector<std::uint8_t> zone(g.size(), 0), tmp;
-  for (std::size_t v = 0; v < g.size(); ++v) zone[v] = voxel_kind(raster.bits[v]) == VoxelKind::intersection;
-  // Separable dilation: along x, then y, then z.
-  for (int axis = 0; axis < 3; ++axis) {
-    tmp = zone;
-    const std::size_t stride = axis == 0 ? 1 : axis == 1 ? g.dims[0] : std::size_t(g.dims[0]) * g.dims[1];
-    for (std::size_t v = 0; v < g.size(); ++v) {
-      if (!tmp[v]) continue;
-      const long c = g.coords(v)[axis];
-      for (long d = -radius; d <= radius; ++d)
-        if (c + d >= 0 && c + d < static_cast<long>(g.dims[axis])) zone[v + d * static_cast<long>(stride)] = 1;
-    }
-  }
+std::vector<std::uint8_t> intersection_voxels(const VoxelRaster& raster) {
+  std::vector<std::uint8_t> zone(raster.bits.size(), 0);
+  for (std::size_t v = 0; v < zone.size(); ++v) zone[v] = voxel_kind(raster.bits[v]) == VoxelKind::intersection;
   return zone;
 }
 

@@ -162,7 +162,6 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
     }
     out.triangles.push_back(tri);
     out.origin.push_back(s.origin[t]);
-    out.source_face.push_back(s.source_face[t]);
   }
   s = std::move(out);
   return static_cast<std::size_t>(std::count(dropped_root.begin(), dropped_root.end(), 1));
@@ -280,7 +279,7 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   SurfaceMesh ra = a, rb = b;
   refine_near_cut(ra, fixed_a, raster.grid, cut.labels);
   refine_near_cut(rb, fixed_b, raster.grid, cut.labels);
-  const std::vector<std::uint8_t> zone = seam_zone(raster, 0);
+  const std::vector<std::uint8_t> zone = intersection_voxels(raster);
   const ClippedPart ca = clip_to_label(ra, raster.grid, cut.labels, 0, &zone);
   const ClippedPart cb = clip_to_label(rb, raster.grid, cut.labels, 1, &zone);
   r.ms_clip = ms_since(t);

@@ -500,3 +500,5 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
 }
 
 }  // namespace graft
+
+#undef GRAFT_HOT_INLINE

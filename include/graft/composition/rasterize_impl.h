@@ -54,9 +54,6 @@ void rasterize_surface(const FaceGraph& mesh, const std::vector<std::size_t>& ke
     kept[f] = 1;
   }
   if (g.size() == 0) return;
-  auto clamp_cell = [&](int axis, double v) {
-    return std::clamp<long>(g.cell(axis, v), 0, static_cast<long>(g.dims[axis]) - 1);
-  };
   const std::array<double, 3> top = g.high();
   auto body = [&](std::size_t begin, std::size_t end) {
     for (std::size_t t = begin; t < end; ++t) {
@@ -66,9 +63,9 @@ void rasterize_surface(const FaceGraph& mesh, const std::vector<std::size_t>& ke
           box.ymin() > top[1] || box.zmin() > top[2])
         continue;
       const std::uint8_t bits = surface_bit | (kept[t] ? keep_bit : 0);
-      const long x0 = clamp_cell(0, box.xmin()), x1 = clamp_cell(0, box.xmax());
-      const long y0 = clamp_cell(1, box.ymin()), y1 = clamp_cell(1, box.ymax());
-      const long z0 = clamp_cell(2, box.zmin()), z1 = clamp_cell(2, box.zmax());
+      const long x0 = g.clamped_cell(0, box.xmin()), x1 = g.clamped_cell(0, box.xmax());
+      const long y0 = g.clamped_cell(1, box.ymin()), y1 = g.clamped_cell(1, box.ymax());
+      const long z0 = g.clamped_cell(2, box.zmin()), z1 = g.clamped_cell(2, box.zmax());
       // A cell computed by floor() can be one off at a voxel side: widen by one and let the
       // exact test decide.
       const bool single = x0 == x1 && y0 == y1 && z0 == z1;

@@ -29,8 +29,7 @@ struct StitchOptions {
 struct StitchedMesh {
   std::vector<std::array<double, 3>> points;
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<FaceOrigin> origin;        ///< per triangle
-  std::vector<std::size_t> source_face;  ///< per triangle: the face of A or B (seam: 0)
+  std::vector<FaceOrigin> origin;  ///< per triangle
   std::size_t paired_loops = 0, unpaired_loops = 0, filled_loops = 0;
   std::vector<std::uint8_t> smoothable;  ///< per point: near the seam and not on a fixed triangle
 };

@@ -91,13 +91,11 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
   for (std::size_t t = 0; t < a.triangles.size(); ++t) {
     out.triangles.push_back(a.triangles[t]);
     out.origin.push_back(FaceOrigin::a);
-    out.source_face.push_back(a.face_origin[t]);
   }
   for (std::size_t t = 0; t < b.triangles.size(); ++t) {
     const auto& x = b.triangles[t];
     out.triangles.push_back({x[0] + off, x[1] + off, x[2] + off});
     out.origin.push_back(FaceOrigin::b);
-    out.source_face.push_back(b.face_origin[t]);
   }
   const auto& P = out.points;
   auto d2 = [&](std::uint32_t i, std::uint32_t j) {
@@ -157,7 +155,6 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
         ++j;
       }
       out.origin.push_back(FaceOrigin::seam);
-      out.source_face.push_back(0);
     }
   }
   // Pin-holes: short loops without a partner are closed by a fan (against the loop's edges).
@@ -174,7 +171,6 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
       for (std::size_t k = 1; k + 1 < l.size(); ++k) {
         out.triangles.push_back({l[0], l[k + 1], l[k]});
         out.origin.push_back(FaceOrigin::seam);
-        out.source_face.push_back(0);
       }
       ++out.filled_loops;
     }

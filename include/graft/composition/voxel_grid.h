@@ -31,6 +31,11 @@ struct VoxelGrid {
   }
   /// The voxel coordinate (may be outside [0, dims)) holding the point, along one axis.
   long cell(int axis, double v) const { return static_cast<long>(std::floor((v - origin[axis]) / h)); }
+  /// The same, clamped to the grid: the nearest voxel's coordinate. Requires a non-empty grid.
+  long clamped_cell(int axis, double v) const {
+    const long c = cell(axis, v), last = static_cast<long>(dims[axis]) - 1;
+    return c < 0 ? 0 : (c > last ? last : c);
+  }
   std::array<double, 3> low_corner(std::uint32_t x, std::uint32_t y, std::uint32_t z) const {
     return {origin[0] + x * h, origin[1] + y * h, origin[2] + z * h};
   }
