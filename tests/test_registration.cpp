@@ -106,6 +106,47 @@ TEST(KdTree, IsExactAgainstBruteForce) {
     EXPECT_EQ(tree.nearest(p2, 0.99 * bd, d2, hint), KdTree::none);
   }
   EXPECT_GT(changed, 100u);  // the test does exercise hints that are not the answer
+  // The runner-up bounds that let ICP skip queries: nearest_two() and nearest_certified()
+  // return the brute-force nearest, and `second` never exceeds the true second distance.
+  auto brute_two = [&](const KdTree::Point& p, double& d1, double& d2nd) {
+    d1 = d2nd = 1e300;
+    std::uint32_t best = KdTree::none;
+    for (std::uint32_t i = 0; i < pts.size(); ++i) {
+      const double d = (p[0] - pts[i][0]) * (p[0] - pts[i][0]) + (p[1] - pts[i][1]) * (p[1] - pts[i][1]) +
+                       (p[2] - pts[i][2]) * (p[2] - pts[i][2]);
+      if (d < d1)
+        d2nd = d1, d1 = d, best = i;
+      else if (d < d2nd)
+        d2nd = d;
+    }
+    return best;
+  };
+  std::size_t certified = 0, walked = 0;
+  for (int q = 0; q < 2000; ++q) {
+    const KdTree::Point p{u(rng), u(rng), 0.1 * u(rng)};
+    const KdTree::Point p2{p[0] + 0.03 * u(rng), p[1] + 0.03 * u(rng), p[2] + 0.03 * u(rng)};
+    const std::uint32_t hint = tree.nearest(p, 1e300, d2);
+    double b1 = 0, b2 = 0, second = 0;
+    const std::uint32_t best = brute_two(p2, b1, b2);
+    EXPECT_EQ(tree.nearest_two(p2, 1e300, d2, second, hint), best);
+    EXPECT_EQ(d2, b1);
+    EXPECT_NEAR(second, std::sqrt(b2), 1e-12);
+    EXPECT_EQ(tree.nearest_two(p2, 1e300, d2, second), best);  // no hint
+    const double limit = 0.5 * (b1 + b2);                      // between the two: the runner-up is out of reach
+    EXPECT_EQ(tree.nearest_two(p2, limit, d2, second, hint), best);
+    EXPECT_LE(second, std::sqrt(b2));
+    EXPECT_GE(second, std::sqrt(b1));
+    const std::uint32_t c = tree.nearest_certified(p2, hint, d2, second);
+    if (c == KdTree::none) continue;
+    ++certified;
+    walked += c != hint;
+    EXPECT_EQ(c, best);
+    EXPECT_EQ(d2, b1);
+    EXPECT_LE(second, std::sqrt(b2) + 1e-12);
+    EXPECT_GE(second, std::sqrt(b1) - 1e-12);
+  }
+  EXPECT_GT(certified, 1000u);
+  EXPECT_GT(walked, 100u);  // answers found by walking from a hint that was not the nearest
   // Fewer points than a neighbour list holds.
   const std::vector<KdTree::Point> few{{0, 0, 0}, {1, 0, 0}, {0, 2, 0}};
   const KdTree small(few);

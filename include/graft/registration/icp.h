@@ -94,8 +94,12 @@ class IcpTarget {
 /// Each iteration: move the source, find each point's nearest target point (kd-tree, in
 /// parallel with TBB when available), drop pairs beyond the distance or with incompatible
 /// normals, keep the closest trim_fraction, solve for the increment (point-to-plane, or
-/// point-to-point / Umeyama with scale), compose. Deterministic: the same inputs give the same
-/// transform bit for bit, with or without TBB.
+/// point-to-point / Umeyama with scale), compose. The correspondences are exact nearest
+/// points, but each is looked up again only when its point has moved by more than half the
+/// gap between its nearest and second nearest target points since the last look-up (so a
+/// converging run barely touches the tree), and the point-to-plane system is summed in the
+/// same pass. Deterministic: the same inputs give the same transform bit for bit, with or
+/// without TBB.
 /// Throws Error(invalid_argument) for an empty source or bad options. A run that finds fewer
 /// than 6 pairs stops with converged = false (an expected outcome, not an error).
 /// Complexity: O(iterations * n log m) for n source and m target points.

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <type_traits>
 
@@ -200,86 +201,203 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
   auto weight = [&](std::size_t k) { return sw.empty() ? 1.0 : sw[k]; };
 
   std::vector<std::uint32_t> match(n, KdTree::none);  // in visiting order
-  std::vector<double> dist2(n);
-  std::vector<Eigen::Vector3d> moved_pts(n);
+  std::vector<double> dist2(n);                       // of the pair; -1: not a pair
+  // Where each point's match was last proven nearest, and the squared distance it may move
+  // from there and keep that match (0: ask the tree again).
+  std::vector<Eigen::Vector3d> anchor(n, Eigen::Vector3d::Zero());
+  std::vector<double> slack2(n, 0.0);
   Eigen::Matrix4d current = internal::to_eigen(initial);
+
+  // Everything is summed per fixed block of points and the blocks are added in order, so the
+  // result is the same with any number of threads.
+  constexpr std::size_t block = 4096;
+  const std::size_t blocks = (n + block - 1) / block;
+  // Squared distances are binned on a log scale (16 bins an octave of d2 / max_d2, 40
+  // octaves), so that trimming finds its cutoff among few values at any scale.
+  constexpr std::size_t bins = 1 + 40 * 16 + 1;
+  const double inv_max_d2 = 1.0 / max_d2;
+  auto bin_of = [&](double d2) -> std::size_t {
+    const double t = d2 * inv_max_d2;
+    if (!(t > 0x1p-40)) return 0;
+    if (t >= 1) return bins - 1;
+    std::uint64_t u = 0;  // t = 1.m * 2^(e - 1023): the exponent e in [983, 1022], m's top 4 bits
+    std::memcpy(&u, &t, sizeof u);
+    return 1 + static_cast<std::size_t>((u >> 52) - 983) * 16 + static_cast<std::size_t>((u >> 48) & 15u);
+  };
+  const int dim = !to_plane ? 0 : options.with_scale ? 7 : 6;
+  // The point-to-plane row of pair k (moved point p): the linearised residual of
+  // (p + s p + w x p + t - q) . n over (w, t[, s]), about the target's centroid for
+  // conditioning; returns the right-hand side's factor (q - p) . n.
+  auto plane_row = [&](std::size_t k, const Eigen::Vector3d& moved, double* row) {
+    const Eigen::Vector3d p = moved - centre;
+    const auto& qt = tc.points[match[k]];
+    const auto& nt = tc.normals[match[k]];
+    const Eigen::Vector3d q = Eigen::Vector3d(qt[0], qt[1], qt[2]) - centre, nq(nt[0], nt[1], nt[2]);
+    const Eigen::Vector3d c = p.cross(nq);
+    row[0] = c[0], row[1] = c[1], row[2] = c[2], row[3] = nq[0], row[4] = nq[1], row[5] = nq[2];
+    row[6] = p.dot(nq);
+    return (q - p).dot(nq);
+  };
+
+  struct Sums {  // of one block, or of all
+    std::vector<std::uint32_t> hist;
+    double wd2 = 0, w = 0, pairs = 0;  // sum w d2, sum w, count
+    std::array<double, 28 + 7> ag{};   // upper triangle of A (row-major), then g
+  };
+  // Adds w * (row row^T | r row) to the first dim x (dim + 1) sums of `ag` (D = dim).
+  auto add_row = [](auto dim_tag, double* ag, double w, const double* row, double r) {
+    constexpr int D = decltype(dim_tag)::value;
+    double* a = ag;
+    for (int i = 0; i < D; ++i) {
+      const double wi = w * row[i];
+      for (int j = i; j < D; ++j) *a++ += wi * row[j];
+    }
+    for (int i = 0; i < D; ++i) ag[28 + i] += w * r * row[i];
+  };
+  std::vector<Sums> block_sums(blocks);
 
   struct Stats {
     std::size_t pairs = 0;
     double rms = 0, fitness = 0, cutoff = 0;
+    Eigen::MatrixXd A;  // the point-to-plane system of the used pairs (dim x dim)
+    Eigen::VectorXd g;
   };
-  // Pairs every source point (moved by `current`), rejects, trims; returns the statistics.
+  // a v (+ b), written out: Eigen's fixed-size product is not always inlined at -O2.
+  auto apply = [](const Eigen::Matrix3d& a, const std::array<double, 3>& v) -> Eigen::Vector3d {
+    return {a(0, 0) * v[0] + a(0, 1) * v[1] + a(0, 2) * v[2], a(1, 0) * v[0] + a(1, 1) * v[1] + a(1, 2) * v[2],
+            a(2, 0) * v[0] + a(2, 1) * v[1] + a(2, 2) * v[2]};
+  };
+  auto moved_point = [&](const Eigen::Matrix3d& a, const Eigen::Vector3d& b, std::size_t k) -> Eigen::Vector3d {
+    return apply(a, sp[k]) + b;
+  };
+  // The normal test c / |m| < min_cos without the square root.
+  const double min_cos2 = min_cos * min_cos;
+  auto normal_rejected = [&](double c, double m2) {
+    return min_cos >= 0 ? (c < 0 || c * c < min_cos2 * m2) : (c < 0 && c * c > min_cos2 * m2);
+  };
+  // Pairs every source point (moved by `current`), rejects, trims; returns the statistics and
+  // the point-to-plane system of the pairs kept, both made in one pass over the points.
+  auto pair_block = [&](auto dim_tag, const Eigen::Matrix3d& a, const Eigen::Vector3d& b, std::size_t bi) {
+    constexpr int D = decltype(dim_tag)::value;
+    Sums& bs = block_sums[bi];
+    bs = Sums();
+    bs.hist.assign(bins, 0);
+    std::array<double, 28 + 7> ag{};        // local: kept in registers
+    std::uint32_t previous = KdTree::none;  // the last match in this block: a hint nearby
+    for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
+      const Eigen::Vector3d p = moved_point(a, b, k);
+      double d2 = 0;
+      std::uint32_t j = match[k];
+      if ((p - anchor[k]).squaredNorm() < slack2[k]) {
+        // Moved less than half the gap to the second nearest since j was proven nearest.
+        const auto& q = tc.points[j];
+        d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+      } else {
+        double second = 0;
+        const KdTree::Point pq{p[0], p[1], p[2]};
+        const std::uint32_t hint = j != KdTree::none ? j : previous;
+        j = target.tree().nearest_certified(pq, hint, d2, second);
+        if (j == KdTree::none) j = target.tree().nearest_two(pq, max_d2, d2, second, hint);
+        const double gap = j == KdTree::none ? 0.0 : 0.5 * (second - std::sqrt(d2)) * (1.0 - 1e-9);
+        anchor[k] = p;
+        slack2[k] = gap > 0 ? gap * gap : 0.0;
+      }
+      match[k] = j;  // kept as the next hint even when the pair is rejected
+      dist2[k] = -1;
+      if (j == KdTree::none) continue;
+      previous = j;
+      if (d2 > max_d2) continue;
+      if (normals) {
+        const Eigen::Vector3d m = apply(a, sn[k]);
+        const auto& nt = tc.normals[j];
+        if (normal_rejected(m[0] * nt[0] + m[1] * nt[1] + m[2] * nt[2], m.squaredNorm())) continue;
+      }
+      dist2[k] = d2;
+      const double w = weight(k);
+      ++bs.hist[bin_of(d2)];
+      bs.wd2 += w * d2, bs.w += w, bs.pairs += 1;
+      if constexpr (D > 0) {
+        double row[7];
+        const double r = plane_row(k, p, row);
+        add_row(dim_tag, ag.data(), w, row, r);
+      }
+    }
+    bs.ag = ag;
+  };
   auto correspond = [&]() {
     const Eigen::Matrix3d a = current.topLeftCorner<3, 3>();
     const Eigen::Vector3d b = current.topRightCorner<3, 1>();
-    internal::for_blocks(n, 2048, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t k = begin; k < end; ++k) {
-        const auto& s = sp[k];
-        const Eigen::Vector3d p = a * Eigen::Vector3d(s[0], s[1], s[2]) + b;
-        moved_pts[k] = p;
-        double d2 = 0;
-        const std::uint32_t j = target.tree().nearest({p[0], p[1], p[2]}, max_d2, d2, match[k]);
-        match[k] = j;
-        dist2[k] = d2;
-        if (j != KdTree::none && normals) {
-          const auto& ns = sn[k];
-          const Eigen::Vector3d m = a * Eigen::Vector3d(ns[0], ns[1], ns[2]);
-          const auto& nt = tc.normals[j];
-          const double c = (m[0] * nt[0] + m[1] * nt[1] + m[2] * nt[2]) / std::max(m.norm(), 1e-300);
-          if (c < min_cos) dist2[k] = -1;  // rejected, but keep the match as the next hint
-        }
+    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t bi = b0; bi < b1; ++bi) {
+        if (dim == 7)
+          pair_block(std::integral_constant<int, 7>(), a, b, bi);
+        else if (dim == 6)
+          pair_block(std::integral_constant<int, 6>(), a, b, bi);
+        else
+          pair_block(std::integral_constant<int, 0>(), a, b, bi);
       }
     });
-    // Trimming keeps the `keep` closest valid pairs. Their cutoff comes from per-block
-    // histograms of the squared distances (merged in block order), then an exact selection
-    // among the few values of the one bin that holds it; the sums are per fixed block too, so
-    // the statistics are the same with any number of threads.
-    constexpr std::size_t block = 4096, bins = 1024;
-    const std::size_t blocks = (n + block - 1) / block;
-    auto valid = [&](std::size_t k) { return match[k] != KdTree::none && dist2[k] >= 0; };
-    auto bin_of = [&](double d2) {
-      return std::min<std::size_t>(bins - 1, static_cast<std::size_t>(d2 / max_d2 * bins));
-    };
-    std::vector<std::uint32_t> hist(blocks * bins, 0);
-    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t bi = b0; bi < b1; ++bi)
-        for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k)
-          if (valid(k)) ++hist[bi * bins + bin_of(dist2[k])];
-    });
-    std::vector<std::size_t> total(bins, 0);
-    for (std::size_t bi = 0; bi < blocks; ++bi)
-      for (std::size_t c = 0; c < bins; ++c) total[c] += hist[bi * bins + c];
-    const std::size_t n_valid = std::accumulate(total.begin(), total.end(), std::size_t(0));
+    // Trimming keeps the `keep` closest pairs: the cutoff's bin from the merged histogram, the
+    // cutoff itself by an exact selection among that bin's values, and the pairs beyond it
+    // taken out of the sums again.
+    Sums all;
+    all.hist.assign(bins, 0);
+    for (const Sums& bs : block_sums)
+      for (std::size_t c = 0; c < bins; ++c) all.hist[c] += bs.hist[c];
+    const std::size_t n_valid = std::accumulate(all.hist.begin(), all.hist.end(), std::size_t(0));
     Stats st;
     st.fitness = static_cast<double>(n_valid) / static_cast<double>(n);
     if (n_valid == 0) return st;
     std::size_t keep = static_cast<std::size_t>(std::ceil(options.trim_fraction * static_cast<double>(n_valid)));
     keep = std::clamp<std::size_t>(keep, 1, n_valid);
     std::size_t cut_bin = 0, before = 0;
-    while (before + total[cut_bin] < keep) before += total[cut_bin++];
+    while (before + all.hist[cut_bin] < keep) before += all.hist[cut_bin++];
+    std::vector<std::vector<double>> in_bins(blocks);
+    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t bi = b0; bi < b1; ++bi) {
+        in_bins[bi].reserve(block_sums[bi].hist[cut_bin]);
+        for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k)
+          if (dist2[k] >= 0 && bin_of(dist2[k]) == cut_bin) in_bins[bi].push_back(dist2[k]);
+      }
+    });
     std::vector<double> in_bin;
-    in_bin.reserve(total[cut_bin]);
-    for (std::size_t k = 0; k < n; ++k)
-      if (valid(k) && bin_of(dist2[k]) == cut_bin) in_bin.push_back(dist2[k]);
+    in_bin.reserve(all.hist[cut_bin]);
+    for (const auto& v : in_bins) in_bin.insert(in_bin.end(), v.begin(), v.end());
     const std::size_t rank = keep - before - 1;
     std::nth_element(in_bin.begin(), in_bin.begin() + rank, in_bin.end());
     st.cutoff = in_bin[rank];
-    std::vector<std::array<double, 3>> sums(blocks, {0.0, 0.0, 0.0});  // sum w d2, sum w, pairs
-    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t bi = b0; bi < b1; ++bi) {
-        std::array<double, 3> s{0.0, 0.0, 0.0};
-        for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
-          if (!valid(k) || dist2[k] > st.cutoff) continue;
-          const double w = weight(k);
-          s[0] += w * dist2[k], s[1] += w, s[2] += 1;
+    if (keep < n_valid) {
+      const Eigen::Matrix3d a = current.topLeftCorner<3, 3>();
+      const Eigen::Vector3d b = current.topRightCorner<3, 1>();
+      internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+        for (std::size_t bi = b0; bi < b1; ++bi) {
+          Sums& bs = block_sums[bi];
+          for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
+            if (!(dist2[k] > st.cutoff)) continue;
+            const double w = weight(k);
+            bs.wd2 -= w * dist2[k], bs.w -= w, bs.pairs -= 1;
+            double row[7];
+            const double r = dim > 0 ? plane_row(k, moved_point(a, b, k), row) : 0.0;
+            if (dim == 7) add_row(std::integral_constant<int, 7>(), bs.ag.data(), -w, row, r);
+            if (dim == 6) add_row(std::integral_constant<int, 6>(), bs.ag.data(), -w, row, r);
+          }
         }
-        sums[bi] = s;
-      }
-    });
-    double sum = 0, sw = 0, pairs = 0;
-    for (const auto& s : sums) sum += s[0], sw += s[1], pairs += s[2];
-    st.pairs = static_cast<std::size_t>(pairs);
-    st.rms = sw > 0 ? std::sqrt(sum / sw) : 0;
+      });
+    }
+    for (const Sums& bs : block_sums) {
+      all.wd2 += bs.wd2, all.w += bs.w, all.pairs += bs.pairs;
+      for (std::size_t i = 0; i < all.ag.size(); ++i) all.ag[i] += bs.ag[i];
+    }
+    st.pairs = static_cast<std::size_t>(std::llround(all.pairs));
+    st.rms = all.w > 0 ? std::sqrt(std::max(0.0, all.wd2) / all.w) : 0;
+    if (dim > 0) {
+      st.A.resize(dim, dim);
+      st.g.resize(dim);
+      const double* ag = all.ag.data();
+      for (int i = 0; i < dim; ++i)
+        for (int j = i; j < dim; ++j) st.A(i, j) = st.A(j, i) = *ag++;
+      for (int i = 0; i < dim; ++i) st.g[i] = all.ag[28 + i];
+    }
     return st;
   };
 
@@ -292,62 +410,14 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       break;
     }
     if (st.pairs < 6) break;
-    auto used = [&](std::size_t k) { return match[k] != KdTree::none && dist2[k] >= 0 && dist2[k] <= st.cutoff; };
-    auto moved = [&](std::size_t k) -> const Eigen::Vector3d& { return moved_pts[k]; };
     Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
     bool solved = false;
-    if (to_plane) {
-      // Linearised point-to-plane, about the target's centroid c for conditioning: minimise
-      // sum w ((p + s p + w x p + t - q) . n)^2 over (w, t[, s]), p and q relative to c.
-      // Sums per fixed block, added in block order: the same result with any thread count.
-      constexpr std::size_t block = 4096;
-      const std::size_t blocks = (n + block - 1) / block;
-      auto accumulate = [&](auto dim_tag, Eigen::MatrixXd& A_out, Eigen::VectorXd& g_out) {
-        constexpr int D = decltype(dim_tag)::value;
-        using Mat = Eigen::Matrix<double, D, D>;
-        using Vec = Eigen::Matrix<double, D, 1>;
-        std::vector<Mat> ab(blocks, Mat::Zero());
-        std::vector<Vec> gb(blocks, Vec::Zero());
-        internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-          for (std::size_t bi = b0; bi < b1; ++bi) {
-            Mat acc = Mat::Zero();
-            Vec g = Vec::Zero();
-            for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
-              if (!used(k)) continue;
-              const Eigen::Vector3d p = moved(k) - centre;
-              const auto& qt = tc.points[match[k]];
-              const auto& nt = tc.normals[match[k]];
-              const Eigen::Vector3d q = Eigen::Vector3d(qt[0], qt[1], qt[2]) - centre, nq(nt[0], nt[1], nt[2]);
-              const double w = weight(k);
-              Vec row;
-              row.template head<3>() = p.cross(nq);
-              row.template segment<3>(3) = nq;
-              if constexpr (D == 7) row[6] = p.dot(nq);
-              acc.template selfadjointView<Eigen::Upper>().rankUpdate(row, w);
-              g.noalias() += (w * (q - p).dot(nq)) * row;
-            }
-            ab[bi] = acc;
-            gb[bi] = g;
-          }
-        });
-        Mat A = Mat::Zero();
-        Vec g = Vec::Zero();
-        for (std::size_t bi = 0; bi < blocks; ++bi) A += ab[bi], g += gb[bi];
-        A_out = A.template selfadjointView<Eigen::Upper>();
-        g_out = g;
-      };
-      const int dim = options.with_scale ? 7 : 6;
-      Eigen::MatrixXd Ad;
-      Eigen::VectorXd gd;
-      if (options.with_scale)
-        accumulate(std::integral_constant<int, 7>(), Ad, gd);
-      else
-        accumulate(std::integral_constant<int, 6>(), Ad, gd);
+    if (dim > 0) {
       // Degenerate (a plane slides in itself, a cylinder turns about its axis): fall back.
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Ad, Eigen::EigenvaluesOnly);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(st.A, Eigen::EigenvaluesOnly);
       const double lmax = es.eigenvalues()[dim - 1], lmin = es.eigenvalues()[0];
       if (lmax > 0 && lmin > 1e-9 * lmax) {
-        const Eigen::VectorXd x = Ad.ldlt().solve(gd);
+        const Eigen::VectorXd x = st.A.ldlt().solve(st.g);
         // A scale step is limited to 10%: with trimming, shrinking everything onto a small
         // patch also lowers the residual, and one large step could start that collapse.
         const double scale = options.with_scale ? 1.0 + std::clamp(x[6], -0.1, 0.1) : 1.0;
@@ -358,12 +428,14 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       }
     }
     if (!solved) {
+      const Eigen::Matrix3d a = current.topLeftCorner<3, 3>();
+      const Eigen::Vector3d b = current.topRightCorner<3, 1>();
       std::vector<Eigen::Vector3d> p, q;
       std::vector<double> w;
       p.reserve(st.pairs), q.reserve(st.pairs), w.reserve(st.pairs);
       for (std::size_t k = 0; k < n; ++k) {
-        if (!used(k)) continue;
-        p.push_back(moved(k));
+        if (!(dist2[k] >= 0 && dist2[k] <= st.cutoff)) continue;
+        p.push_back(moved_point(a, b, k));
         const auto& qt = tc.points[match[k]];
         q.emplace_back(qt[0], qt[1], qt[2]);
         w.push_back(weight(k));

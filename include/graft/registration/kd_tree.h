@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numeric>
@@ -24,7 +25,9 @@ namespace graft {
 /// distance r from h to its farthest listed neighbour, every unlisted point p is farther from q
 /// than r/2 (|q-p| >= |p-h| - |q-h| >= r - |q-h|), so the nearest of h and its list is exact.
 /// That answers a converging ICP's queries with ~neighbours+1 distance evaluations; otherwise
-/// the search climbs the tree from the best listed point's leaf.
+/// the search climbs the tree from the best listed point's leaf. Subtrees are pruned by the
+/// bounding box of their points, which for samples of a surface is much smaller than the
+/// node's cell.
 class KdTree {
  public:
   using Point = std::array<double, 3>;
@@ -44,6 +47,7 @@ class KdTree {
     std::iota(index_.begin(), index_.end(), 0u);
     nodes_.clear();
     cells_.clear();
+    boxes_.clear();
     leaf_of_.assign(n, 0);
     const double inf = std::numeric_limits<double>::infinity();
     if (n > 0) build_node(0, n, none, Cell{{-inf, -inf, -inf}, {inf, inf, inf}});
@@ -80,37 +84,78 @@ class KdTree {
     Best best{none, max_d2};
     if (hint != none && hint < points_.size()) {
       const double h = dist2(q, points_[hint]);
-      offer(best, hint, h);
+      best.offer(hint, h);
       if (!reach_.empty()) {
         // Leaf positions: neighbours are close together in leaf_points_, and few cache lines.
         const std::uint32_t* list = &lists_[std::size_t(hint) * neighbours];
-        for (int k = 0; k < neighbours && list[k] != none; ++k) {
-          const double d = dist2(q, leaf_points_[list[k]]);
-          if (d <= best.d2) offer(best, index_[list[k]], d);
-        }
+        for (int k = 0; k < neighbours && list[k] != none; ++k)
+          best.offer(index_[list[k]], dist2(q, leaf_points_[list[k]]));
         if (h < reach_[hint]) {  // exact (see the class comment), within max_d2 or not at all
           d2 = best.d2;
           return best.index;
         }
       }
-      // Bottom-up from a leaf near q: successive queries of ICP are near their last answer,
-      // so the ball around q usually fits in a small subtree and the rest is never visited.
-      std::uint32_t from = leaf_of_[best.index != none ? best.index : hint];
-      search(from, q, best);
-      for (std::uint32_t node = nodes_[from].parent; node != none; from = node, node = nodes_[node].parent) {
-        if (inside(q, best.d2, cells_[from])) break;
-        const bool came_from_left = (from == node + 1);
-        const std::uint32_t other = came_from_left ? nodes_[node].right_or_begin : node + 1;
-        const double diff = q[nodes_[node].axis] - nodes_[node].split;
-        const double gap = came_from_left ? std::max(0.0, -diff) : std::max(0.0, diff);  // to other's side
-        if (gap * gap <= best.d2) search(other, q, best);
-      }
-      d2 = best.d2;
-      return best.index;
+      climb(leaf_of_[best.index != none ? best.index : hint], q, best);
+    } else if (!nodes_.empty()) {
+      search(0, q, best);
     }
-    if (!nodes_.empty()) search(0, q, best);
     d2 = best.d2;
     return best.index;
+  }
+
+  /// nearest() that also bounds the runner-up: `second` receives a lower bound on the distance
+  /// (not squared) from q to every point other than the one returned: the second nearest's
+  /// distance, or sqrt(max_d2) when no other point is that close. With the result `none`,
+  /// no point is within sqrt(max_d2). Same complexity as nearest().
+  std::uint32_t nearest_two(const Point& q, double max_d2, double& d2, double& second,
+                            std::uint32_t hint = none) const {
+    Best2 best{{none, max_d2}, {none, max_d2}};
+    if (hint != none && hint < points_.size()) {
+      best.offer(hint, dist2(q, points_[hint]));
+      if (!reach_.empty()) {  // the hint's list first: a tight bound before the climb
+        const std::uint32_t* list = &lists_[std::size_t(hint) * neighbours];
+        for (int k = 0; k < neighbours && list[k] != none; ++k)
+          best.offer(index_[list[k]], dist2(q, leaf_points_[list[k]]));
+      }
+      climb(leaf_of_[best.first.index != none ? best.first.index : hint], q, best);
+    } else if (!nodes_.empty()) {
+      search(0, q, best);
+    }
+    d2 = best.first.d2;
+    second = std::sqrt(best.second.d2);
+    return best.first.index;
+  }
+
+  /// The nearest point to `q` when a neighbour list proves it (see the class comment), with no
+  /// distance limit; `none` when no list on the way can prove it (then ask nearest_two()).
+  /// The walk starts at `hint` and moves to the nearest listed point while that is nearer to
+  /// q, at most `max_steps` times, until the current point's list proves the answer.
+  /// `d2` receives the squared distance to the answer and `second` a lower bound on the
+  /// distance (not squared) from q to every other point. A caller that moves q by less than
+  /// (second - sqrt(d2)) / 2 keeps the same nearest point without asking again.
+  /// Complexity: O(neighbours * steps). Requires a tree built with hint lists.
+  std::uint32_t nearest_certified(const Point& q, std::uint32_t hint, double& d2, double& second,
+                                  int max_steps = 8) const {
+    if (reach_.empty() || hint >= points_.size()) return none;
+    const double inf = std::numeric_limits<double>::infinity();
+    std::uint32_t h = hint;
+    double dh = dist2(q, points_[h]);
+    for (int step = 0;; ++step) {
+      Best2 best{{h, dh}, {none, inf}};
+      const std::uint32_t* list = &lists_[std::size_t(h) * neighbours];
+      for (int k = 0; k < neighbours && list[k] != none; ++k)
+        best.offer(index_[list[k]], dist2(q, leaf_points_[list[k]]));
+      if (dh < reach_[h]) {
+        // Proven; unlisted points are at least r - |q - h| away.
+        const double r = 2.0 * std::sqrt(reach_[h]);  // inf when the list holds every point
+        d2 = best.first.d2;
+        second = std::min(std::sqrt(best.second.d2), r - std::sqrt(dh));
+        return best.first.index;
+      }
+      if (best.first.index == h || step == max_steps) return none;
+      h = best.first.index;
+      dh = best.first.d2;
+    }
   }
 
  private:
@@ -125,9 +170,26 @@ class KdTree {
   struct Cell {  // the region of space a node stands for (bounded by its ancestors' splits)
     Point lo, hi;
   };
-  struct Best {
+  struct Best {  // the nearest so far; ties go to the smaller index
     std::uint32_t index;
     double d2;
+    double bound() const { return d2; }
+    void offer(std::uint32_t p, double d) {
+      if (d < d2 || (d == d2 && p < index)) index = p, d2 = d;
+    }
+  };
+  struct Best2 {  // the nearest two so far
+    Best first, second;
+    double bound() const { return second.d2; }
+    void offer(std::uint32_t p, double d) {
+      if (p == first.index) return;  // a climb may meet the hint again
+      if (d < first.d2 || (d == first.d2 && p < first.index)) {
+        second = first;
+        first = {p, d};
+      } else {
+        second.offer(p, d);
+      }
+    }
   };
   struct Knn {  // the k nearest so far, sorted by (d2, index)
     std::uint32_t index[neighbours];
@@ -143,10 +205,6 @@ class KdTree {
     }
   };
 
-  static void offer(Best& best, std::uint32_t p, double d) {
-    if (d < best.d2 || (d == best.d2 && p < best.index)) best = {p, d};
-  }
-
   // True when the ball of squared radius r2 around q lies inside the cell (closed).
   static bool inside(const Point& q, double r2, const Cell& c) {
     if (!(r2 < std::numeric_limits<double>::infinity())) return false;
@@ -155,6 +213,16 @@ class KdTree {
       if (a < 0 || b < 0 || a * a < r2 || b * b < r2) return false;
     }
     return true;
+  }
+
+  // Squared distance from q to the box (0 inside).
+  static double box_dist2(const Point& q, const Cell& b) {
+    double d = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double e = std::max({b.lo[k] - q[k], q[k] - b.hi[k], 0.0});
+      d += e * e;
+    }
+    return d;
   }
 
   static double dist2(const Point& a, const Point& b) {
@@ -166,17 +234,18 @@ class KdTree {
     const std::uint32_t id = static_cast<std::uint32_t>(nodes_.size());
     nodes_.push_back({});
     cells_.push_back(cell);
-    if (end - begin <= 8) {
-      nodes_[id] = {0.0, begin, end, parent, 3};
-      for (std::uint32_t i = begin; i < end; ++i) leaf_of_[index_[i]] = id;
-      return;
-    }
     Point lo = points_[index_[begin]], hi = lo;
     for (std::uint32_t i = begin; i < end; ++i)
       for (int k = 0; k < 3; ++k) {
         lo[k] = std::min(lo[k], points_[index_[i]][k]);
         hi[k] = std::max(hi[k], points_[index_[i]][k]);
       }
+    boxes_.push_back({lo, hi});
+    if (end - begin <= 8) {
+      nodes_[id] = {0.0, begin, end, parent, 3};
+      for (std::uint32_t i = begin; i < end; ++i) leaf_of_[index_[i]] = id;
+      return;
+    }
     std::uint8_t axis = 0;
     for (std::uint8_t k = 1; k < 3; ++k)
       if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
@@ -196,20 +265,37 @@ class KdTree {
     nodes_[id] = {split, right, 0, parent, axis};
   }
 
-  void search(std::uint32_t id, const Point& q, Best& best) const {
+  template <class B>
+  void search(std::uint32_t id, const Point& q, B& best) const {
     const Node& n = nodes_[id];
     if (n.axis == 3) {
       for (std::uint32_t i = n.right_or_begin; i < n.end; ++i) {
         const double d = dist2(q, leaf_points_[i]);  // contiguous: the points in leaf order
-        if (d <= best.d2) offer(best, index_[i], d);
+        if (d <= best.bound()) best.offer(index_[i], d);
       }
       return;
     }
-    const double diff = q[n.axis] - n.split;
-    const std::uint32_t near = diff < 0 ? id + 1 : n.right_or_begin;
-    const std::uint32_t far = diff < 0 ? n.right_or_begin : id + 1;
-    search(near, q, best);
-    if (diff * diff <= best.d2) search(far, q, best);
+    // The nearer child's points first; a child is skipped when the box around its points
+    // (tighter than its cell: surface samples leave most of a cell empty) is too far.
+    const double dl = box_dist2(q, boxes_[id + 1]), dr = box_dist2(q, boxes_[n.right_or_begin]);
+    const bool left_first = dl <= dr;
+    const std::uint32_t near = left_first ? id + 1 : n.right_or_begin;
+    const std::uint32_t far = left_first ? n.right_or_begin : id + 1;
+    if (std::min(dl, dr) <= best.bound()) search(near, q, best);
+    if (std::max(dl, dr) <= best.bound()) search(far, q, best);
+  }
+
+  // Bottom-up from a leaf near q: successive queries of ICP are near their last answer, so the
+  // ball around q usually fits in a small subtree and the rest is never visited.
+  template <class B>
+  void climb(std::uint32_t from, const Point& q, B& best) const {
+    search(from, q, best);
+    for (std::uint32_t node = nodes_[from].parent; node != none; from = node, node = nodes_[node].parent) {
+      if (inside(q, best.bound(), cells_[from])) break;
+      const bool came_from_left = (from == node + 1);
+      const std::uint32_t other = came_from_left ? nodes_[node].right_or_begin : node + 1;
+      if (box_dist2(q, boxes_[other]) <= best.bound()) search(other, q, best);
+    }
   }
 
   // The `neighbours` nearest points other than `self` (used once per point while building).
@@ -234,7 +320,8 @@ class KdTree {
   std::vector<std::uint32_t> lists_;     // leaf positions of each point's nearest others (or none)
   std::vector<double> reach_;            // squared half distance to the farthest of them
   std::vector<Node> nodes_;
-  std::vector<Cell> cells_;
+  std::vector<Cell> cells_;             // each node's region of space
+  std::vector<Cell> boxes_;             // the bounding box of each node's points
   std::vector<std::uint32_t> leaf_of_;  // the leaf holding each point
 };
 
