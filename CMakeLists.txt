@@ -63,6 +63,7 @@ add_library(graft_instances STATIC
   src/instances/transform_mesh.cpp
   src/instances/registration.cpp
   src/instances/composition.cpp
+  src/instances/geodesics.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)
 set_target_properties(graft_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)

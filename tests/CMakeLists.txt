@@ -13,6 +13,7 @@ add_executable(graft_tests
   test_render.cpp
   test_registration.cpp
   test_composition.cpp
+  test_geodesics.cpp
   test_generic_surface_mesh.cpp
   test_generic_polyhedron.cpp)
 target_link_libraries(graft_tests PRIVATE graft_instances GTest::gtest_main)

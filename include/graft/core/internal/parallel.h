@@ -8,6 +8,7 @@
 
 #if defined(CGAL_LINKED_WITH_TBB)
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #endif
 
@@ -24,6 +25,23 @@ void for_blocks(std::size_t n, std::size_t grain, F&& f) {
   }
 #endif
   f(std::size_t(0), n);
+}
+
+// for_blocks() with a scratch object per thread: f(begin, end, scratch), scratch made by
+// make() the first time a thread needs one. Results must not depend on what a scratch object
+// held before (callers reset what they use).
+template <class Make, class F>
+void for_blocks_with(std::size_t n, std::size_t grain, Make&& make, F&& f) {
+#if defined(CGAL_LINKED_WITH_TBB)
+  if (n > grain) {
+    tbb::enumerable_thread_specific<decltype(make())> scratch(make);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                      [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end(), scratch.local()); });
+    return;
+  }
+#endif
+  auto one = make();
+  f(std::size_t(0), n, one);
 }
 
 }  // namespace graft::internal

@@ -1,0 +1,329 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The mesh graph, bounded Dijkstra (plain and unfolded) and the GeoTree, against exact
+// geodesics (CGAL's Surface_mesh_shortest_path) and brute force.
+#include "test_support.h"
+
+#include <graft/geodesics/geotree.h>
+#include <graft/io/read_mesh.h>
+
+#include <CGAL/Surface_mesh_shortest_path.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <set>
+
+#if defined(CGAL_LINKED_WITH_TBB)
+#include <tbb/global_control.h>
+#endif
+
+using namespace graft;
+
+namespace {
+
+SurfaceMesh load(const std::string& name) {
+  SurfaceMesh m;
+  read_mesh(test::sample(name).string(), m);
+  return m;
+}
+
+// Exact geodesic distances from vertex `v` to every vertex (vertices in vertices(m) order).
+std::vector<double> exact_distances(const SurfaceMesh& m, std::uint32_t v) {
+  using Traits = CGAL::Surface_mesh_shortest_path_traits<Kernel, SurfaceMesh>;
+  CGAL::Surface_mesh_shortest_path<Traits> sp(m);
+  sp.add_source_point(*(m.vertices().begin() + v));
+  std::vector<double> d;
+  for (auto u : m.vertices()) d.push_back(sp.shortest_distance_to_source_points(u).first);
+  return d;
+}
+
+// A flat square [0,1]^2 triangulated from a jittered grid: geodesics are straight lines.
+test::Soup flat_patch(int cells, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  test::Soup s;
+  const double h = 1.0 / cells;
+  for (int j = 0; j <= cells; ++j)
+    for (int i = 0; i <= cells; ++i) {
+      const bool inner = i > 0 && j > 0 && i < cells && j < cells;
+      s.points.push_back({h * (i + (inner ? jitter(rng) : 0)), h * (j + (inner ? jitter(rng) : 0)), 0.0});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::size_t>(j * (cells + 1) + i); };
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i) {
+      if ((i + j) % 2) {
+        s.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        s.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      } else {
+        s.faces.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+        s.faces.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    }
+  return s;
+}
+
+double bbox_diagonal(const MeshGraph& g) {
+  std::array<double, 3> lo = g.points[0], hi = lo;
+  for (const auto& p : g.points)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+// The mean over leaves of the largest distance from a leaf's centre to its vertices, doubled.
+double leaf_diameter(const GeoTree& t) {
+  const int leaf = t.levels() - 1;
+  double sum = 0;
+  for (std::uint32_t p = 0; p < t.patch_count(leaf); ++p) {
+    double r = 0;
+    const auto& c = t.graph().points[t.patch_centre(leaf, p)];
+    for (auto i = t.patch_begin(leaf, p); i < t.patch_end(leaf, p); ++i) {
+      const auto& x = t.graph().points[t.vertex_order()[i]];
+      r = std::max(
+          r, std::sqrt((x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2])));
+    }
+    sum += 2 * r;
+  }
+  return sum / static_cast<double>(t.patch_count(leaf));
+}
+
+}  // namespace
+
+TEST(MeshGraph, EdgesAreSymmetricAndMeasured) {
+  const MeshGraph g = mesh_graph(test::to_mesh(test::cube_soup()));
+  ASSERT_EQ(g.size(), 8u);
+  EXPECT_EQ(g.triangles.size(), 12u);
+  EXPECT_EQ(g.targets.size(), 2u * 18u);  // 12 cube edges + 6 face diagonals, both ways
+  double area = 0;
+  for (std::uint32_t v = 0; v < g.size(); ++v) area += g.areas[v];
+  EXPECT_NEAR(area, 6.0, 1e-12);  // the cube's area, shared out among its vertices
+  for (std::uint32_t v = 0; v < g.size(); ++v) {
+    for (std::uint32_t a = g.offsets[v]; a < g.offsets[v + 1]; ++a) {
+      const auto& p = g.points[v];
+      const auto& q = g.points[g.targets[a]];
+      EXPECT_NEAR(
+          g.lengths[a],
+          std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])),
+          1e-12);
+      const std::uint32_t w = g.targets[a];
+      EXPECT_TRUE(std::find(g.targets.begin() + g.offsets[w], g.targets.begin() + g.offsets[w + 1], v) !=
+                  g.targets.begin() + g.offsets[w + 1]);
+    }
+  }
+  internal::Mesh_arrays bad;
+  test::expect_error([&] { mesh_graph(bad); }, ErrorCategory::invalid_mesh, {"no vertices"});
+  bad.points = {{0, 0, 0}, {1, 0, std::nan("")}, {0, 1, 0}};
+  bad.faces = {{0, 1, 2}};
+  test::expect_error([&] { mesh_graph(bad); }, ErrorCategory::invalid_mesh, {"NaN"});
+}
+
+TEST(BoundedDijkstra, UnfoldingFollowsStraightLinesOnAPlane) {
+  const MeshGraph g = mesh_graph(test::to_mesh(flat_patch(40, 7)));
+  BoundedDijkstra plain(g), unfolded(g, true);
+  const std::uint32_t source = 20 * 41 + 20;  // the middle vertex
+  plain.run({{source, 0.0}}, 10.0);
+  unfolded.run({{source, 0.0}}, 10.0);
+  double worst_plain = 0, worst_unfolded = 0;
+  const auto& s = g.points[source];
+  for (std::uint32_t v = 0; v < g.size(); ++v) {
+    const auto& p = g.points[v];
+    const double e = std::hypot(p[0] - s[0], p[1] - s[1]);
+    if (e < 0.1) continue;
+    EXPECT_GE(unfolded.distance(v), e * (1 - 1e-9));  // never shorter than the straight line
+    worst_plain = std::max(worst_plain, plain.distance(v) / e - 1);
+    worst_unfolded = std::max(worst_unfolded, unfolded.distance(v) / e - 1);
+  }
+  EXPECT_LT(worst_unfolded, 0.04);
+  EXPECT_GT(worst_plain, 0.05);  // what the unfolding buys
+  // Bounded: nothing beyond the radius is settled, everything within it is.
+  unfolded.run({{source, 0.0}}, 0.2);
+  for (std::uint32_t v = 0; v < g.size(); ++v) {
+    const auto& p = g.points[v];
+    if (unfolded.distance(v) < BoundedDijkstra::infinity) EXPECT_LE(unfolded.distance(v), 0.2);
+    if (std::hypot(p[0] - s[0], p[1] - s[1]) < 0.18) EXPECT_LT(unfolded.distance(v), 0.2);
+  }
+  test::expect_error([&] { unfolded.run({{99999, 0.0}}, 1.0); }, ErrorCategory::invalid_argument, {"out of range"});
+}
+
+TEST(BoundedDijkstra, UnfoldingIsCloseToExactGeodesics) {
+  const SurfaceMesh m = load("cow.off");
+  const MeshGraph g = mesh_graph(m);
+  BoundedDijkstra unfolded(g, true), plain(g);
+  std::mt19937 rng(11);
+  double sum_u = 0, sum_p = 0;
+  int count = 0;
+  for (int s = 0; s < 4; ++s) {
+    const std::uint32_t v = rng() % g.size();
+    const std::vector<double> exact = exact_distances(m, v);
+    unfolded.run({{v, 0.0}}, BoundedDijkstra::infinity);
+    plain.run({{v, 0.0}}, BoundedDijkstra::infinity);
+    for (std::uint32_t u = 0; u < g.size(); ++u) {
+      if (exact[u] <= 0) continue;
+      sum_u += std::abs(unfolded.distance(u) / exact[u] - 1);
+      sum_p += std::abs(plain.distance(u) / exact[u] - 1);
+      ++count;
+    }
+  }
+  EXPECT_LT(sum_u / count, 0.02);  // mean relative error
+  EXPECT_GT(sum_p / count, 2 * sum_u / count);
+}
+
+TEST(GeoTree, NeighbourhoodsMatchExactGeodesics) {
+  const SurfaceMesh m = load("camel.off");
+  const GeoTree tree(mesh_graph(m));
+  ASSERT_GE(tree.levels(), 2);
+  const double leaf = leaf_diameter(tree);
+  std::mt19937 rng(5);
+  GeoNeighbourhood nb;
+  // Radii from one to six leaf diameters (the camel's leaves span ~7% of its bounding-box
+  // diagonal), so that some queries are answered at the leaves and some a level up.
+  const std::vector<double> factors{1, 2, 3, 6};
+  std::vector<double> recall(factors.size(), 0), precision(factors.size(), 0);
+  double worst = 1;
+  const int sources = 8;
+  for (int s = 0; s < sources; ++s) {
+    const std::uint32_t v = rng() % tree.size();
+    const std::vector<double> exact = exact_distances(m, v);
+    for (std::size_t k = 0; k < factors.size(); ++k) {
+      const double r = factors[k] * leaf;
+      tree.query(v, r, nb);
+      std::set<std::uint32_t> got(nb.vertices.begin(), nb.vertices.end());
+      ASSERT_EQ(got.size(), nb.vertices.size()) << "a vertex listed twice";
+      std::size_t truth = 0, hit = 0;
+      for (std::uint32_t u = 0; u < tree.size(); ++u)
+        if (exact[u] < r) ++truth, hit += got.count(u);
+      ASSERT_GT(truth, 0u);
+      recall[k] += double(hit) / truth / sources;
+      precision[k] += double(hit) / std::max<std::size_t>(1, got.size()) / sources;
+      worst = std::min({worst, double(hit) / truth, double(hit) / std::max<std::size_t>(1, got.size())});
+      EXPECT_TRUE(got.count(v));
+    }
+  }
+  for (std::size_t k = 0; k < factors.size(); ++k) {
+    std::printf("radius %.0f leaf diameters: recall %.3f precision %.3f\n", factors[k], recall[k], precision[k]);
+    // Within one leaf of r the answer is decided patch by patch: the finer the radius, the
+    // larger that share. From two leaf diameters on, 95% both ways.
+    EXPECT_GE(recall[k], factors[k] >= 2 ? 0.95 : 0.9) << "radius " << factors[k] << " leaf diameters";
+    EXPECT_GE(precision[k], 0.95) << "radius " << factors[k] << " leaf diameters";
+  }
+  EXPECT_GE(worst, 0.8);
+}
+
+TEST(GeoTree, PatchesAreOfSimilarAreaAndNested) {
+  const GeoTree tree(mesh_graph(load("armadillo.off")));
+  ASSERT_GE(tree.levels(), 3);
+  const auto& g = tree.graph();
+  for (int l = 0; l < tree.levels(); ++l) {
+    std::vector<double> area;
+    for (std::uint32_t p = 0; p < tree.patch_count(l); ++p) {
+      double a = 0;
+      for (auto i = tree.patch_begin(l, p); i < tree.patch_end(l, p); ++i) a += g.areas[tree.vertex_order()[i]];
+      area.push_back(a);
+      // The centre is in its patch; a patch's vertices are in its parent.
+      const std::uint32_t c = tree.patch_centre(l, p);
+      EXPECT_EQ(tree.patch_of(l, c), p);
+      if (l > 0) {
+        const std::uint32_t up = tree.parent(l, p);
+        EXPECT_GE(tree.patch_begin(l, p), tree.patch_begin(l - 1, up));
+        EXPECT_LE(tree.patch_end(l, p), tree.patch_end(l - 1, up));
+      }
+    }
+    std::sort(area.begin(), area.end());
+    const double median = area[area.size() / 2];
+    std::size_t within = 0;
+    for (double a : area) within += a >= median / 3 && a <= median * 3;
+    EXPECT_GE(double(within) / area.size(), 0.9) << "level " << l;  // 90% within 3x of the median
+    EXPECT_LE(area.back() / area.front(), 20.0) << "level " << l;
+  }
+  std::vector<char> seen(tree.size(), 0);
+  for (auto v : tree.vertex_order()) seen[v]++;
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(tree.size()));
+}
+
+TEST(GeoTree, FollowsCreasesWithAnisotropy) {
+  const MeshGraph g = mesh_graph(load("fandisk.off"));
+  auto spread = [&](double anisotropy) {  // mean 1 - cos between vertex and leaf mean normals
+    GeoTreeOptions o;
+    o.anisotropy = anisotropy;
+    const GeoTree t(g, o);
+    const int leaf = t.levels() - 1;
+    double sum = 0;
+    for (std::uint32_t p = 0; p < t.patch_count(leaf); ++p) {
+      std::array<double, 3> n{0, 0, 0};
+      for (auto i = t.patch_begin(leaf, p); i < t.patch_end(leaf, p); ++i)
+        for (int k = 0; k < 3; ++k) n[k] += g.areas[t.vertex_order()[i]] * g.normals[t.vertex_order()[i]][k];
+      const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (auto i = t.patch_begin(leaf, p); i < t.patch_end(leaf, p); ++i) {
+        const auto& nv = g.normals[t.vertex_order()[i]];
+        sum += g.areas[t.vertex_order()[i]] * (1 - (nv[0] * n[0] + nv[1] * n[1] + nv[2] * n[2]) / l);
+      }
+    }
+    return sum;
+  };
+  EXPECT_LT(spread(4.0), 0.8 * spread(0.0));
+}
+
+TEST(GeoTree, SumsOverANeighbourhoodMatchBruteForce) {
+  const GeoTree tree(mesh_graph(load("elephant.off")));
+  const std::vector<PointMoments> per_vertex = tree.vertex_moments();
+  const std::vector<PointMoments> sums = tree.patch_sums(per_vertex);
+  GeoNeighbourhood nb;
+  std::mt19937 rng(2);
+  for (int q = 0; q < 50; ++q) {
+    const std::uint32_t v = rng() % tree.size();
+    tree.query(v, 0.05 + 0.3 * (rng() % 100) / 100.0, nb);
+    const PointMoments fast = tree.sum(nb, per_vertex, sums);
+    PointMoments slow;
+    for (auto u : nb.vertices) slow += per_vertex[u];
+    EXPECT_DOUBLE_EQ(fast.weight, static_cast<double>(nb.vertices.size()));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(fast.sum[k], slow.sum[k], 1e-9 * (1 + std::abs(slow.sum[k])));
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(fast.outer[k], slow.outer[k], 1e-9 * (1 + std::abs(slow.outer[k])));
+  }
+}
+
+TEST(GeoTree, QueriesAtTheExtremes) {
+  const SurfaceMesh m = load("elephant.off");
+  const GeoTree tree(mesh_graph(m));
+  GeoNeighbourhood nb;
+  tree.query(10, 0.0, nb);
+  EXPECT_TRUE(nb.vertices.empty());
+  tree.query(10, 1e9, nb);  // the whole (connected) mesh
+  EXPECT_EQ(nb.vertices.size(), tree.size());
+  test::expect_error([&] { tree.query(static_cast<std::uint32_t>(tree.size()), 1.0, nb); },
+                     ErrorCategory::invalid_argument, {"out of range"});
+  test::expect_error([&] { tree.query(0, -1.0, nb); }, ErrorCategory::invalid_argument, {"radius"});
+  test::expect_error([&] { tree.query(0, std::nan(""), nb); }, ErrorCategory::invalid_argument, {"radius"});
+  GeoTreeOptions bad;
+  bad.neighbours = 0;
+  test::expect_error([&] { GeoTree t(mesh_graph(m), bad); }, ErrorCategory::invalid_argument, {"neighbours"});
+  bad = GeoTreeOptions();
+  bad.depth = 20;
+  test::expect_error([&] { GeoTree t(mesh_graph(m), bad); }, ErrorCategory::invalid_argument, {"depth"});
+  // A tiny mesh: one patch per vertex at most, queries still answer.
+  const GeoTree cube(mesh_graph(test::to_mesh(test::cube_soup())));
+  cube.query(0, 10.0, nb);
+  EXPECT_EQ(nb.vertices.size(), 8u);
+}
+
+TEST(GeoTree, SameTreeForTheSameInput) {
+  const MeshGraph g = mesh_graph(load("camel.off"));
+  const GeoTree a(g), b(g);
+  auto same = [](const GeoTree& x, const GeoTree& y) {
+    EXPECT_EQ(x.vertex_order(), y.vertex_order());
+    ASSERT_EQ(x.levels(), y.levels());
+    for (int l = 0; l < x.levels(); ++l) {
+      ASSERT_EQ(x.patch_count(l), y.patch_count(l));
+      for (std::uint32_t p = 0; p < x.patch_count(l); ++p) {
+        EXPECT_EQ(x.patch_centre(l, p), y.patch_centre(l, p));
+        EXPECT_EQ(x.patch_neighbours(l, p), y.patch_neighbours(l, p));
+      }
+    }
+  };
+  same(a, b);
+#if defined(CGAL_LINKED_WITH_TBB)
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const GeoTree c(g);
+  same(a, c);
+#endif
+}
