@@ -135,6 +135,8 @@ TEST(BoundedDijkstra, UnfoldingFollowsStraightLinesOnAPlane) {
     worst_unfolded = std::max(worst_unfolded, unfolded.distance(v) / e - 1);
   }
   EXPECT_LT(worst_unfolded, 0.04);
+  for (std::size_t i = 1; i < unfolded.settled().size(); ++i)  // settled in order of distance
+    EXPECT_LE(unfolded.distance(unfolded.settled()[i - 1]), unfolded.distance(unfolded.settled()[i]));
   EXPECT_GT(worst_plain, 0.05);  // what the unfolding buys
   // Bounded: nothing beyond the radius is settled, everything within it is.
   unfolded.run({{source, 0.0}}, 0.2);
@@ -220,6 +222,8 @@ TEST(GeoTree, PatchesAreOfSimilarAreaAndNested) {
       double a = 0;
       for (auto i = tree.patch_begin(l, p); i < tree.patch_end(l, p); ++i) a += g.areas[tree.vertex_order()[i]];
       area.push_back(a);
+      const auto kept = tree.patch_neighbours(l, p);
+      for (std::size_t i = 1; i < kept.size(); ++i) EXPECT_LE(kept[i - 1].second, kept[i].second);  // nearest first
       // The centre is in its patch; a patch's vertices are in its parent.
       const std::uint32_t c = tree.patch_centre(l, p);
       EXPECT_EQ(tree.patch_of(l, c), p);
@@ -304,6 +308,39 @@ TEST(GeoTree, QueriesAtTheExtremes) {
   const GeoTree cube(mesh_graph(test::to_mesh(test::cube_soup())));
   cube.query(0, 10.0, nb);
   EXPECT_EQ(nb.vertices.size(), 8u);
+}
+
+TEST(GeoTree, SeveralPiecesAndIsolatedVertices) {
+  // Two spheres apart, and a vertex no face uses: each piece answers on its own.
+  test::Soup a = test::sphere_soup(1.0, {0, 0, 0}, 24, 48), b = test::sphere_soup(1.0, {5, 0, 0}, 24, 48);
+  internal::Mesh_arrays arrays;
+  for (const auto* s : {&a, &b}) {
+    const std::uint32_t base = static_cast<std::uint32_t>(arrays.points.size());
+    arrays.points.insert(arrays.points.end(), s->points.begin(), s->points.end());
+    for (const auto& f : s->faces) {
+      std::vector<std::uint32_t> poly;
+      for (auto v : f) poly.push_back(base + static_cast<std::uint32_t>(v));
+      arrays.faces.push_back(poly);
+    }
+  }
+  arrays.points.push_back({10, 10, 10});
+  const GeoTree tree(mesh_graph(arrays));
+  GeoNeighbourhood nb;
+  tree.query(0, 100.0, nb);  // everything on the first sphere, nothing else
+  EXPECT_EQ(nb.vertices.size(), a.points.size());
+  for (auto v : nb.vertices) EXPECT_LT(v, a.points.size());
+  const std::uint32_t lonely = static_cast<std::uint32_t>(arrays.points.size() - 1);
+  tree.query(lonely, 100.0, nb);
+  EXPECT_EQ(nb.vertices, std::vector<std::uint32_t>{lonely});
+  // The same neighbourhood object on a tree of another shape: no stale state.
+  const GeoTree other(mesh_graph(load("camel.off")));
+  other.query(5, 0.2, nb);
+  GeoNeighbourhood fresh;
+  other.query(5, 0.2, fresh);
+  EXPECT_EQ(nb.vertices, fresh.vertices);
+  tree.query(0, 0.5, nb);
+  tree.query(0, 0.5, fresh);
+  EXPECT_EQ(nb.vertices, fresh.vertices);
 }
 
 TEST(GeoTree, SameTreeForTheSameInput) {

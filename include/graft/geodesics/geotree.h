@@ -6,6 +6,7 @@
 // Declarations; the definitions are in geotree_impl.h, compiled once into graft::instances.
 #pragma once
 
+#include <graft/core/error.h>
 #include <graft/core/progress.h>
 #include <graft/geodesics/mesh_graph.h>
 
@@ -48,7 +49,7 @@ struct PointMoments {
     for (int i = 0; i < 6; ++i) outer[i] += o.outer[i];
     return *this;
   }
-  /// Weighted centroid (requires weight > 0) and covariance about it.
+  /// Weighted centroid (requires weight > 0).
   std::array<double, 3> centroid() const { return {sum[0] / weight, sum[1] / weight, sum[2] / weight}; }
 };
 
@@ -74,8 +75,9 @@ struct GeoNeighbourhood {
 /// Level 0 (coarsest): the mesh clustered into about k patches of similar size by Lloyd
 /// iterations of multi-source Dijkstra under a normal-sensitive metric (the patches follow
 /// creases), seeded by farthest-point sampling; the geodesic distances between all their
-/// centres are kept (k x k). Every patch is split into four the same way (its centre stays the
-/// centre of one child), down to the leaves. Each patch keeps the distances from its centre to
+/// centres are kept (k x k). Every patch is split the same way into about four children, by
+/// area (one to eight: a patch twice its level's mean area gets eight), its centre staying the
+/// centre of its first child, down to the leaves. Each patch keeps the distances from its centre to
 /// the centres of its m nearest patches of the same level and of the patches it touches.
 /// Leaf distances come from Dijkstra on the mesh with unfolding updates (BoundedDijkstra:
 /// within a few % of exact geodesics, where plain Dijkstra is 5-15% long); a coarser level's
@@ -104,6 +106,8 @@ class GeoTree {
   /// that estimate is taken whole; one that straddles r is replaced by its children, down to
   /// the leaves, where each vertex u is tested with d(v, c) + g . (u - c), g the distance's
   /// gradient fitted to the leaves around (near v: d(v, c) + |u - v| - |c - v|).
+  /// A patch's extent is its Euclidean radius about its centre, so on a patch folded tighter
+  /// than its size "whole" can take a vertex slightly beyond r.
   /// Accuracy, measured against exact geodesics (tests/test_geodesics.cpp, camel.off): recall
   /// and precision at least 95% from two leaf diameters on, about 92%/96% at one.
   /// Requires v < size() and r >= 0 (else Error(invalid_argument)); r = 0 gives nothing.
@@ -169,6 +173,8 @@ class GeoTree {
 
 template <class T>
 std::vector<T> GeoTree::patch_sums(const std::vector<T>& per_vertex) const {
+  if (levels_.empty() || per_vertex.size() != size())
+    throw Error(ErrorCategory::invalid_argument, "GeoTree::patch_sums: one value per vertex of a built tree");
   std::vector<T> sums(total_patches_, T());
   const int leaf = levels() - 1;
   for (std::uint32_t p = 0; p < patch_count(leaf); ++p) {
@@ -184,6 +190,8 @@ std::vector<T> GeoTree::patch_sums(const std::vector<T>& per_vertex) const {
 
 template <class T>
 T GeoTree::sum(const GeoNeighbourhood& nb, const std::vector<T>& per_vertex, const std::vector<T>& sums) const {
+  if (per_vertex.size() != size() || sums.size() != total_patches_)
+    throw Error(ErrorCategory::invalid_argument, "GeoTree::sum: per_vertex and sums must come from this tree");
   T s = T();
   for (const auto& [l, p] : nb.whole) s += sums[patch_index(l, p)];
   for (auto v : nb.partial) s += per_vertex[v];

@@ -104,8 +104,10 @@ struct Clusterer {
     for (auto s : seeds) relax_from(s);
     for (std::size_t k = 0; k < count; ++k) {
       std::uint32_t best = geo_none;
-      for (auto v : verts)
+      for (auto v : verts) {
+        if (g.offsets[v] == g.offsets[v + 1]) continue;  // isolated: Lloyd gives it a patch of its own
         if (best == geo_none || dist[v] > dist[best] || (dist[v] == dist[best] && v < best)) best = v;
+      }
       if (best == geo_none || dist[best] == 0) return;  // every vertex is a seed already
       seeds.push_back(best);
       relax_from(best);
@@ -133,13 +135,26 @@ struct Clusterer {
     for (int it = 0;; ++it) {
       grow(verts, id, seeds, normals);
       bool added = false;
-      for (auto v : verts)
-        if (region[v] == geo_none) {  // another component: it needs a seed
-          seeds.push_back(v);
-          normals.push_back(g.normals[v]);
-          grow(verts, id, seeds, normals);
-          added = true;
+      // Components no seed reaches get one seed each (found by a flood from their smallest
+      // vertex), then one more growth for all of them.
+      std::vector<std::uint32_t> stack;
+      for (auto v : verts) {
+        if (region[v] != geo_none) continue;
+        seeds.push_back(v);
+        normals.push_back(g.normals[v]);
+        added = true;
+        region[v] = static_cast<std::uint32_t>(seeds.size() - 1);
+        stack.assign(1, v);
+        while (!stack.empty()) {
+          const std::uint32_t x = stack.back();
+          stack.pop_back();
+          for (std::uint32_t a = g.offsets[x]; a < g.offsets[x + 1]; ++a) {
+            const std::uint32_t w = g.targets[a];
+            if (mask[w] == id && region[w] == geo_none) region[w] = region[v], stack.push_back(w);
+          }
         }
+      }
+      if (added) grow(verts, id, seeds, normals);
       if (it >= iterations && !added) break;
       if (it >= iterations + 4) break;  // safety: components are seeded once each
       // Area-weighted centroids and mean normals per region.
@@ -228,8 +243,9 @@ struct PatchDijkstra {
         const int k = c[0] == p ? 0 : c[1] == p ? 1 : 2;  // p, then a and b around the triangle
         const std::uint32_t a = c[(k + 1) % 3], b = c[(k + 2) % 3];
         const double pa = sd[k], ab = sd[(k + 1) % 3], bp = sd[(k + 2) % 3];
-        if (done[a] && !done[b]) offer(b, unfold_distance(d, dist[a], pa, bp, ab));
-        if (done[b] && !done[a]) offer(a, unfold_distance(d, dist[b], bp, pa, ab));
+        // Never below d: patches stay settled in order of distance (lists come out sorted).
+        if (done[a] && !done[b]) offer(b, std::max(d, unfold_distance(d, dist[a], pa, bp, ab)));
+        if (done[b] && !done[a]) offer(a, std::max(d, unfold_distance(d, dist[b], bp, pa, ab)));
       }
     }
   }
@@ -276,6 +292,10 @@ GeoTree::GeoTree(MeshGraph graph, const GeoTreeOptions& options) : options_(opti
     seeds.erase(seeds.begin());
     cl.farthest_points(all, 0, seeds, k - 1);
     seeds = cl.lloyd(all, 0, seeds, 0, options.lloyd_iterations);
+    if (seeds.size() > 16384)
+      throw Error(ErrorCategory::resource_limit,
+                  "GeoTree: the mesh has " + std::to_string(seeds.size()) + " connected pieces (or isolated vertices)",
+                  "weld the mesh, or remove isolated vertices and tiny pieces first");
     // Patches in seed order; vertices of a patch by index.
     Level& top = levels_[0];
     top.centre = seeds;
@@ -616,6 +636,9 @@ void GeoTree::query(std::uint32_t v, double r, GeoNeighbourhood& out, int max_pa
   using namespace internal;
   if (v >= size()) throw Error(ErrorCategory::invalid_argument, "GeoTree::query: the vertex is out of range");
   if (!(r >= 0)) throw Error(ErrorCategory::invalid_argument, "GeoTree::query: the radius must be a number >= 0");
+  if (max_patches < 1) throw Error(ErrorCategory::invalid_argument, "GeoTree::query: max_patches must be >= 1");
+  if (levels_.empty())
+    throw Error(ErrorCategory::invalid_argument, "GeoTree::query: the tree is empty (default-constructed)");
   out.patches.clear();
   out.distances.clear();
   out.vertices.clear();
@@ -654,7 +677,10 @@ void GeoTree::query(std::uint32_t v, double r, GeoNeighbourhood& out, int max_pa
   }
   for (int l = 0; l <= leaf; ++l) {
     auto& dist = out.scratch_dist[l];
-    if (dist.size() != patch_count(l)) dist.assign(patch_count(l), geo_inf);
+    if (dist.size() != patch_count(l)) {  // another tree: start afresh
+      dist.assign(patch_count(l), geo_inf);
+      out.scratch_touched[l].clear();
+    }
     for (auto q : out.scratch_touched[l]) dist[q] = geo_inf;
     out.scratch_touched[l].clear();
   }
@@ -752,12 +778,14 @@ void GeoTree::query(std::uint32_t v, double r, GeoNeighbourhood& out, int max_pa
   for (int l = level; l < leaf && !straddle.empty(); ++l) {
     const Level& up = levels_[l];
     const Level& down = levels_[l + 1];
-    in_band.assign(up.centre.size(), 0);
+    if (in_band.size() < up.centre.size()) in_band.resize(up.centre.size(), 0);
+    std::vector<std::uint32_t> marked;
     for (auto q : straddle) {
-      in_band[q] = 1;
+      in_band[q] = 1, marked.push_back(q);
       // The children of the patches around too: paths from inside reach the band through them,
       // and at the leaves their distances fit the gradients below.
-      for (std::uint32_t i = up.adj_begin[q]; i < up.adj_begin[q + 1]; ++i) in_band[up.adj[i]] = 1;
+      for (std::uint32_t i = up.adj_begin[q]; i < up.adj_begin[q + 1]; ++i)
+        in_band[up.adj[i]] = 1, marked.push_back(up.adj[i]);
     }
     auto seed_child0 = [&](std::uint32_t q) {
       const double d = out.scratch_dist[l][q];
@@ -772,6 +800,7 @@ void GeoTree::query(std::uint32_t v, double r, GeoNeighbourhood& out, int max_pa
     for (auto q : straddle)
       for (std::uint32_t c = up.child0[q]; c < down.parent.size() && down.parent[c] == q; ++c) children.push_back(c);
     classify(l + 1, children);
+    for (auto q : marked) in_band[q] = 0;
   }
   // Leaves that still straddle r, vertex by vertex. Far from v the distance is nearly linear
   // across a leaf: d(v, c) + g . (u - c), with the gradient g fitted (in the tangent plane, then

@@ -42,7 +42,7 @@ inline double unfold_distance(double da, double db, double ab, double ac, double
 struct MeshGraph {
   std::vector<std::array<double, 3>> points;
   std::vector<std::array<double, 3>> normals;  ///< area-weighted, unit (zero for isolated vertices)
-  std::vector<double> areas;                   ///< a third of the area of the faces around each vertex
+  std::vector<double> areas;                   ///< each face's area shared equally among its corners
   std::vector<std::uint32_t> offsets;          ///< size() + 1 entries
   std::vector<std::uint32_t> targets;
   std::vector<double> lengths;

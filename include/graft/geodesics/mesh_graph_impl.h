@@ -151,7 +151,8 @@ std::size_t BoundedDijkstra::run(const std::vector<std::pair<std::uint32_t, doub
               std::sqrt((P[w][0] - P[s][0]) * (P[w][0] - P[s][0]) + (P[w][1] - P[s][1]) * (P[w][1] - P[s][1]) +
                         (P[w][2] - P[s][2]) * (P[w][2] - P[s][2]));
           const double du = internal::unfold_distance(d, ds, ab, ac, bc);
-          if (du < infinity) offer(w, du, radius);
+          // Never below the distance being settled: vertices stay settled in order of distance.
+          if (du < infinity) offer(w, std::max(du, d), radius);
         }
       }
     }

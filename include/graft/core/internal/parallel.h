@@ -14,7 +14,8 @@
 
 namespace graft::internal {
 
-// Runs f(begin, end) over [0, n) in pieces of at least `grain`, in parallel when TBB is there.
+// Runs f(begin, end) over [0, n) in pieces of at most `grain` (TBB may split a range down to
+// half of it), in parallel when TBB is there.
 template <class F>
 void for_blocks(std::size_t n, std::size_t grain, F&& f) {
 #if defined(CGAL_LINKED_WITH_TBB)
