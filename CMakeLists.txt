@@ -64,11 +64,15 @@ add_library(graft_instances STATIC
   src/instances/registration.cpp
   src/instances/composition.cpp
   src/instances/geodesics.cpp
+  src/instances/cutting.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)
 set_target_properties(graft_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(graft_instances PUBLIC graft)
 target_compile_options(graft_instances PRIVATE -Wall -Wextra)
+# Boost's Boykov-Kolmogorov code on an adjacency_list trips GCC 12's maybe-uninitialized
+# analysis inside Boost's edge iterators (not in graft's code).
+set_source_files_properties(src/instances/cutting.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # --- the graft command ------------------------------------------------------------------------
 find_package(CLI11 CONFIG REQUIRED)

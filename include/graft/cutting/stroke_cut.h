@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Stroke-based mesh cutting (SnapPaste §7): one rough stroke drawn across one side of a neck or
+// a limb cuts the mesh in two, the cut following the surface's concave creases.
+//
+// Declarations; the definitions are in stroke_cut_impl.h, compiled once into graft::instances.
+#pragma once
+
+#include <graft/core/progress.h>
+#include <graft/core/types.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace graft {
+
+/// How a stroke is turned into a cut.
+struct StrokeCutOptions {
+  /// The fuzzy band: the completed loop widened by this many rings of faces to each side
+  /// (the paper's stroke width n). The cut runs inside the band. >= 1.
+  int width = 4;
+  /// Stroke points farther than this from the surface do not count (model units; 0: 2% of the
+  /// bounding-box diagonal).
+  double max_distance = 0;
+  /// Loop completion, per step from face to face: length / mean edge length h, plus
+  /// `inverse_distance_weight` times the paper's ID term (the sum over the stroke's faces of
+  /// h / distance: large beside the stroke, so the loop goes round the far side) and
+  /// `normal_weight` times its ND term (facing the stroke's way, in [0, 1]).
+  double inverse_distance_weight = 10.0;
+  double normal_weight = 1.0;
+  /// How strongly the cut prefers concave creases: an edge's capacity is its length divided
+  /// by 1 + crease_weight * max(0, concavity / mean band concavity - 3), so that only edges well
+  /// above the band's typical bend count as creases (mesh noise does not make the cut zig-zag).
+  /// Concavity: 1 - cos of the angle between the face normals; a tenth of that for convex edges.
+  double crease_weight = 1.0;
+  /// Passes of the smoothing that moves a band face to the side of two of its three neighbours.
+  int smoothing_passes = 3;
+  ProgressCallback progress;  ///< stages "stroke", "loop", "band", "cut", "split"
+};
+
+enum class StrokeCutStatus {
+  cut,                 ///< two parts
+  stroke_off_surface,  ///< no stroke point lies within max_distance of the surface
+  stroke_too_short,    ///< the stroke covers fewer than two faces in a row
+  no_loop,             ///< the stroke's ends cannot be joined around the surface
+  not_separating,      ///< the loop does not cut the surface in two (it lies on a handle or a single open patch)
+  cancelled
+};
+const char* to_string(StrokeCutStatus s);
+
+/// What cut() produced.
+struct StrokeCutResult {
+  StrokeCutStatus status = StrokeCutStatus::stroke_off_surface;
+  std::string message;                    ///< what happened, for a status other than `cut`
+  SurfaceMesh parts[2];                   ///< the two parts (part 0 holds the stroke's left side)
+  std::vector<int> side;                  ///< per input face (by index in faces(mesh)): 0 or 1
+  std::vector<std::size_t> stroke_faces;  ///< the longest run of consecutive stroke faces
+  std::vector<std::size_t> loop_faces;    ///< the completed loop of faces
+  std::size_t band_faces = 0;
+  double cut_length = 0;                   ///< total length of the edges between the parts
+  std::size_t boundary_loops[2] = {0, 0};  ///< border loops of each part (one more than the input's for a clean cut)
+  struct Timings {
+    double stroke_ms = 0, loop_ms = 0, band_ms = 0, cut_ms = 0, smooth_ms = 0, split_ms = 0, total_ms = 0;
+  } timings;
+};
+
+/// Cuts one triangle mesh along strokes, keeping what does not depend on the stroke: face
+/// adjacency, centroids, normals, edge lengths and the AABB tree for projecting stroke points.
+///
+/// Method (SnapPaste §7): the stroke points' nearest faces, in stroke order (the segments
+/// between points sampled at half the mean edge length, small gaps bridged by the fewest faces),
+/// and their longest run of edge-adjacent faces S; Dijkstra over the face graph from S's last
+/// face back to its first, not through S or beside its middle, with the step cost
+/// length + ID + ND (see StrokeCutOptions); that loop widened by `width` rings into the fuzzy
+/// band (narrowed when it would swallow a side, as on a short limb); the rest of the mesh
+/// falls into the two sides of the loop, tied to source and sink; Boost's Boykov-Kolmogorov
+/// min cut of the band's face graph, capacities favouring short edges on concave creases;
+/// smoothing; the split.
+/// The two sides are checked against the stroke's banks (the faces beside it, left and
+/// right, grown over the surface with the stroke as a wall): a loop that came back beside the
+/// stroke instead of going round leaves one side with both banks' faces. Then the loop is
+/// sought again, within two rings of the line where the banks' regions meet (thin limbs, where
+/// the ID term alone cannot tell round from back).
+/// A vertex that both parts would touch in two separate fans is resolved by moving the
+/// smaller fan, so that both parts are manifold.
+///
+/// The mesh must be a triangle mesh without non-manifold vertices (Error(invalid_mesh)
+/// otherwise). It is copied; the cutter does not refer to it afterwards. Deterministic.
+class StrokeCutter {
+ public:
+  explicit StrokeCutter(const SurfaceMesh& mesh);
+  ~StrokeCutter();
+  StrokeCutter(StrokeCutter&&) noexcept;
+  StrokeCutter& operator=(StrokeCutter&&) noexcept;
+
+  /// Cuts along `stroke` (points on or near the surface, in drawing order). Throws
+  /// Error(invalid_argument) for bad options or a non-finite point; an unusable stroke comes
+  /// back as a status. Time: O(F log F) in the worst case for the loop (Dijkstra over the
+  /// faces), O(band) for the rest; the parts are built in O(F).
+  StrokeCutResult cut(const std::vector<std::array<double, 3>>& stroke, const StrokeCutOptions& options = {}) const;
+
+  /// The point where the ray from `origin` along `direction` first meets the surface, or
+  /// false. For projecting a screen stroke (see project_screen_stroke()).
+  bool cast(const std::array<double, 3>& origin, const std::array<double, 3>& direction,
+            std::array<double, 3>& hit) const;
+
+  const SurfaceMesh& mesh() const;
+
+ private:
+  struct Data;
+  std::unique_ptr<Data> d_;
+};
+
+/// A pinhole camera for projecting screen strokes.
+struct Camera {
+  std::array<double, 3> eye{0, 0, 1}, target{0, 0, 0}, up{0, 1, 0};
+  double fov_y_degrees = 40;
+  int width = 800, height = 800;  ///< the screen in pixels
+};
+
+/// The points where rays through the screen points (pixels, origin top left) meet the mesh;
+/// screen points whose ray misses it are left out. An empty result means the stroke missed.
+std::vector<std::array<double, 3>> project_screen_stroke(const StrokeCutter& cutter, const Camera& camera,
+                                                         const std::vector<std::array<double, 2>>& screen);
+
+}  // namespace graft
