@@ -124,6 +124,21 @@ if run align_prep 0 transform "$data/camel.off" -t "rotate:1,2,3,140;translate:0
 fi
 fails_cleanly align_empty_part "selects no face" align "$data/camel.off" "$data/head.off" --part-a sphere:100,100,100,0.1
 fails_cleanly align_overwrite "refusing to write over the input" align "$tmp/camel_ref.off" "$tmp/camel_moved.off" -o "$tmp/camel_moved.off"
+# --- cut: the cow's front leg, from a stroke across its front ---
+if run cut_leg 0 cut "$data/cow.off" --stroke "0.128,-0.2,0.061 0.128,-0.2,0.075 0.128,-0.2,0.089" \
+     -o "$tmp/leg" --format ply --json "$tmp/cut.json"; then
+  has cut_leg out "status: cut"
+  has cut_leg out "border_loops_1: 1"
+  has cut_leg out "border_loops_2: 1"
+  if [ -s "$tmp/leg_1.ply" ] && [ -s "$tmp/leg_2.ply" ]; then ok; else ko "cut: the parts were not written"; fi
+  if grep -q '"ms_cut"' "$tmp/cut.json" && grep -q '"faces_1"' "$tmp/cut.json"; then ok; else ko "cut: JSON fields missing"; fi
+fi
+if run cut_off 3 cut "$data/cow.off" --stroke "5,5,5 6,6,6" -o "$tmp/off"; then
+  has cut_off out "status: stroke_off_surface"
+  if [ ! -e "$tmp/off_1.off" ]; then ok; else ko "cut: wrote parts for a stroke off the surface"; fi
+fi
+fails_cleanly cut_bad_point "is not a point" cut "$data/cow.off" --stroke "1,2 3,4,5" -o "$tmp/bad"
+
 # --- compose: a cow's head on a bull ---
 if run compose 0 compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" --keep-b "box:0,-1,-1,1,1,1" \
      --move-b "mirror:1,0,0" --resolution 64 -o "$tmp/cowbull.ply" --surface-out "$tmp/surface.off" \

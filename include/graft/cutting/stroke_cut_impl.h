@@ -8,6 +8,7 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 
@@ -291,6 +292,11 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
         q.push({0.0, g});
       }
     }
+    // Far enough to meet round a limb a few times the stroke's length around; farther faces
+    // stay unlabelled (the stroke's sides are decided near it).
+    double stroke_length = 0;
+    for (std::size_t i = 1; i < S.size(); ++i) stroke_length += norm3(sub3(d.centroid[S[i]], d.centroid[S[i - 1]]));
+    const double reach = std::max(3 * stroke_length, 10 * d.mean_edge);
     while (!q.empty()) {
       const auto [c, f] = q.top();
       q.pop();
@@ -298,6 +304,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       for (auto g : d.neighbour[f]) {
         if (g == cut_none || on_stroke[g]) continue;
         const double nc = c + norm3(sub3(d.centroid[g], d.centroid[f]));
+        if (nc > reach) continue;
         if (nc < dist[g] || (nc == dist[g] && bank[f] < bank[g])) dist[g] = nc, bank[g] = bank[f], q.push({nc, g});
       }
     }
@@ -415,15 +422,15 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     // Each piece goes to the side of the bank most of its faces joined (part 0: the left bank).
     // A loop that came back beside the stroke instead of going round leaves both banks' faces
     // mixed in one piece: then the second try, along the banks' meeting line.
-    std::vector<double> vote(piece_size.size(), 0.0);
+    std::vector<double> vote(piece_size.size(), 0.0), labelled(piece_size.size(), 0.0);
     for (std::uint32_t f = 0; f < nf; ++f)
-      if (piece[f] != cut_none) vote[piece[f]] += bank[f] == 0 ? 1.0 : bank[f] == 1 ? -1.0 : 0.0;
+      if (piece[f] != cut_none && bank[f] >= 0) vote[piece[f]] += bank[f] == 0 ? 1.0 : -1.0, labelled[piece[f]] += 1;
     piece_side.assign(piece_size.size(), 0);
     bool sides[2] = {false, false};
     double agree = 0, total = 0;
     for (std::size_t i = 0; i < piece_size.size(); ++i) {
       piece_side[i] = vote[i] >= 0 ? 0 : 1, sides[piece_side[i]] = true;
-      agree += std::abs(vote[i]), total += static_cast<double>(piece_size[i]);
+      agree += std::abs(vote[i]), total += labelled[i];
     }
     if (!sides[0] || !sides[1] || agree < 0.6 * total) {
       failure = {StrokeCutStatus::not_separating, "the completed loop does not separate the two sides of the stroke"};
@@ -526,10 +533,14 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   }
   // Pinched vertices (both sides meet there in more than two runs): the smaller side's faces
   // around the vertex move over, so that each part is manifold there.
+  std::vector<SurfaceMesh::Vertex_index> band_vertices;  // only they can be pinched
+  for (auto f : band)
+    for (auto vtx : CGAL::vertices_around_face(m.halfedge(d.face[f]), m)) band_vertices.push_back(vtx);
+  std::sort(band_vertices.begin(), band_vertices.end());
+  band_vertices.erase(std::unique(band_vertices.begin(), band_vertices.end()), band_vertices.end());
   for (int round = 0; round < 16; ++round) {
     bool changed = false;
-    for (auto vtx : m.vertices()) {
-      if (m.is_isolated(vtx)) continue;
+    for (auto vtx : band_vertices) {
       std::vector<std::uint32_t> fan;
       for (auto f : CGAL::faces_around_target(m.halfedge(vtx), m))
         fan.push_back(f == SurfaceMesh::null_face() ? cut_none : static_cast<std::uint32_t>(f.idx()));
@@ -560,10 +571,19 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       const std::uint32_t o = d.neighbour[f][k];
       if (o != cut_none && o > f && label[o] != label[f]) res.cut_length += d.edge_length[f][k];
     }
+  std::size_t count[2] = {0, 0};
+  for (auto l : label) ++count[l];
+  const int big = count[0] >= count[1] ? 0 : 1;
   for (int s = 0; s < 2; ++s) {
     SurfaceMesh& part = res.parts[s];
-    std::vector<SurfaceMesh::Vertex_index> map(m.number_of_vertices(), SurfaceMesh::null_vertex());
-    for (std::uint32_t f = 0; f < nf; ++f) {
+    if (s == big) {  // the mesh without the other side's faces: cheaper than building it anew
+      part = m;
+      for (std::uint32_t f = 0; f < nf; ++f)
+        if (label[f] != s) CGAL::Euler::remove_face(part.halfedge(d.face[f]), part);
+      part.collect_garbage();
+    }
+    std::vector<SurfaceMesh::Vertex_index> map(s == big ? 0 : m.number_of_vertices(), SurfaceMesh::null_vertex());
+    for (std::uint32_t f = 0; f < nf && s != big; ++f) {
       if (label[f] != s) continue;
       std::array<SurfaceMesh::Vertex_index, 3> tri;
       int k = 0;
