@@ -30,6 +30,7 @@ void StrokeCut(benchmark::State& state) {
   graft::StrokeCutResult r;
   for (auto _ : state) r = cutter.cut(leg_stroke);
   state.counters["faces"] = static_cast<double>(refined_cow().number_of_faces());
+  state.SetLabel(std::string(graft::to_string(r.status)) + (r.message.empty() ? "" : ": " + r.message));
   state.counters["cut_length"] = r.cut_length;
   state.counters["ok"] = r.status == graft::StrokeCutStatus::cut;
   state.counters["ms_split"] = r.timings.split_ms;

@@ -8,6 +8,7 @@
 #include <graft/io/read_mesh.h>
 
 #include <CGAL/Polygon_mesh_slicer.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 
 #include <cmath>
 #include <vector>
@@ -140,6 +141,54 @@ TEST(StrokeCut, FollowsTheCreaseBetweenTwoSpheres) {
   EXPECT_NEAR(r.cut_length, 2 * pi * 0.8, 0.05);
 }
 
+TEST(StrokeCut, OpenMeshWithRemovedFaces) {
+  // The creased shape with its top cap removed (removed elements left in place): an open mesh.
+  SurfaceMesh m = test::to_mesh(peanut(24, 64));
+  std::vector<SurfaceMesh::Face_index> cap;
+  for (auto f : m.faces()) {
+    bool top = true;
+    for (auto v : m.vertices_around_face(m.halfedge(f))) top = top && m.point(v).z() > 1.4;
+    if (top) cap.push_back(f);
+  }
+  ASSERT_FALSE(cap.empty());
+  for (auto f : cap) CGAL::Euler::remove_face(m.halfedge(f), m);
+  ASSERT_TRUE(m.has_garbage());
+  const StrokeCutter cutter(m);
+  std::vector<std::array<double, 3>> stroke;
+  for (int i = 0; i <= 10; ++i) {
+    const double phi = 2 * pi / 3 * i / 10, z = 0.15, r = std::sqrt(1 - (z - 0.6) * (z - 0.6));
+    stroke.push_back({r * std::cos(phi), r * std::sin(phi), z});
+  }
+  StrokeCutOptions opt;
+  opt.width = 6;
+  const StrokeCutResult r = cutter.cut(stroke, opt);
+  ASSERT_EQ(r.status, StrokeCutStatus::cut) << r.message;
+  EXPECT_EQ(r.parts[0].number_of_faces() + r.parts[1].number_of_faces(), m.number_of_faces());
+  std::size_t loops = 0;
+  for (int s = 0; s < 2; ++s) {
+    EXPECT_TRUE(inspect_mesh(r.parts[s]).manifold());
+    loops += r.boundary_loops[s];
+  }
+  EXPECT_EQ(loops, 3u);  // the cut (on both parts) and the old hole
+  // `side` follows faces(m): above the crease one side, below it the other.
+  ASSERT_EQ(r.side.size(), m.number_of_faces());
+  std::size_t i = 0;
+  int above = -1, below = -1;
+  for (auto f : m.faces()) {
+    double z = 0;
+    for (auto v : m.vertices_around_face(m.halfedge(f))) z += m.point(v).z() / 3;
+    if (z > 0.05) {
+      if (above < 0) above = r.side[i];
+      EXPECT_EQ(r.side[i], above);
+    } else if (z < -0.05) {
+      if (below < 0) below = r.side[i];
+      EXPECT_EQ(r.side[i], below);
+    }
+    ++i;
+  }
+  EXPECT_NE(above, below);
+}
+
 TEST(StrokeCut, CutsTheCowsLegNearItsShortestLoop) {
   const SurfaceMesh m = cow();
   const StrokeCutter cutter(m);
@@ -189,6 +238,7 @@ TEST(StrokeCut, BadStrokesGiveAStatus) {
   EXPECT_EQ(cutter.cut({{5, 5, 5}, {6, 5, 5}}).status, StrokeCutStatus::stroke_off_surface);
   EXPECT_EQ(cutter.cut({}).status, StrokeCutStatus::stroke_off_surface);
   const auto on = leg_stroke(m, leg[1]);
+  ASSERT_FALSE(on.empty());
   EXPECT_EQ(cutter.cut({on[on.size() / 2]}).status, StrokeCutStatus::stroke_too_short);
   test::expect_error([&] { cutter.cut({{0, 0, std::nan("")}}); }, ErrorCategory::invalid_argument, {"NaN"});
   StrokeCutOptions bad;

@@ -41,9 +41,14 @@ void add_cut(CLI::App& app, int& status) {
                     "give points as x,y,z separated by spaces");
       stroke.push_back({v[0], v[1], v[2]});
     }
+    if (stroke.empty())
+      throw Error(ErrorCategory::invalid_argument, "--stroke: no points", "give points as x,y,z separated by spaces");
+    if (x->width < 1) throw Error(ErrorCategory::invalid_argument, "--width must be >= 1");
+    const std::string out1 = x->out + "_1." + x->format, out2 = x->out + "_2." + x->format;
+    if (!x->json.empty() && (std::filesystem::path(x->json) == out1 || std::filesystem::path(x->json) == out2))
+      throw Error(ErrorCategory::invalid_argument, "--json names one of the parts' files", "choose another JSON path");
     LoadedMesh m = load(x->mesh);
     const std::vector<std::filesystem::path> inputs{m.path};
-    const std::string out1 = x->out + "_1." + x->format, out2 = x->out + "_2." + x->format;
     check_outputs({out1, out2, x->json}, inputs);
     StrokeCutOptions opt;
     opt.width = x->width;
@@ -54,12 +59,18 @@ void add_cut(CLI::App& app, int& status) {
     if (r.status != StrokeCutStatus::cut) std::printf("reason: %s\n", r.message.c_str());
     if (r.status == StrokeCutStatus::cut) {
       std::printf("cut_length: %.9g\nfaces_1: %zu\nfaces_2: %zu\nborder_loops_1: %zu\nborder_loops_2: %zu\n",
-                  r.cut_length, r.parts[0].number_of_faces(), r.parts[1].number_of_faces(), r.boundary_loops[0],
-                  r.boundary_loops[1]);
+                  r.cut_length, static_cast<std::size_t>(r.parts[0].number_of_faces()),
+                  static_cast<std::size_t>(r.parts[1].number_of_faces()), r.boundary_loops[0], r.boundary_loops[1]);
       WriteOptions wo;
       wo.inputs = inputs;
       write_mesh(out1, r.parts[0], wo);
-      write_mesh(out2, r.parts[1], wo);
+      try {
+        write_mesh(out2, r.parts[1], wo);
+      } catch (...) {  // both parts or neither
+        std::error_code ec;
+        std::filesystem::remove(out1, ec);
+        throw;
+      }
       std::cout << "wrote " << out1 << " and " << out2 << "\n";
     }
     if (!x->json.empty()) {
@@ -75,7 +86,6 @@ void add_cut(CLI::App& app, int& status) {
       j["band_faces"] = r.band_faces;
       j["ms_stroke"] = r.timings.stroke_ms;
       j["ms_loop"] = r.timings.loop_ms;
-      j["ms_band"] = r.timings.band_ms;
       j["ms_cut"] = r.timings.cut_ms;
       j["ms_smooth"] = r.timings.smooth_ms;
       j["ms_split"] = r.timings.split_ms;

@@ -61,7 +61,9 @@ struct StrokeCutResult {
   double cut_length = 0;                   ///< total length of the edges between the parts
   std::size_t boundary_loops[2] = {0, 0};  ///< border loops of each part (one more than the input's for a clean cut)
   struct Timings {
-    double stroke_ms = 0, loop_ms = 0, band_ms = 0, cut_ms = 0, smooth_ms = 0, split_ms = 0, total_ms = 0;
+    double stroke_ms = 0;
+    double loop_ms = 0;  ///< loop completion and the band with its sides (tried together)
+    double cut_ms = 0, smooth_ms = 0, split_ms = 0, total_ms = 0;
   } timings;
 };
 
@@ -97,7 +99,8 @@ class StrokeCutter {
   /// Cuts along `stroke` (points on or near the surface, in drawing order). Throws
   /// Error(invalid_argument) for bad options or a non-finite point; an unusable stroke comes
   /// back as a status. Time: O(F log F) in the worst case for the loop (Dijkstra over the
-  /// faces), O(band) for the rest; the parts are built in O(F).
+  /// faces, stopped when it closes), O(width F) for the band's sides, O(band) for the cut;
+  /// the parts in O(F). Measured: benchmarks/bench_cutting.cpp.
   StrokeCutResult cut(const std::vector<std::array<double, 3>>& stroke, const StrokeCutOptions& options = {}) const;
 
   /// The point where the ray from `origin` along `direction` first meets the surface, or

@@ -66,13 +66,29 @@ struct StrokeCutter::Data {
 StrokeCutter::StrokeCutter(const SurfaceMesh& mesh) : d_(std::make_unique<Data>()) {
   using namespace internal;
   Data& d = *d_;
-  d.mesh = mesh;
-  d.mesh.collect_garbage();
+  // A copy face by face, in the input's face order (so that face i here is the i-th face of
+  // faces(mesh), whatever the input's removed elements), unused vertices left out.
+  if (faces(mesh).empty()) throw Error(ErrorCategory::invalid_mesh, "stroke cut: the mesh has no faces");
   SurfaceMesh& m = d.mesh;
-  if (faces(m).empty()) throw Error(ErrorCategory::invalid_mesh, "stroke cut: the mesh has no faces");
-  for (auto f : m.faces())
-    if (m.degree(f) != 3)
-      throw Error(ErrorCategory::invalid_mesh, "stroke cut: the mesh is not a triangle mesh", "triangulate it first");
+  {
+    std::vector<SurfaceMesh::Vertex_index> map(mesh.number_of_vertices() + mesh.number_of_removed_vertices(),
+                                               SurfaceMesh::null_vertex());
+    for (auto f : mesh.faces()) {
+      if (mesh.degree(f) != 3)
+        throw Error(ErrorCategory::invalid_mesh, "stroke cut: the mesh is not a triangle mesh", "triangulate it first");
+      std::array<SurfaceMesh::Vertex_index, 3> t;
+      int k = 0;
+      for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+        auto& nv = map[v.idx()];
+        if (nv == SurfaceMesh::null_vertex()) nv = m.add_vertex(mesh.point(v));
+        t[k++] = nv;
+      }
+      if (m.add_face(t[0], t[1], t[2]) == SurfaceMesh::null_face())
+        throw Error(ErrorCategory::invalid_mesh,
+                    "stroke cut: the mesh is not manifold (an edge or vertex is shared badly)",
+                    "graft info lists the problems; read_mesh repairs most of them");
+    }
+  }
   {
     // A manifold vertex has one fan: walking around it from one halfedge meets all of them.
     std::vector<std::size_t> incident(m.number_of_vertices(), 0);
@@ -124,6 +140,8 @@ StrokeCutter::StrokeCutter(const SurfaceMesh& mesh) : d_(std::make_unique<Data>(
     d.normal[i] = l > 0 ? V3{n[0] / l, n[1] / l, n[2] / l} : V3{0, 0, 0};
   }
   d.mean_edge = total / static_cast<double>(edges);
+  if (!(d.mean_edge > 0) || !std::isfinite(d.mean_edge))
+    throw Error(ErrorCategory::invalid_mesh, "stroke cut: the mesh's edges have no length (or NaN points)");
   d.tree.rebuild(faces(m).first, faces(m).second, m);
   d.tree.accelerate_distance_queries();
 }
@@ -196,7 +214,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   for (std::size_t i = 0; i < stroke.size(); ++i) {
     if (i > 0) {
       const V3 a = stroke[i - 1], b = stroke[i];
-      const int steps = std::min(100000, static_cast<int>(std::ceil(norm3(sub3(b, a)) / (0.5 * d.mean_edge))));
+      const int steps = static_cast<int>(std::min(100000.0, std::ceil(norm3(sub3(b, a)) / (0.5 * d.mean_edge))));
       for (int s = 1; s < steps; ++s) {
         const double t = static_cast<double>(s) / steps;
         project({a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])});
@@ -207,31 +225,48 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   if (std::all_of(samples.begin(), samples.end(), [](std::uint32_t f) { return f == cut_none; }))
     return finish(StrokeCutStatus::stroke_off_surface, "no stroke point lies on or near the surface");
   std::vector<std::uint32_t> best, run;
+  std::vector<char> in_run(nf, 0), seen_mark(nf, 0);
   auto close_run = [&] {
     if (run.size() > best.size()) best = run;
+    for (auto f : run) in_run[f] = 0;
     run.clear();
   };
+  auto push = [&](std::uint32_t f) { run.push_back(f), in_run[f] = 1; };
   for (auto f : samples) {
     if (f == cut_none) {
       close_run();
       continue;
     }
     if (!run.empty() && f == run.back()) continue;
+    if (in_run[f]) {
+      // Back onto the run: a jitter of the last few faces trims the run back to f; a stroke
+      // that really turns back on itself starts a new run.
+      const auto at = std::find(run.end() - std::min<std::ptrdiff_t>(4, run.size()), run.end(), f);
+      if (at != run.end()) {
+        for (auto it = at + 1; it != run.end(); ++it) in_run[*it] = 0;
+        run.erase(at + 1, run.end());
+      } else {
+        close_run();
+        push(f);
+      }
+      continue;
+    }
     if (run.empty() || adjacent(run.back(), f)) {
-      if (std::find(run.begin(), run.end(), f) != run.end()) close_run();  // it turned back on itself
-      run.push_back(f);
+      push(f);
       continue;
     }
     // A jump: join the two faces by the fewest faces between them (breadth first, at most
-    // 8 steps, not through the run), or start a new run.
+    // 8 faces between, not through the run), or start a new run.
     std::vector<std::uint32_t> path;
-    if (std::find(run.begin(), run.end(), f) == run.end()) {
+    {
       std::vector<std::pair<std::uint32_t, std::uint32_t>> seen{{run.back(), cut_none}};  // (face, parent index)
-      for (std::size_t i = 0, depth_end = 1, depth = 0; i < seen.size() && depth < 8; ++i) {
+      seen_mark[run.back()] = 1;
+      for (std::size_t i = 0, depth_end = 1, depth = 0; i < seen.size(); ++i) {
         if (i == depth_end) ++depth, depth_end = seen.size();
+        if (depth >= 9) break;
         for (auto g : d.neighbour[seen[i].first]) {
-          if (g == cut_none || std::find(run.begin(), run.end(), g) != run.end()) continue;
-          if (std::any_of(seen.begin(), seen.end(), [&](const auto& x) { return x.first == g; })) continue;
+          if (g == cut_none || in_run[g] || seen_mark[g]) continue;
+          seen_mark[g] = 1;
           seen.push_back({g, static_cast<std::uint32_t>(i)});
           if (g == f) {
             for (std::uint32_t k = static_cast<std::uint32_t>(seen.size() - 1); k != 0; k = seen[k].second)
@@ -242,12 +277,13 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
         }
         if (!path.empty()) break;
       }
+      for (const auto& x : seen) seen_mark[x.first] = 0;
     }
     if (path.empty()) {
       close_run();
-      run.push_back(f);
+      push(f);
     } else {
-      run.insert(run.end(), path.begin(), path.end());
+      for (auto g : path) push(g);
     }
   }
   close_run();
@@ -292,11 +328,11 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
         q.push({0.0, g});
       }
     }
-    // Far enough to meet round a limb a few times the stroke's length around; farther faces
+    // Far enough to meet round a limb up to six times the stroke's length around; farther faces
     // stay unlabelled (the stroke's sides are decided near it).
     double stroke_length = 0;
     for (std::size_t i = 1; i < S.size(); ++i) stroke_length += norm3(sub3(d.centroid[S[i]], d.centroid[S[i - 1]]));
-    const double reach = std::max(3 * stroke_length, 10 * d.mean_edge);
+    const double reach = std::max(6 * stroke_length, 10 * d.mean_edge);
     while (!q.empty()) {
       const auto [c, f] = q.top();
       q.pop();
@@ -316,7 +352,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     for (std::uint32_t f = 0; f < nf; ++f) {
       if (on_stroke[f]) continue;
       for (auto g : d.neighbour[f])
-        if (g != cut_none && !on_stroke[g] && bank[g] != bank[f]) {
+        if (g != cut_none && !on_stroke[g] && bank[f] >= 0 && bank[g] >= 0 && bank[g] != bank[f]) {
           near_meeting[f] = 0, queue.push_back(f);
           break;
         }
@@ -374,7 +410,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       }
     }
     if (from[S.front()] == cut_none) {
-      failure = {StrokeCutStatus::no_loop, "the stroke's ends cannot be joined around the surface"};
+      if (attempt == 0) failure = {StrokeCutStatus::no_loop, "the stroke's ends cannot be joined around the surface"};
       continue;
     }
     res.loop_faces.clear();
@@ -383,7 +419,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     if (!progress.report("loop", 1.0)) return finish(StrokeCutStatus::cancelled, "cancelled");
 
     // 3. The fuzzy band and the two sides: the loop widened by `width` rings; the rest of the
-    // mesh in connected pieces, the two largest (by face count) being the sides. A band that
+    // mesh in connected pieces, each voting for a side below. A band that
     // would swallow a side (a short limb) is narrowed until both sides keep faces.
     for (int width = opt.width; width >= 1; --width) {
       ring.assign(nf, -1);
@@ -443,8 +479,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   const auto t2 = Clock::now();
   res.timings.loop_ms = ms(t1, t2);
   res.band_faces = band.size();
-  const auto t3 = Clock::now();
-  res.timings.band_ms = ms(t2, t3);
+  const auto t3 = t2;
 
   // 4. The min cut of the band's face graph.
   std::vector<std::uint32_t> node(nf, cut_none);
@@ -550,7 +585,10 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
         if (a != cut_none) ++count[label[a]];
         if (a != cut_none && b != cut_none && label[a] != label[b]) ++changes;
       }
-      if (changes <= 2) continue;
+      // Round an inner vertex the sides change an even number of times; two is one cut
+      // through it. At a border vertex the fan is open: one change is a cut, two a pinch.
+      const bool open_fan = std::find(fan.begin(), fan.end(), cut_none) != fan.end();
+      if (changes <= (open_fan ? 1 : 2)) continue;
       int minority = count[0] < count[1] ? 0 : 1;
       bool movable = true;
       for (auto f : fan)
