@@ -34,6 +34,10 @@ void StrokeCut(benchmark::State& state) {
   state.counters["cut_length"] = r.cut_length;
   state.counters["ok"] = r.status == graft::StrokeCutStatus::cut;
   state.counters["ms_split"] = r.timings.split_ms;
+  state.counters["ms_stroke"] = r.timings.stroke_ms;
+  state.counters["ms_loop"] = r.timings.loop_ms;
+  state.counters["ms_cut"] = r.timings.cut_ms;
+  state.counters["ms_smooth"] = r.timings.smooth_ms;
   state.counters["small_part"] =
       static_cast<double>(std::min(r.parts[0].number_of_faces(), r.parts[1].number_of_faces()));
   state.counters["loop_faces"] = static_cast<double>(r.loop_faces.size());
