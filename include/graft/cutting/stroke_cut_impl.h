@@ -368,6 +368,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   std::vector<std::uint32_t> band, piece;
   std::vector<std::size_t> piece_size;
   const double h = d.mean_edge;
+  std::vector<double> face_term(nf, -1.0);  // ID + ND of each face, when first needed
   std::pair<StrokeCutStatus, std::string> failure{StrokeCutStatus::no_loop, ""};
   bool separated = false;
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -400,12 +401,17 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
             (norm3(sub3(d.edge_mid[f][k], d.centroid[f])) + norm3(sub3(d.centroid[g], d.edge_mid[f][k]))) / h;
         // The paper's sum over the stroke's faces of 1 / distance, in units of h, estimated
         // from the probes.
-        double id = 0;
-        for (auto s : probe) id += h / std::max(h, norm3(sub3(d.centroid[s], d.centroid[g])));
-        id *= static_cast<double>(S.size()) / static_cast<double>(probe.size());
-        const double ng = dot3(d.normal[g], v);
-        const double nd = ng >= cos_alpha ? 1.0 : (ng + 1) / (cos_alpha + 1);
-        const double nc = c + step + opt.inverse_distance_weight * id + opt.normal_weight * nd;
+        // Both terms depend on g alone: computed once per face (a face is reached up to 3 times).
+        double& id_nd = face_term[g];
+        if (id_nd < 0) {
+          double id = 0;
+          for (auto s : probe) id += h / std::max(h, norm3(sub3(d.centroid[s], d.centroid[g])));
+          id *= static_cast<double>(S.size()) / static_cast<double>(probe.size());
+          const double ng = dot3(d.normal[g], v);
+          const double nd = ng >= cos_alpha ? 1.0 : (ng + 1) / (cos_alpha + 1);
+          id_nd = opt.inverse_distance_weight * id + opt.normal_weight * nd;
+        }
+        const double nc = c + step + id_nd;
         if (nc < cost[g]) cost[g] = nc, from[g] = f, heap.push({nc, g});
       }
     }
