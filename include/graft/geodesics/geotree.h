@@ -80,7 +80,7 @@ struct GeoNeighbourhood {
 /// centre of its first child, down to the leaves. Each patch keeps the distances from its centre to
 /// the centres of its m nearest patches of the same level and of the patches it touches.
 /// Leaf distances come from Dijkstra on the mesh with unfolding updates (BoundedDijkstra:
-/// within a few % of exact geodesics, where plain Dijkstra is 5-15% long); a coarser level's
+/// within a few % of exact geodesics, where plain Dijkstra is 5-8% long); a coarser level's
 /// from Dijkstra on the finer level's patch graph, whose arcs are those kept distances.
 ///
 /// Vertices are numbered as in vertices(mesh) (the MeshGraph's numbering). Immutable once
