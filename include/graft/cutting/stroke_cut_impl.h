@@ -485,7 +485,6 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   const auto t2 = Clock::now();
   res.timings.loop_ms = ms(t1, t2);
   res.band_faces = band.size();
-  const auto t3 = t2;
 
   // 4. The min cut of the band's face graph.
   std::vector<std::uint32_t> node(nf, cut_none);
@@ -558,7 +557,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     }
   }
   const auto t4 = Clock::now();
-  res.timings.cut_ms = ms(t3, t4);
+  res.timings.cut_ms = ms(t2, t4);
   if (!progress.report("cut", 1.0)) return finish(StrokeCutStatus::cancelled, "cancelled");
 
   // 5. Smoothing: a band face with two or three neighbours on the other side changes sides.
