@@ -82,8 +82,9 @@ struct StrokeCutResult {
 /// The two sides are checked against the stroke's banks (the faces beside it, left and
 /// right, grown over the surface with the stroke as a wall): a loop that came back beside the
 /// stroke instead of going round leaves one side with both banks' faces. Then the loop is
-/// sought again, within two rings of the line where the banks' regions meet (thin limbs, where
-/// the ID term alone cannot tell round from back).
+/// sought again as the shortest path within two rings of the line where the banks' regions
+/// meet (thin limbs, where the ID term alone cannot tell round from back). On finely
+/// tessellated limbs that line can bulge along the limb, and the cut with it.
 /// A vertex that both parts would touch in two separate fans is resolved by moving the
 /// smaller fan, so that both parts are manifold.
 ///

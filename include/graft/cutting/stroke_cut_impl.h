@@ -411,7 +411,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
           const double nd = ng >= cos_alpha ? 1.0 : (ng + 1) / (cos_alpha + 1);
           id_nd = opt.inverse_distance_weight * id + opt.normal_weight * nd;
         }
-        const double nc = c + step + id_nd;
+        // In the corridor the way round is given: the shortest path along it.
+        const double nc = c + step + (use_corridor ? 0.0 : id_nd);
         if (nc < cost[g]) cost[g] = nc, from[g] = f, heap.push({nc, g});
       }
     }
