@@ -68,6 +68,7 @@ struct GeoNeighbourhood {
   std::vector<std::vector<double>> scratch_dist;
   std::vector<std::vector<std::uint32_t>> scratch_touched;
   std::vector<std::pair<double, std::uint32_t>> scratch_heap;
+  std::vector<char> scratch_flag;
 };
 
 /// A hierarchy of patches over a mesh's vertices, with geodesic distances between them.

@@ -774,7 +774,7 @@ void GeoTree::query(std::uint32_t v, double r, GeoNeighbourhood& out, int max_pa
   // Straddling patches are replaced by their children: a child's distance comes from the
   // centres around it a level up (each patch's first child shares its centre), spread over
   // the finer kept distances within the straddling patches only.
-  std::vector<char> in_band;
+  std::vector<char>& in_band = out.scratch_flag;  // all zero between uses
   for (int l = level; l < leaf && !straddle.empty(); ++l) {
     const Level& up = levels_[l];
     const Level& down = levels_[l + 1];
