@@ -65,6 +65,7 @@ add_library(graft_instances STATIC
   src/instances/composition.cpp
   src/instances/geodesics.cpp
   src/instances/cutting.cpp
+  src/instances/snapping.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)
 set_target_properties(graft_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)
@@ -77,7 +78,7 @@ set_source_files_properties(src/instances/cutting.cpp PROPERTIES COMPILE_OPTIONS
 # --- the graft command ------------------------------------------------------------------------
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(graft_cli src/cli/main.cpp src/cli/commands.cpp src/cli/cut_command.cpp)
+add_executable(graft_cli src/cli/main.cpp src/cli/commands.cpp src/cli/cut_command.cpp src/cli/snap_command.cpp)
 set_target_properties(graft_cli PROPERTIES OUTPUT_NAME graft RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(graft_cli PRIVATE graft_instances CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(graft_cli PRIVATE -Wall -Wextra)

@@ -53,5 +53,6 @@ void add_transform(CLI::App& app, int& status);
 void add_align(CLI::App& app, int& status);
 void add_compose(CLI::App& app, int& status);
 void add_cut(CLI::App& app, int& status);
+void add_snap(CLI::App& app, int& status);
 
 }  // namespace graft::cli

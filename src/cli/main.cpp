@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   graft::cli::add_align(app, status);
   graft::cli::add_compose(app, status);
   graft::cli::add_cut(app, status);
+  graft::cli::add_snap(app, status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --help-all, --version

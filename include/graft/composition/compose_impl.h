@@ -8,6 +8,7 @@
 #include <graft/composition/rasterize.h>
 #include <graft/composition/transition_surface.h>
 #include <graft/core/error.h>
+#include <graft/core/internal/soup_mesh.h>
 #include <graft/core/mesh_report.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -56,20 +57,6 @@ inline void refine_near_cut(SurfaceMesh& m, const std::vector<char>& fixed_face,
     if (todo.empty()) return;
     CGAL::Polygon_mesh_processing::split_long_edges(todo, 0.5 * g.h, m);
   }
-}
-
-inline void soup_to_mesh(const std::vector<std::array<double, 3>>& pts,
-                         const std::vector<std::array<std::uint32_t, 3>>& tris, SurfaceMesh& out) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
-  std::vector<Point_3> points;
-  points.reserve(pts.size());
-  for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
-  std::vector<std::array<std::size_t, 3>> polys;
-  polys.reserve(tris.size());
-  for (const auto& t : tris) polys.push_back({t[0], t[1], t[2]});
-  out.clear();
-  if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) PMP::orient_polygon_soup(points, polys);  // splits pinches
-  PMP::polygon_soup_to_polygon_mesh(points, polys, out);
 }
 
 // With a user transition volume, constrained faces outside it act through the faces where
@@ -337,15 +324,7 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     }
     r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
     // Loops left open in the output (a loop without a partner may have gone with a sliver).
-    {
-      std::vector<char> seen(out.number_of_halfedges(), 0);
-      r.open_loops = 0;
-      for (auto h : out.halfedges()) {
-        if (!out.is_border(h) || seen[h.idx()]) continue;
-        ++r.open_loops;
-        for (auto x = h; !seen[x.idx()]; x = out.next(x)) seen[x.idx()] = 1;
-      }
-    }
+    r.open_loops = border_loop_count(out);
   }
   r.ms_stitch = ms_since(t);
   if (opt.keep_labels) r.labels = std::move(cut.labels);

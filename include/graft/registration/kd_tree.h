@@ -103,6 +103,16 @@ class KdTree {
     return best.index;
   }
 
+  /// The k = min(neighbours, size()) points nearest to `q`, sorted by (distance, index):
+  /// their indices into `index` and squared distances into `d2` (arrays of `neighbours`).
+  /// Returns k. O(log n) expected.
+  int k_nearest(const Point& q, std::uint32_t* index, double* d2) const {
+    Knn knn;
+    if (!nodes_.empty()) knn_search(0, q, none, knn);
+    for (int k = 0; k < knn.size; ++k) index[k] = knn.index[k], d2[k] = knn.d2[k];
+    return knn.size;
+  }
+
   /// nearest() that also bounds the runner-up: `second` receives a lower bound on the distance
   /// (not squared) from q to every point other than the one returned: the second nearest's
   /// distance, or sqrt(max_d2) when no other point is that close. With the result `none`,

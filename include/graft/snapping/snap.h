@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// SnapPaste (§3-6): two mesh parts with boundaries, loosely placed so that they overlap, are
+// pulled onto each other by Soft-ICP (a rigid-to-elastic transform per point, from the
+// correspondences in a geodesic neighbourhood that shrinks over the iterations) and, when
+// asked, merged into one mesh: both cut in the middle of their overlap, zipped and re-meshed
+// along the seam.
+#pragma once
+
+#include <graft/core/progress.h>
+#include <graft/core/transform.h>
+#include <graft/core/types.h>
+
+#include <CGAL/boost/graph/copy_face_graph.h>
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace graft {
+
+struct SnapOptions {
+  /// The elasticity k of §5, in [1, 10]. Neighbourhoods shrink over the iterations as
+  /// exp(-(u k / d)^2), u the progress from 0 to 1 and d a point's distance to its loop in
+  /// units of the region size: with k = 1 points away from the loop keep large neighbourhoods
+  /// (the parts move a lot, nearly rigidly); with k = 10 every neighbourhood becomes local
+  /// at once (the parts stay where they were put and only the overlap bends).
+  double elasticity = 2;
+  int iterations = 12;  ///< t_max: Soft-ICP iterations, the parts taking turns to move
+  /// Weights of the correspondence distance D (§4): Euclidean distance (in units of the
+  /// snapping region's size), angle between normals (in units of pi) and difference of Gaussian
+  /// curvature (in units of twice the regions' 90th percentile of |K|). The paper's values.
+  std::array<double, 3> weights{0.6, 0.2, 0.2};
+  bool merge = true;        ///< cut, zip and re-mesh the overlap into one mesh (§6)
+  bool allow_scale = true;  ///< per-point transforms include a scale (§6); false: rigid
+  /// false (the paper): A and B take turns to move. true: only B moves, A is the fixed target.
+  bool anchor_a = false;
+  /// Loops to snap, as indices into boundary_loops(): -1 for both pairs every loop of A with
+  /// the loop of B facing it (several pairs snap at once; a loop without a partner stays as it
+  /// is). Both >= 0: just that pair.
+  int loop_a = -1, loop_b = -1;
+  /// Two loops face each other when their mean distance is below this many times the larger
+  /// loop's radius (mean distance of its vertices from its centroid).
+  double pair_distance = 2.0;
+  /// Not enough overlap when the median distance from a loop to the other part exceeds this
+  /// many times the loop's radius, or when a snapping region is under two edges wide.
+  double max_gap = 0.5;
+  /// Where the other loop's closest points are looked for: within this many loop radii of the
+  /// part's own loop (geodesically).
+  double search_distance = 4.0;
+  /// Points farther than (1 + rigid_distance) R from their loop (R the snapping region's size)
+  /// move with one rigid transform per part, computed from all its correspondences (§9). The
+  /// per-point work then follows the snapping region, not the mesh.
+  double rigid_distance = 2.0;
+  /// false: each point's transform from the correspondences of its whole neighbourhood, listed
+  /// vertex by vertex (the paper's way, O(neighbourhood) per point; the benchmark's baseline).
+  /// true: from per-patch sums in the GeoTree, at the centre of each GeoTree leaf of the region,
+  /// blended over the leaves around each vertex.
+  bool aggregate = true;
+  int leaf_size = 24;  ///< GeoTree leaf size over the snapping regions
+  /// Stop before t_max when the mean correspondence distance is below this many mean edge
+  /// lengths.
+  double tolerance = 0.02;
+  /// Re-meshing of the seam band: this many rings of faces on each side of the zipped seam
+  /// are re-meshed with CGAL's isotropic remeshing (band border kept), 0: none.
+  int remesh_rings = 2;
+  int remesh_iterations = 3;
+  ProgressCallback progress;  ///< stages "regions", "soft-icp", "merge"
+};
+
+enum class SnapStatus {
+  snapped,             ///< the parts were snapped (and merged when asked)
+  not_enough_overlap,  ///< the loops are too far apart or their parts do not overlap: nothing moved
+  no_boundary_loop,    ///< a part has no boundary loop (or the given loop index is out of range)
+  cancelled,           ///< the progress callback asked to stop: nothing moved
+};
+const char* to_string(SnapStatus s) noexcept;
+
+/// One pair of facing loops that was snapped.
+struct SnapLoopPair {
+  int loop_a = -1, loop_b = -1;       ///< indices into boundary_loops() of A and of B
+  double region_a = 0, region_b = 0;  ///< R: the snapping regions' sizes (geodesic, from the loop)
+  std::size_t region_vertices_a = 0, region_vertices_b = 0;
+};
+
+struct SnapResult {
+  SnapStatus status = SnapStatus::snapped;
+  std::string message;  ///< for a status other than snapped: what and what to do
+  int iterations = 0;
+  std::vector<SnapLoopPair> pairs;
+  /// Euclidean distance of each snapping-region vertex to its correspondence (§4), both ways:
+  /// mean and maximum before the first iteration and after the last.
+  double mean_before = 0, max_before = 0, mean_after = 0, max_after = 0;
+  /// The rigid transforms that moved each part's points far from the seam (beyond
+  /// (1 + rigid_distance) R). Identity for a part that did not move.
+  Transform rigid_a, rigid_b;
+  std::size_t zone_vertices_a = 0, zone_vertices_b = 0;  ///< points that got their own transform
+  // Merge (with merge = true and status snapped):
+  std::size_t seam_loops = 0;              ///< pairs of borders zipped
+  std::size_t open_loops = 0;              ///< border loops of the merged mesh
+  std::size_t new_self_intersections = 0;  ///< pairs of intersecting faces near the seam
+  double ms_regions = 0, ms_correspondence = 0, ms_transforms = 0, ms_merge = 0, ms_total = 0;
+};
+
+/// A part's border loops, each a closed chain of vertex indices (in the order of
+/// vertices(mesh)) following the border. Loops are ordered by their first vertex.
+template <class FaceGraph>
+std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
+
+/// Snaps part `b` onto part `a` and part `a` onto part `b` (Soft-ICP, SnapPaste §3-6).
+///
+/// The loops snapped are the facing pairs (options.pair_distance), or the pair given. For each
+/// pair and part, the snapping region is the part within R of its loop, R the largest geodesic
+/// distance from the loop to the points of the part closest to the other part's loop
+/// (geodesics: Dijkstra with fast-marching updates, see BoundedDijkstra; the paper used the heat
+/// method, about 3x less accurate here and not boundable). Each iteration matches the moving
+/// part's region to the other's by the weighted distance D, then moves every point by the
+/// similarity (scale from the second moments, translation of the centroids, rotation by SVD)
+/// that best maps the matches in its geodesic neighbourhood, a fraction t/t_max of the way
+/// (rotation by quaternion interpolation). Points beyond the snapping region blend, over
+/// (1 + rigid_distance) R, into one rigid transform per part.
+///
+/// Requires triangle meshes without non-manifold vertices and finite coordinates
+/// (Error(invalid_mesh)), options in range (Error(invalid_argument)). Inputs are not modified.
+/// With status snapped, `out_a` and `out_b` are the deformed parts (same connectivity, faces
+/// and vertices in the input order); with merge, `merged` (when not null) is one mesh: the parts
+/// cut in the middle of their overlap, the borders zipped and the band around the seam
+/// re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
+/// are closed (open_loops counts what is left open); new_self_intersections reports what the
+/// seam could not avoid. Other statuses leave the outputs empty.
+/// Complexity: O(n) to read and write the parts plus O(Z log Z + t_max (S + leaves * query))
+/// for Z points within the rigid distance and S in the snapping regions.
+/// Deterministic, with or without TBB.
+template <class FaceGraph>
+SnapResult snap(const FaceGraph& a, const FaceGraph& b, const SnapOptions& options, FaceGraph& out_a, FaceGraph& out_b,
+                FaceGraph* merged = nullptr);
+
+namespace internal {
+// The pipeline on graft::SurfaceMesh (compiled into graft::instances).
+SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& options,
+                               SurfaceMesh& out_a, SurfaceMesh& out_b, SurfaceMesh* merged);
+std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& mesh);
+}  // namespace internal
+
+template <class FaceGraph>
+std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh) {
+  if constexpr (std::is_same_v<FaceGraph, SurfaceMesh>) {
+    return internal::boundary_loops_of(mesh);
+  } else {
+    SurfaceMesh m;
+    CGAL::copy_face_graph(mesh, m);  // vertices keep their order
+    return internal::boundary_loops_of(m);
+  }
+}
+
+template <class FaceGraph>
+SnapResult snap(const FaceGraph& a, const FaceGraph& b, const SnapOptions& options, FaceGraph& out_a, FaceGraph& out_b,
+                FaceGraph* merged) {
+  if constexpr (std::is_same_v<FaceGraph, SurfaceMesh>) {
+    return internal::snap_surface_meshes(a, b, options, out_a, out_b, merged);
+  } else {
+    SurfaceMesh sa, sb, oa, ob, om;
+    CGAL::copy_face_graph(a, sa);
+    CGAL::copy_face_graph(b, sb);
+    SnapResult r = internal::snap_surface_meshes(sa, sb, options, oa, ob, merged ? &om : nullptr);
+    clear(out_a);
+    clear(out_b);
+    CGAL::copy_face_graph(oa, out_a);
+    CGAL::copy_face_graph(ob, out_b);
+    if (merged) {
+      clear(*merged);
+      CGAL::copy_face_graph(om, *merged);
+    }
+    return r;
+  }
+}
+
+}  // namespace graft

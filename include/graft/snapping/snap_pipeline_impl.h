@@ -1,0 +1,699 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Soft-ICP snapping and merging: the pipeline (definitions; included by snap_impl.h).
+#pragma once
+
+#include <graft/snapping/snap_impl.h>
+
+namespace graft {
+namespace internal {
+namespace snapping {
+
+struct Plan {
+  std::vector<int> loop_a, loop_b;  // per pair
+};
+
+// Pairs loops greedily by mean distance (both ways), each loop at most once.
+inline Plan pair_loops(const Part& a, const Part& b, const SnapOptions& opt) {
+  Plan plan;
+  if (opt.loop_a >= 0 && opt.loop_b >= 0) {
+    plan.loop_a.push_back(opt.loop_a), plan.loop_b.push_back(opt.loop_b);
+    return plan;
+  }
+  struct Cand {
+    double cost;
+    int i, j;
+  };
+  std::vector<Cand> cands;
+  for (int i = 0; i < static_cast<int>(a.loops.size()); ++i)
+    for (int j = 0; j < static_cast<int>(b.loops.size()); ++j) {
+      // Loops far apart compared with their sizes cannot face each other: skip the costly part.
+      const double reach = opt.pair_distance * std::max(a.loop_radius[i], b.loop_radius[j]);
+      if (dist(a.loop_centre[i], b.loop_centre[j]) > reach + a.loop_radius[i] + b.loop_radius[j]) continue;
+      const double c = 0.5 * (loop_to_loop(a, a.loops[i], b, b.loops[j]) + loop_to_loop(b, b.loops[j], a, a.loops[i]));
+      if (c <= reach) cands.push_back({c, i, j});
+    }
+  std::sort(cands.begin(), cands.end(), [](const Cand& x, const Cand& y) {
+    return x.cost != y.cost ? x.cost < y.cost : (x.i != y.i ? x.i < y.i : x.j < y.j);
+  });
+  std::vector<char> used_a(a.loops.size(), 0), used_b(b.loops.size(), 0);
+  for (const auto& c : cands) {
+    if (used_a[c.i] || used_b[c.j]) continue;
+    used_a[c.i] = used_b[c.j] = 1;
+    plan.loop_a.push_back(c.i), plan.loop_b.push_back(c.j);
+  }
+  return plan;
+}
+
+// First pass of a part's regions: the vertices closest to each facing loop, found within the
+// search distance, and the plain-Dijkstra size of the region. Returns false (and says why)
+// when a pair does not overlap.
+struct Probe {
+  std::vector<std::vector<std::uint32_t>> closest;  // per pair: part vertices
+  std::vector<double> R_plain, gap;
+};
+
+inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, const std::vector<int>& ly,
+                   const SnapOptions& opt) {
+  Probe pr;
+  std::vector<std::pair<std::uint32_t, int>> sources;
+  double radius = 0;
+  for (std::size_t k = 0; k < lx.size(); ++k) {
+    for (auto v : x.loops[lx[k]]) sources.push_back({v, static_cast<int>(k)});
+    radius = std::max({radius, x.loop_radius[lx[k]], y.loop_radius[ly[k]]});
+  }
+  Growth g;
+  grow(x, sources, opt.search_distance * radius + 2 * x.mean_edge, g);
+  for (std::size_t k = 0; k < lx.size(); ++k) {
+    double gap;
+    pr.closest.push_back(closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]], gap));
+    double R = 0;
+    for (auto v : pr.closest.back()) R = std::max(R, g.dist[v]);
+    pr.R_plain.push_back(R);
+    pr.gap.push_back(gap);
+  }
+  return pr;
+}
+
+// The zone and region of part x for its loops lx, given the closest points of the probe.
+inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& pr, const SnapOptions& opt, Zone& z) {
+  std::vector<std::pair<std::uint32_t, int>> sources;
+  for (std::size_t k = 0; k < lx.size(); ++k)
+    for (auto v : x.loops[lx[k]]) sources.push_back({v, static_cast<int>(k)});
+  double Rmax = 0;
+  for (double R : pr.R_plain) Rmax = std::max(Rmax, R);
+  Growth g;
+  grow(x, sources, 1.3 * Rmax * (1.5 + opt.rigid_distance) + 2 * x.mean_edge, g);
+  z = Zone();
+  z.vertex = g.order;
+  std::sort(z.vertex.begin(), z.vertex.end());
+  z.local.assign(x.size(), none);
+  for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.local[z.vertex[i]] = i;
+  z.pair.resize(z.vertex.size());
+  for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.pair[i] = g.label[z.vertex[i]];
+  {
+    Mesh_arrays arr;
+    arr.points.reserve(z.vertex.size());
+    for (auto v : z.vertex) arr.points.push_back(x.rest[v]);
+    for (const auto& t : x.tris)
+      if (z.local[t[0]] != none && z.local[t[1]] != none && z.local[t[2]] != none)
+        arr.faces.push_back({z.local[t[0]], z.local[t[1]], z.local[t[2]]});
+    z.graph = mesh_graph(arr);
+  }
+  BoundedDijkstra bd(z.graph, true);
+  std::vector<std::pair<std::uint32_t, double>> src;
+  for (const auto& [v, l] : sources) src.push_back({z.local[v], 0.0});
+  bd.run(src, inf);
+  z.d.resize(z.vertex.size());
+  for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.d[i] = bd.distance(i);
+  z.R.assign(lx.size(), 0.0);
+  for (std::size_t k = 0; k < lx.size(); ++k) {
+    for (auto v : pr.closest[k])
+      if (z.local[v] != none && std::isfinite(z.d[z.local[v]])) z.R[k] = std::max(z.R[k], z.d[z.local[v]]);
+  }
+  // The GeoTree's domain reaches beyond R by `extend` R: the matches of the other part's points
+  // near the far edge of the region lie there.
+  constexpr double extend = 0.5;
+  for (std::size_t k = 0; k < lx.size(); ++k) z.reach.push_back(z.R[k] * (1 + extend));
+  for (std::size_t k = 0; k < lx.size(); ++k) z.D.push_back(z.R[k] * (1 + opt.rigid_distance));
+  // The region, and each other zone point's foot: where its shortest path from the loop leaves
+  // the region (settled order: a point's nearer neighbours come first).
+  z.region_of.assign(z.vertex.size(), none);
+  for (std::uint32_t i = 0; i < z.vertex.size(); ++i)
+    if (z.d[i] <= z.reach[z.pair[i]])
+      z.region_of[i] = static_cast<std::uint32_t>(z.region.size()), z.region.push_back(i);
+  z.foot.assign(z.vertex.size(), none);
+  for (auto i : bd.settled()) {
+    if (z.d[i] <= z.R[z.pair[i]]) {
+      z.foot[i] = z.region_of[i];
+      continue;
+    }
+    double best = inf;
+    for (std::uint32_t e = z.graph.offsets[i]; e < z.graph.offsets[i + 1]; ++e) {
+      const auto j = z.graph.targets[e];
+      if (z.d[j] < z.d[i] && z.foot[j] != none && z.d[j] < best) best = z.d[j], z.foot[i] = z.foot[j];
+    }
+  }
+  // The region's own graph and GeoTree.
+  MeshGraph rg;
+  {
+    Mesh_arrays arr;
+    for (auto i : z.region) arr.points.push_back(x.rest[z.vertex[i]]);
+    for (const auto& t : z.graph.triangles) {
+      const auto a = z.region_of[t[0]], b = z.region_of[t[1]], c = z.region_of[t[2]];
+      if (a != none && b != none && c != none) arr.faces.push_back({a, b, c});
+    }
+    rg = mesh_graph(arr);
+  }
+  z.area = rg.areas;
+  {
+    std::vector<char> border(z.vertex.size());
+    for (std::uint32_t i = 0; i < z.vertex.size(); ++i) border[i] = x.on_border[z.vertex[i]];
+    const std::vector<double> K = gaussian_curvature(z.graph, border);
+    z.curvature.resize(z.region.size());
+    z.rim.resize(z.region.size());
+    z.inner.resize(z.region.size());
+    for (std::size_t r = 0; r < z.region.size(); ++r) {
+      z.curvature[r] = K[z.region[r]], z.rim[r] = border[z.region[r]];
+      z.inner[r] = z.d[z.region[r]] <= z.R[z.pair[z.region[r]]];
+    }
+  }
+  GeoTreeOptions go;
+  go.leaf_size = opt.leaf_size;
+  z.tree = GeoTree(std::move(rg), go);
+  const int leaf = z.tree.levels() - 1;
+  // Leaf spacing: the mean distance from a leaf's centre to the nearest other leaf's.
+  double spacing = 0;
+  std::size_t counted = 0;
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> nbrs(z.tree.patch_count(leaf));
+  for (std::uint32_t p = 0; p < z.tree.patch_count(leaf); ++p) {
+    nbrs[p] = z.tree.patch_neighbours(leaf, p);
+    double m = inf;
+    for (const auto& [q, d] : nbrs[p]) m = std::min(m, d);
+    if (std::isfinite(m)) spacing += m, ++counted;
+  }
+  spacing = counted ? spacing / static_cast<double>(counted) : 2 * x.mean_edge;
+  spacing = std::max(spacing, x.mean_edge);
+  z.r_min = 1.5 * spacing;
+  double rmax = 0;
+  for (std::size_t k = 0; k < lx.size(); ++k) rmax = std::max(rmax, z.reach[k] + pi * x.loop_radius[lx[k]]);
+  z.r_max = std::max(rmax, z.r_min);
+  // Samples and blending.
+  const auto& tp = z.tree.graph().points;
+  z.blend_off.assign(z.region.size() + 1, 0);
+  z.blend.clear();
+  if (opt.aggregate) {
+    std::vector<std::uint32_t> sample_of_leaf(z.tree.patch_count(leaf));
+    for (std::uint32_t p = 0; p < z.tree.patch_count(leaf); ++p) {
+      sample_of_leaf[p] = static_cast<std::uint32_t>(z.sample.size());
+      z.sample.push_back(z.tree.patch_centre(leaf, p));
+    }
+    const double s2 = spacing * spacing;
+    for (std::uint32_t r = 0; r < z.region.size(); ++r) {
+      const std::uint32_t p = z.tree.patch_of(leaf, r);
+      auto add = [&](std::uint32_t q) {
+        const double d2 =
+            dot(sub(tp[r], tp[z.tree.patch_centre(leaf, q)]), sub(tp[r], tp[z.tree.patch_centre(leaf, q)]));
+        if (q == p || d2 < 6.25 * s2) z.blend.push_back({sample_of_leaf[q], static_cast<float>(std::exp(-d2 / s2))});
+      };
+      add(p);
+      for (const auto& [q, d] : nbrs[p]) add(q);
+      float total = 0;
+      for (std::size_t i = z.blend_off[r]; i < z.blend.size(); ++i) total += z.blend[i].second;
+      if (!(total > 0)) {  // far from every centre (a thin leaf): its own centre
+        z.blend.resize(z.blend_off[r]);
+        z.blend.push_back({sample_of_leaf[p], 1.0f});
+        total = 1;
+      }
+      for (std::size_t i = z.blend_off[r]; i < z.blend.size(); ++i) z.blend[i].second /= total;
+      z.blend_off[r + 1] = static_cast<std::uint32_t>(z.blend.size());
+    }
+  } else {
+    for (std::uint32_t r = 0; r < z.region.size(); ++r) {
+      z.sample.push_back(r);
+      z.blend.push_back({r, 1.0f});
+      z.blend_off[r + 1] = r + 1;
+    }
+  }
+  for (auto s : z.sample) z.sample_d.push_back(z.d[z.region[s]]);
+}
+
+struct Stats {
+  double mean = 0, max = 0;
+  std::size_t count = 0;
+};
+inline Stats stats_of(const Matches& m) {
+  Stats s;
+  for (std::size_t i = 0; i < m.weight.size(); ++i)
+    if (m.weight[i] > 0) s.mean += m.distance[i], s.max = std::max(s.max, m.distance[i]), ++s.count;
+  if (s.count) s.mean /= static_cast<double>(s.count);
+  return s;
+}
+
+// One Soft-ICP step moving part p (zone z) towards its matches.
+inline void soft_icp_step(Part& p, Zone& z, const Matches& m, double l, double k, const SnapOptions& opt) {
+  const std::size_t nr = z.region.size();
+  std::vector<PairMoments> mom(nr);
+  PairMoments total;
+  for (std::size_t r = 0; r < nr; ++r) {
+    if (!(m.weight[r] > 0)) continue;
+    mom[r] = PairMoments::of(p.pos[z.vertex[z.region[r]]], m.target[r], m.weight[r]);
+    total += mom[r];
+  }
+  const double min_spread2 = 0.25 * p.mean_edge * p.mean_edge;
+  const Affine global = solve_similarity(total, l, opt.allow_scale, min_spread2);
+  std::vector<PairMoments> sums;
+  if (opt.aggregate) sums = z.tree.patch_sums(mom);
+  std::vector<Affine> T(z.sample.size());
+  const double min_w = 1e-12 * std::max(total.w, 1e-300);
+  const double u = opt.iterations > 1 ? (l * opt.iterations - 1) / (opt.iterations - 1) : 1.0;
+  auto radius_at = [&](std::size_t s) {
+    const double R = z.R[z.pair[z.region[z.sample[s]]]];
+    const double dh = std::max(z.sample_d[s] / std::max(R, 1e-300), 0.02);
+    const double e = u * k / dh;
+    return std::max(z.r_max * std::exp(-e * e), z.r_min);
+  };
+  if (opt.aggregate) {
+    for_blocks_with(
+        z.sample.size(), 16, [] { return GeoNeighbourhood(); },
+        [&](std::size_t begin, std::size_t end, GeoNeighbourhood& nb) {
+          for (std::size_t s = begin; s < end; ++s) {
+            // A neighbourhood without matches (beyond the other part's border) grows until it
+            // has some: the nearest matches, not the whole part's, say how such a point moves.
+            PairMoments M;
+            for (double r = radius_at(s); !(M.w > min_w) && r < 4 * z.r_max; r *= 2) {
+              z.tree.query(z.sample[s], r, nb);
+              M = z.tree.sum(nb, mom, sums);
+            }
+            if (!(M.w > min_w)) M = total;
+            T[s] = solve_similarity(M, l, opt.allow_scale, min_spread2);
+          }
+        });
+  } else {
+    for_blocks_with(
+        z.sample.size(), 16, [&] { return BoundedDijkstra(z.tree.graph(), true); },
+        [&](std::size_t begin, std::size_t end, BoundedDijkstra& bd) {
+          for (std::size_t s = begin; s < end; ++s) {
+            PairMoments M;
+            for (double r = radius_at(s); !(M.w > min_w) && r < 4 * z.r_max; r *= 2)
+              bd.run({{z.sample[s], 0.0}}, r, [&](std::uint32_t v, double) {
+                M += mom[v];
+                return true;
+              });
+            if (!(M.w > min_w)) M = total;
+            T[s] = solve_similarity(M, l, opt.allow_scale, min_spread2);
+          }
+        });
+  }
+  // Move the zone: region points blend the transforms around them; points beyond the region
+  // fade from their foot's motion into the part's global transform.
+  std::vector<V3> moved(z.vertex.size());
+  for_blocks(z.vertex.size(), 1024, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const V3& x = p.pos[z.vertex[i]];
+      auto blended_at = [&](std::uint32_t r, const V3& x) {
+        V3 y{0, 0, 0};
+        for (std::uint32_t j = z.blend_off[r]; j < z.blend_off[r + 1]; ++j) {
+          const V3 t = T[z.blend[j].first](x);
+          for (int c = 0; c < 3; ++c) y[c] += z.blend[j].second * t[c];
+        }
+        return y;
+      };
+      const int pr = z.pair[i];
+      if (z.region_of[i] != none && z.inner[z.region_of[i]]) {
+        moved[i] = blended_at(z.region_of[i], x);
+      } else if (z.foot[i] != none && z.d[i] < z.D[pr]) {
+        const double lam = smoothstep((z.d[i] - z.R[pr]) / std::max(z.D[pr] - z.R[pr], 1e-300));
+        // The global transform, plus a fading share of how far the foot's own transform takes
+        // the foot from where the global one would: a translation, so that a local rotation is
+        // not levered up by the distance to the foot.
+        const V3& f = p.pos[z.vertex[z.region[z.foot[i]]]];
+        const V3 a = blended_at(z.foot[i], f), b = global(f), g = global(x);
+        for (int c = 0; c < 3; ++c) moved[i][c] = g[c] + (1 - lam) * (a[c] - b[c]);
+      } else {
+        moved[i] = global(x);
+      }
+    }
+  });
+  for (std::size_t i = 0; i < z.vertex.size(); ++i) p.pos[z.vertex[i]] = moved[i];
+  z.global = z.global.then(global);
+}
+
+// Keeps the part of `p` where f > 0, cutting edges where f crosses 0 (linear interpolation).
+inline ClippedPart clip_positive(const Part& p, const std::vector<double>& f) {
+  ClippedPart out;
+  std::vector<std::uint32_t> number(p.size(), none);
+  auto vid = [&](std::uint32_t v) {
+    if (number[v] == none) {
+      number[v] = static_cast<std::uint32_t>(out.points.size());
+      out.points.push_back(p.pos[v]);
+      out.on_cut.push_back(0);
+    }
+    return number[v];
+  };
+  std::unordered_map<std::uint64_t, std::uint32_t> cut;
+  auto cut_point = [&](std::uint32_t u, std::uint32_t v) {  // f[u] > 0 >= f[v]
+    const std::uint64_t key = (std::uint64_t(std::min(u, v)) << 32) | std::max(u, v);
+    auto it = cut.find(key);
+    if (it != cut.end()) return it->second;
+    double t = f[u] / (f[u] - f[v]);
+    if (!std::isfinite(t)) t = 1;
+    t = std::clamp(t, 0.0, 1.0);
+    V3 x;
+    for (int c = 0; c < 3; ++c) x[c] = p.pos[u][c] + t * (p.pos[v][c] - p.pos[u][c]);
+    const std::uint32_t id = static_cast<std::uint32_t>(out.points.size());
+    out.points.push_back(x);
+    out.on_cut.push_back(1);
+    cut.emplace(key, id);
+    return id;
+  };
+  for (std::size_t ti = 0; ti < p.tris.size(); ++ti) {
+    const auto& t = p.tris[ti];
+    const bool in[3] = {f[t[0]] > 0, f[t[1]] > 0, f[t[2]] > 0};
+    const int count = in[0] + in[1] + in[2];
+    if (count == 0) continue;
+    if (count == 3) {
+      out.triangles.push_back({vid(t[0]), vid(t[1]), vid(t[2])});
+      out.face_origin.push_back(ti);
+      continue;
+    }
+    // Rotate so that corner 0 is the odd one out (inside when count == 1, outside when 2).
+    int s = 0;
+    for (int k = 0; k < 3; ++k)
+      if (in[k] == (count == 1)) s = k;
+    const std::uint32_t a = t[s], b = t[(s + 1) % 3], c = t[(s + 2) % 3];
+    if (count == 1) {
+      out.triangles.push_back({vid(a), cut_point(a, b), cut_point(a, c)});
+      out.face_origin.push_back(ti);
+    } else {  // a outside, b and c inside: the quad b, c, ca, ab
+      const std::uint32_t pb = vid(b), pc = vid(c), ab = cut_point(b, a), ac = cut_point(c, a);
+      const double d1 = dist(out.points[pb], out.points[ac]), d2 = dist(out.points[pc], out.points[ab]);
+      if (d1 <= d2) {
+        out.triangles.push_back({pb, pc, ac});
+        out.triangles.push_back({pb, ac, ab});
+      } else {
+        out.triangles.push_back({pb, pc, ab});
+        out.triangles.push_back({pc, ac, ab});
+      }
+      out.face_origin.push_back(ti);
+      out.face_origin.push_back(ti);
+    }
+  }
+  return out;
+}
+
+// The value of a per-zone-vertex function of part p at the surface point of p's region nearest
+// to x: nearest region vertex, then the closest point on its triangles, barycentric. Also
+// the distance to that point.
+inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, const std::vector<double>& phi,
+                             const V3& x, double& distance) {
+  double d2;
+  const auto r = tree.nearest(x, inf, d2);
+  distance = std::sqrt(d2);
+  if (r == KdTree::none) return 0;
+  const std::uint32_t v = z.vertex[z.region[r]];
+  double best = d2, value = phi[z.region[r]];
+  for (std::uint32_t i = p.vt_off[v]; i < p.vt_off[v + 1]; ++i) {
+    const auto& t = p.tris[p.vt[i]];
+    if (z.local[t[0]] == none || z.local[t[1]] == none || z.local[t[2]] == none) continue;
+    // Closest point on the triangle by its barycentric coordinates in the plane, clamped.
+    const V3 e0 = sub(p.pos[t[1]], p.pos[t[0]]), e1 = sub(p.pos[t[2]], p.pos[t[0]]), w = sub(x, p.pos[t[0]]);
+    const double a00 = dot(e0, e0), a01 = dot(e0, e1), a11 = dot(e1, e1), b0 = dot(w, e0), b1 = dot(w, e1);
+    const double det = a00 * a11 - a01 * a01;
+    if (!(det > 0)) continue;
+    double s = (a11 * b0 - a01 * b1) / det, u = (a00 * b1 - a01 * b0) / det;
+    if (s < 0 || u < 0 || s + u > 1) continue;  // outside: a neighbouring triangle or the vertex holds it
+    V3 c;
+    for (int k = 0; k < 3; ++k) c[k] = p.pos[t[0]][k] + s * e0[k] + u * e1[k];
+    const double e2 = dot(sub(x, c), sub(x, c));
+    if (e2 < best) {
+      best = e2;
+      value = (1 - s - u) * phi[z.local[t[0]]] + s * phi[z.local[t[1]]] + u * phi[z.local[t[2]]];
+    }
+  }
+  distance = std::sqrt(best);
+  return value;
+}
+
+// Merge (§6): A keeps the side of its overlap away from its loop, B the side away from its own,
+// split in the middle by A's normalised distance to its loop (carried over to B by closest
+// points), with a gap of about one edge that the zipper bridges; then the band around the seam
+// is re-meshed.
+inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, const SnapOptions& opt,
+                  SurfaceMesh& out, SnapResult& r) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  const double h = 0.5 * (a.mean_edge + b.mean_edge);
+  std::vector<double> phi(za.vertex.size());  // A's distance to its loop in units of its region
+  for (std::size_t i = 0; i < za.vertex.size(); ++i) phi[i] = za.d[i] / std::max(za.R[za.pair[i]], 1e-300);
+  double Rmin = inf;
+  for (double R : za.R) Rmin = std::min(Rmin, R);
+  const double delta = 0.5 * h / Rmin;
+  std::vector<double> fa(a.size(), 1e30), fb(b.size(), 1e30);
+  for (std::size_t i = 0; i < za.vertex.size(); ++i)
+    fa[za.vertex[i]] = std::isfinite(phi[i]) ? phi[i] - (0.5 + delta) : 1e30;
+  const KdTree atree = region_tree(a, za);
+  std::vector<double> phi_b(zb.region.size());
+  for_blocks(zb.region.size(), 512, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      double d;
+      phi_b[q] = interpolate_at(a, za, atree, phi, b.pos[zb.vertex[zb.region[q]]], d);
+    }
+  });
+  for (std::size_t q = 0; q < zb.region.size(); ++q) fb[zb.vertex[zb.region[q]]] = (0.5 - delta) - phi_b[q];
+  const ClippedPart ca = clip_positive(a, fa), cb = clip_positive(b, fb);
+  StitchOptions so;
+  so.pair_distance = std::max(6 * h, 4 * r.mean_after);
+  so.fill_perimeter = 0;
+  so.smooth_iterations = 2;
+  so.smooth_distance = 2 * h;
+  StitchedMesh s = stitch(ca, cb, so);
+  r.seam_loops = s.paired_loops;
+  soup_to_mesh(s.points, s.triangles, out);
+  const bool same_faces = out.number_of_faces() == s.triangles.size();
+  // The band: seam faces and `remesh_rings` rings of faces around them.
+  if (opt.remesh_rings > 0 && same_faces) {
+    std::vector<char> in(out.number_of_faces(), 0);
+    std::vector<SurfaceMesh::Face_index> band;
+    for (auto f : out.faces())
+      if (s.origin[f.idx()] == FaceOrigin::seam) in[f.idx()] = 1, band.push_back(f);
+    for (int ring = 0; ring < opt.remesh_rings; ++ring) {
+      const std::size_t n = band.size();
+      for (std::size_t i = 0; i < n; ++i)
+        for (auto v : CGAL::vertices_around_face(out.halfedge(band[i]), out))
+          for (auto g : CGAL::faces_around_target(out.halfedge(v), out))
+            if (g != SurfaceMesh::null_face() && !in[g.idx()]) in[g.idx()] = 1, band.push_back(g);
+    }
+    if (!band.empty())
+      PMP::isotropic_remeshing(band, h, out, CGAL::parameters::number_of_iterations(opt.remesh_iterations));
+    out.collect_garbage();
+  }
+  r.open_loops = border_loop_count(out);
+  // Self-intersections among the faces around the seam (the rest are the parts' own faces).
+  CGAL::Bbox_3 box;
+  for (const auto& c : {&ca, &cb})
+    for (std::size_t i = 0; i < c->points.size(); ++i)
+      if (c->on_cut[i]) box += Point_3(c->points[i][0], c->points[i][1], c->points[i][2]).bbox();
+  const double m = 4 * h + 2 * opt.remesh_rings * h;
+  box = CGAL::Bbox_3(box.xmin() - m, box.ymin() - m, box.zmin() - m, box.xmax() + m, box.ymax() + m, box.zmax() + m);
+  std::vector<SurfaceMesh::Face_index> near;
+  for (auto f : out.faces()) {
+    bool inside = false;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out))
+      inside = inside || CGAL::do_overlap(box, out.point(v).bbox());
+    if (inside) near.push_back(f);
+  }
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  PMP::self_intersections(near, out, std::back_inserter(pairs));
+  r.new_self_intersections = pairs.size();
+}
+
+inline void to_mesh(const SurfaceMesh& in, const Part& p, SurfaceMesh& out) {
+  out = in;
+  std::size_t i = 0;
+  for (auto v : out.vertices()) {
+    const V3& x = p.pos[i++];
+    out.point(v) = Point_3(x[0], x[1], x[2]);
+  }
+}
+
+inline Transform to_transform(const Affine& t) {
+  Transform::Matrix m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m[4 * r + c] = t.A(r, c);
+    m[4 * r + 3] = t.b[r];
+  }
+  return Transform::from_matrix(m);
+}
+
+}  // namespace snapping
+
+inline void check_snap_options(const SnapOptions& o) {
+  auto bad = [](const std::string& what, const std::string& hint) {
+    throw Error(ErrorCategory::invalid_argument, "snap: " + what, hint);
+  };
+  if (!(o.elasticity >= 1 && o.elasticity <= 10))
+    bad("elasticity must be in [1, 10]", "1 moves the parts most, 10 least");
+  if (o.iterations < 1 || o.iterations > 1000) bad("iterations must be in [1, 1000]", "the paper's runs use about 10");
+  for (double w : o.weights)
+    if (!(w >= 0) || !std::isfinite(w)) bad("weights must be finite and >= 0", "give three, like 0.6,0.2,0.2");
+  if (!(o.weights[0] > 0)) bad("the distance weight w1 must be > 0", "the correspondence needs a positional term");
+  if (!(o.pair_distance > 0) || !(o.max_gap > 0) || !(o.search_distance > 0))
+    bad("pair_distance, max_gap and search_distance must be > 0", "the defaults are 2, 0.5 and 4");
+  if (!(o.rigid_distance >= 0.25) || !std::isfinite(o.rigid_distance))
+    bad("rigid_distance must be finite and >= 0.25", "it is in units of the snapping region's size");
+  if (o.leaf_size < 4 || o.leaf_size > 4096) bad("leaf_size must be in [4, 4096]", "the default is 24");
+  if (!(o.tolerance >= 0)) bad("tolerance must be >= 0", "0 runs every iteration");
+  if (o.remesh_rings < 0 || o.remesh_iterations < 0) bad("remesh_rings and remesh_iterations must be >= 0", "");
+  if ((o.loop_a < 0) != (o.loop_b < 0)) bad("give both loop_a and loop_b, or neither", "");
+}
+
+SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& opt, SurfaceMesh& out_a,
+                               SurfaceMesh& out_b, SurfaceMesh* merged) {
+  using namespace snapping;
+  const auto t0 = std::chrono::steady_clock::now();
+  check_snap_options(opt);
+  MeshRequirements needs;
+  require(inspect_mesh(a), needs, "part A");
+  require(inspect_mesh(b), needs, "part B");
+  SnapResult r;
+  out_a.clear();
+  out_b.clear();
+  if (merged) merged->clear();
+  Progress progress(opt.progress);
+  auto cancelled = [&] {
+    r.status = SnapStatus::cancelled;
+    r.message = "cancelled";
+    return r;
+  };
+  auto t = std::chrono::steady_clock::now();
+  Part pa = make_part(a), pb = make_part(b);
+  if (pa.loops.empty() || pb.loops.empty()) {
+    r.status = SnapStatus::no_boundary_loop;
+    r.message = std::string("part ") + (pa.loops.empty() ? "A" : "B") +
+                " has no boundary loop: snapping joins parts along their open borders; cut the part open first";
+    return r;
+  }
+  if (opt.loop_a >= static_cast<int>(pa.loops.size()) || opt.loop_b >= static_cast<int>(pb.loops.size())) {
+    r.status = SnapStatus::no_boundary_loop;
+    r.message = "the loop asked for does not exist: A has " + std::to_string(pa.loops.size()) + " loops, B " +
+                std::to_string(pb.loops.size());
+    return r;
+  }
+  Plan plan = pair_loops(pa, pb, opt);
+  Probe qa, qb;
+  std::string why;
+  for (int round = 0; round < 2 && !plan.loop_a.empty(); ++round) {
+    qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt);
+    qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
+    Plan kept;
+    for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
+      const int i = plan.loop_a[k], j = plan.loop_b[k];
+      const bool gap_ok = qa.gap[k] <= opt.max_gap * pb.loop_radius[j] && qb.gap[k] <= opt.max_gap * pa.loop_radius[i];
+      const bool wide = qa.R_plain[k] >= 2 * pa.mean_edge && qb.R_plain[k] >= 2 * pb.mean_edge;
+      if (gap_ok && wide) {
+        kept.loop_a.push_back(i), kept.loop_b.push_back(j);
+      } else if (why.empty()) {
+        why = !gap_ok ? "loop " + std::to_string(i) + " of A and loop " + std::to_string(j) +
+                            " of B are too far from the other part (median gap " +
+                            std::to_string(std::max(qa.gap[k], qb.gap[k])) + ")"
+                      : "the parts overlap by less than two edges at loop " + std::to_string(i) + " of A";
+      }
+    }
+    if (kept.loop_a.size() == plan.loop_a.size()) break;
+    plan = kept;
+  }
+  if (plan.loop_a.empty()) {
+    r.status = SnapStatus::not_enough_overlap;
+    r.message = (why.empty() ? std::string("no loop of A faces a loop of B") : why) +
+                ": drag the parts so that their open ends overlap";
+    return r;
+  }
+  Zone za, zb;
+  build_zone(pa, plan.loop_a, qa, opt, za);
+  build_zone(pb, plan.loop_b, qb, opt, zb);
+  for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
+    SnapLoopPair lp;
+    lp.loop_a = plan.loop_a[k], lp.loop_b = plan.loop_b[k];
+    lp.region_a = za.R[k], lp.region_b = zb.R[k];
+    for (std::size_t i = 0; i < za.region.size(); ++i)
+      lp.region_vertices_a += za.inner[i] && za.pair[za.region[i]] == int(k);
+    for (std::size_t i = 0; i < zb.region.size(); ++i)
+      lp.region_vertices_b += zb.inner[i] && zb.pair[zb.region[i]] == int(k);
+    r.pairs.push_back(lp);
+  }
+  r.zone_vertices_a = za.vertex.size(), r.zone_vertices_b = zb.vertex.size();
+  r.ms_regions = ms_since(t);
+  if (!progress.report("regions", 1)) return cancelled();
+
+  // Scales that make D's terms comparable (see SnapOptions::weights).
+  double Rmean = 0;
+  for (double R : za.R) Rmean += R;
+  for (double R : zb.R) Rmean += R;
+  Rmean /= static_cast<double>(za.R.size() + zb.R.size());
+  double kscale;
+  {
+    std::vector<double> ks;
+    for (double k : za.curvature) ks.push_back(std::abs(k));
+    for (double k : zb.curvature) ks.push_back(std::abs(k));
+    std::nth_element(ks.begin(), ks.begin() + (ks.size() * 9) / 10, ks.end());
+    kscale = 2 * std::max(ks[(ks.size() * 9) / 10], 1e-12);
+  }
+  vertex_normals(pa, za, za.normal);
+  vertex_normals(pb, zb, zb.normal);
+  const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
+  Matches mab, mba;
+  auto measure = [&](double& mean, double& max) {
+    match(pa, za, pb, zb, region_tree(pb, zb), opt.weights, Rmean, kscale, mab);
+    match(pb, zb, pa, za, region_tree(pa, za), opt.weights, Rmean, kscale, mba);
+    reject_far(mab, 3.0, edge);
+    reject_far(mba, 3.0, edge);
+    const Stats s1 = stats_of(mab), s2 = stats_of(mba);
+    const std::size_t c = s1.count + s2.count;
+    mean = c ? (s1.mean * s1.count + s2.mean * s2.count) / static_cast<double>(c) : 0;
+    max = std::max(s1.max, s2.max);
+  };
+  measure(r.mean_before, r.max_before);
+  const double tol = opt.tolerance * edge;
+  for (int it = 1; it <= opt.iterations; ++it) {
+    const bool move_a = !opt.anchor_a && (it % 2 == 1);
+    Part& p = move_a ? pa : pb;
+    Part& q = move_a ? pb : pa;
+    Zone& zp = move_a ? za : zb;
+    Zone& zq = move_a ? zb : za;
+    t = std::chrono::steady_clock::now();
+    vertex_normals(p, zp, zp.normal);
+    vertex_normals(q, zq, zq.normal);
+    Matches m;
+    match(p, zp, q, zq, region_tree(q, zq), opt.weights, Rmean, kscale, m);
+    reject_far(m, 3.0, edge);
+    r.ms_correspondence += ms_since(t);
+    const Stats st = stats_of(m);
+    if (st.count == 0) break;
+    if (st.mean <= tol) break;
+    t = std::chrono::steady_clock::now();
+    soft_icp_step(p, zp, m, static_cast<double>(it) / opt.iterations, opt.elasticity, opt);
+    r.ms_transforms += ms_since(t);
+    r.iterations = it;
+    if (!progress.report("soft-icp", static_cast<double>(it) / opt.iterations)) return cancelled();
+  }
+  vertex_normals(pa, za, za.normal);
+  vertex_normals(pb, zb, zb.normal);
+  measure(r.mean_after, r.max_after);
+  // Points outside the zones take their part's global transform.
+  for (auto* pz : {&za, &zb}) {
+    Part& p = pz == &za ? pa : pb;
+    for_blocks(p.size(), 4096, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t v = begin; v < end; ++v)
+        if (pz->local[v] == none) p.pos[v] = pz->global(p.rest[v]);
+    });
+  }
+  r.rigid_a = to_transform(za.global);
+  r.rigid_b = to_transform(zb.global);
+  to_mesh(a, pa, out_a);
+  to_mesh(b, pb, out_b);
+  if (opt.merge && merged) {
+    t = std::chrono::steady_clock::now();
+    merge(pa, za, pb, zb, opt, *merged, r);
+    r.ms_merge = ms_since(t);
+    progress.report("merge", 1);
+  }
+  r.ms_total = ms_since(t0);
+  return r;
+}
+
+}  // namespace internal
+
+const char* to_string(SnapStatus s) noexcept {
+  switch (s) {
+    case SnapStatus::snapped:
+      return "snapped";
+    case SnapStatus::not_enough_overlap:
+      return "not_enough_overlap";
+    case SnapStatus::no_boundary_loop:
+      return "no_boundary_loop";
+    case SnapStatus::cancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
+}  // namespace graft

@@ -1,0 +1,374 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Soft-ICP snapping and merging (SnapPaste §3-6) on real and generated meshes.
+#include "test_support.h"
+
+#include <graft/core/mesh_report.h>
+#include <graft/core/transform.h>
+#include <graft/io/read_mesh.h>
+#include <graft/snapping/snap.h>
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/boost/graph/IO/OFF.h>
+
+#include <cmath>
+#include <random>
+
+namespace graft::test {
+namespace {
+
+// The faces of `m` whose centroid satisfies keep(c), as a new mesh (largest piece only).
+template <class Keep>
+SurfaceMesh faces_where(const SurfaceMesh& m, Keep keep) {
+  std::vector<Point_3> pts;
+  std::vector<std::array<std::size_t, 3>> tris;
+  std::vector<std::size_t> number(m.number_of_vertices(), SIZE_MAX);
+  for (auto f : m.faces()) {
+    std::array<SurfaceMesh::Vertex_index, 3> v;
+    int k = 0;
+    for (auto x : CGAL::vertices_around_face(m.halfedge(f), m)) v[k++] = x;
+    const Point_3 c = CGAL::centroid(m.point(v[0]), m.point(v[1]), m.point(v[2]));
+    if (!keep(c)) continue;
+    std::array<std::size_t, 3> t;
+    for (int i = 0; i < 3; ++i) {
+      if (number[v[i].idx()] == SIZE_MAX) number[v[i].idx()] = pts.size(), pts.push_back(m.point(v[i]));
+      t[i] = number[v[i].idx()];
+    }
+    tris.push_back(t);
+  }
+  SurfaceMesh out;
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, tris, out);
+  return out;
+}
+
+void move(SurfaceMesh& m, const Transform& t) {
+  for (auto v : m.vertices()) {
+    const auto p = t.apply({m.point(v).x(), m.point(v).y(), m.point(v).z()});
+    m.point(v) = Point_3(p[0], p[1], p[2]);
+  }
+}
+
+double diagonal(const SurfaceMesh& m) {
+  const auto b = CGAL::Polygon_mesh_processing::bbox(m);
+  return std::sqrt(CGAL::square(b.xmax() - b.xmin()) + CGAL::square(b.ymax() - b.ymin()) +
+                   CGAL::square(b.zmax() - b.zmin()));
+}
+
+// A closed sample mesh split across axis `axis` at fraction f into two parts sharing a band
+// of 2 * band of the extent.
+struct Split {
+  SurfaceMesh original, lower, upper;
+  double diag = 0, z0 = 0, lo = 0, hi = 0;
+  int axis = 0;
+  double frac(const Point_3& p) const { return (p[axis] - lo) / (hi - lo); }
+};
+Split split(const SurfaceMesh& m, int axis, double f, double band) {
+  Split s;
+  s.original = m;
+  s.axis = axis;
+  const auto b = CGAL::Polygon_mesh_processing::bbox(s.original);
+  s.lo = b.min(axis), s.hi = b.max(axis);
+  s.z0 = s.lo + f * (s.hi - s.lo);
+  const double d = band * (s.hi - s.lo);
+  s.lower = faces_where(s.original, [&](const Point_3& c) { return c[axis] < s.z0 + d; });
+  s.upper = faces_where(s.original, [&](const Point_3& c) { return c[axis] > s.z0 - d; });
+  s.diag = diagonal(s.original);
+  return s;
+}
+Split split(const char* name, int axis, double f, double band) {
+  SurfaceMesh m;
+  read_mesh(sample(name), m);
+  return split(m, axis, f, band);
+}
+
+std::array<double, 3> centre_of(const SurfaceMesh& m) {
+  const auto c = CGAL::Polygon_mesh_processing::bbox(m);
+  return {0.5 * (c.xmin() + c.xmax()), 0.5 * (c.ymin() + c.ymax()), 0.5 * (c.zmin() + c.zmax())};
+}
+
+// Two-sided approximate Hausdorff distance.
+double hausdorff(const SurfaceMesh& x, const SurfaceMesh& y) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  auto one = [](const SurfaceMesh& a, const SurfaceMesh& b) {
+    return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
+        a, b, CGAL::parameters::number_of_points_per_area_unit(20000 / PMP::area(a)));
+  };
+  return std::max(one(x, y), one(y, x));
+}
+
+// Pairs of intersecting faces among those with a vertex within `reach` of the plane at s.z0.
+std::size_t intersections_near_cut(const SurfaceMesh& m, const Split& s, double reach) {
+  std::vector<SurfaceMesh::Face_index> near;
+  for (auto f : m.faces()) {
+    bool in = false;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) in = in || std::abs(m.point(v)[s.axis] - s.z0) < reach;
+    if (in) near.push_back(f);
+  }
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(near, m, std::back_inserter(pairs));
+  return pairs.size();
+}
+
+// The largest relative change of distance between vertex pairs of `before` and `after` (same
+// vertices in order), among vertices chosen by `far`, after removing one common scale factor,
+// which goes into `scale`.
+template <class Far>
+double rigidity_error(const SurfaceMesh& before, const SurfaceMesh& after, Far far, double& scale) {
+  std::vector<Point_3> p, q;
+  auto it = after.vertices().begin();
+  for (auto v : before.vertices()) {
+    if (far(before.point(v))) p.push_back(before.point(v)), q.push_back(after.point(*it));
+    ++it;
+  }
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::size_t> pick(0, p.size() - 1);
+  std::vector<std::pair<double, double>> d;
+  for (int i = 0; i < 400; ++i) {
+    const std::size_t a = pick(rng), b = pick(rng);
+    const double x = std::sqrt(CGAL::squared_distance(p[a], p[b]));
+    if (x > 0) d.push_back({x, std::sqrt(CGAL::squared_distance(q[a], q[b]))});
+  }
+  double sx = 0, sy = 0;
+  for (const auto& [x, y] : d) sx += x, sy += y;
+  scale = sy / sx;
+  double worst = 0;
+  for (const auto& [x, y] : d) worst = std::max(worst, std::abs(y / scale - x) / x);
+  return worst;
+}
+
+void expect_valid_merge(const SnapResult& r, const SurfaceMesh& merged, const Split& s) {
+  EXPECT_EQ(r.seam_loops, 1u);
+  EXPECT_EQ(r.open_loops, 0u);
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
+  EXPECT_TRUE(CGAL::is_triangle_mesh(merged));
+  const MeshReport rep = inspect_mesh(merged);
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(r.new_self_intersections, 0u);
+  // The inputs' own intersections (the cow has some) stay out of this: only around the cut.
+  EXPECT_EQ(intersections_near_cut(s.original, s, 0.2 * (s.hi - s.lo)), 0u);
+  EXPECT_EQ(intersections_near_cut(merged, s, 0.2 * (s.hi - s.lo)), 0u);
+}
+
+// The scenario: a closed mesh in two overlapping parts, one moved a little; snapping
+// puts it back, the merged mesh is one closed manifold close to the original, and the far
+// parts moved rigidly.
+TEST(Snap, SplitCowSnapsBackAndMerges) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh moved = s.upper;
+  const Transform motion = Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper))
+                               .then(Transform::translation(0.02 * s.diag, -0.01 * s.diag, 0.01 * s.diag));
+  move(moved, motion);
+  SnapOptions opt;
+  opt.anchor_a = true;
+  opt.rigid_distance = 1;  // rigid beyond 2 R: beyond about 30% of the length from the cut
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  ASSERT_EQ(r.pairs.size(), 1u);
+  EXPECT_GT(r.iterations, 3);
+  EXPECT_LT(r.mean_after, 0.1 * r.mean_before);
+  EXPECT_LT(r.mean_after, 0.002 * s.diag);
+  expect_valid_merge(r, merged, s);
+  EXPECT_LT(hausdorff(merged, s.original), 0.005 * s.diag);
+  // A is the anchor: untouched. B's far half moved rigidly, back to where it was.
+  auto ia = oa.vertices().begin();
+  for (auto v : s.lower.vertices()) ASSERT_EQ(s.lower.point(v), oa.point(*ia++));
+  double scale;
+  const double e = rigidity_error(
+      moved, ob, [&](const Point_3& p) { return s.frac(p) > 0.9; }, scale);
+  EXPECT_LT(e, 1e-9);
+  EXPECT_NEAR(scale, 1.0, 0.01);
+  double far_error = 0;
+  auto iu = s.upper.vertices().begin();
+  for (auto v : ob.vertices()) {
+    const Point_3 o = s.upper.point(*iu++);
+    if (s.frac(o) > 0.9) far_error = std::max(far_error, std::sqrt(CGAL::squared_distance(o, ob.point(v))));
+  }
+  EXPECT_LT(far_error, 0.003 * s.diag);
+}
+
+// The paper's symmetric snap: both parts move; up to A's rigid motion the result is the original.
+TEST(Snap, SymmetricSnapMovesBothPartsRigidlyFarAway) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh moved = s.upper;
+  move(moved,
+       Transform::rotation(1, 0.2, 0.1, 3, centre_of(s.upper)).then(Transform::translation(0, 0.015 * s.diag, 0)));
+  SnapOptions opt;
+  opt.allow_scale = false;
+  opt.rigid_distance = 1;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_LT(r.mean_after, 0.1 * r.mean_before);
+  expect_valid_merge(r, merged, s);
+  double scale;
+  EXPECT_LT(rigidity_error(
+                s.lower, oa, [&](const Point_3& p) { return s.frac(p) < 0.1; }, scale),
+            1e-9);
+  EXPECT_NEAR(scale, 1.0, 1e-9);
+  EXPECT_LT(rigidity_error(
+                moved, ob, [&](const Point_3& p) { return s.frac(p) > 0.9; }, scale),
+            1e-9);
+  EXPECT_NEAR(scale, 1.0, 1e-9);
+  SurfaceMesh where = s.original;  // where A's rigid motion took the original
+  move(where, r.rigid_a);
+  EXPECT_LT(hausdorff(merged, where), 0.005 * s.diag);
+}
+
+// A 5% scale on top of the motion: the similarity recovers it.
+TEST(Snap, RecoversAScaledPart) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::scaling(1.05, centre_of(s.upper)).then(Transform::rotation(0, 1, 0, 2, centre_of(s.upper))));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  opt.rigid_distance = 1;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  expect_valid_merge(r, merged, s);
+  double scale;
+  EXPECT_LT(rigidity_error(
+                moved, ob, [&](const Point_3& p) { return s.frac(p) > 0.9; }, scale),
+            1e-9);
+  EXPECT_NEAR(scale, 1 / 1.05, 0.01);
+  EXPECT_LT(hausdorff(merged, s.original), 0.01 * s.diag);
+}
+
+TEST(Snap, PartsThatDoNotOverlapAreLeftAlone) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh far = s.upper;
+  move(far, Transform::translation(0.6 * s.diag, 0, 0));
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, far, SnapOptions(), oa, ob, &merged);
+  EXPECT_EQ(r.status, SnapStatus::not_enough_overlap);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_TRUE(oa.is_empty() && ob.is_empty() && merged.is_empty());
+  // Touching ends without overlap: the parts of a split with no shared band.
+  const Split t = split("cow.off", 0, 0.5, 0.0);
+  EXPECT_EQ(snap(t.lower, t.upper, SnapOptions(), oa, ob, &merged).status, SnapStatus::not_enough_overlap);
+}
+
+TEST(Snap, APartWithoutBoundaryIsReported) {
+  SurfaceMesh closed;
+  read_mesh(sample("cow.off"), closed);
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh oa, ob;
+  const SnapResult r = snap(s.lower, closed, SnapOptions(), oa, ob);
+  EXPECT_EQ(r.status, SnapStatus::no_boundary_loop);
+  EXPECT_NE(r.message.find("part B has no boundary loop"), std::string::npos) << r.message;
+  SnapOptions bad;
+  bad.elasticity = 0.5;
+  expect_error([&] { snap(s.lower, s.upper, bad, oa, ob); }, ErrorCategory::invalid_argument, {"elasticity"});
+  bad = SnapOptions();
+  bad.loop_a = 3, bad.loop_b = 0;
+  EXPECT_EQ(snap(s.lower, s.upper, bad, oa, ob).status, SnapStatus::no_boundary_loop);
+  SurfaceMesh quads = to_mesh(cube_soup(true));
+  expect_error([&] { snap(s.lower, quads, SnapOptions(), oa, ob); }, ErrorCategory::invalid_mesh, {"part B"});
+}
+
+// A torus (genus 1) cut by a plane: each half has two loops, and both pairs snap together in
+// the same iterations (Fig. 12), though one half is bent so that no rigid motion fits both.
+SurfaceMesh torus(double R, double r, int nu, int nv) {
+  Soup s;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      s.points.push_back({(R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::size_t>(((i + nu) % nu) * nv + (j + nv) % nv); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      s.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return to_mesh(s);
+}
+
+TEST(Snap, TwoLoopPairsSnapAtOnce) {
+  const Split s = split(torus(1.0, 0.3, 160, 40), 0, 0.5, 0.06);
+  ASSERT_EQ(boundary_loops(s.lower).size(), 2u);
+  ASSERT_EQ(boundary_loops(s.upper).size(), 2u);
+  // Bend the right half: each point turns about the z axis by an angle growing with y, so the
+  // two ends move differently.
+  SurfaceMesh bent = s.upper;
+  for (auto v : bent.vertices()) {
+    const Point_3 p = bent.point(v);
+    const double a = 0.06 * p.y();
+    bent.point(v) =
+        Point_3(p.x() * std::cos(a) - p.y() * std::sin(a) + 0.04, p.x() * std::sin(a) + p.y() * std::cos(a), p.z());
+  }
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, bent, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  ASSERT_EQ(r.pairs.size(), 2u);
+  // Matches are vertex to vertex, so what is left is a fraction of an edge (0.05 here).
+  EXPECT_LT(r.mean_after, 0.5 * r.mean_before);
+  EXPECT_LT(r.mean_after, 0.005);
+  EXPECT_EQ(r.seam_loops, 2u);
+  EXPECT_EQ(r.open_loops, 0u);
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
+  EXPECT_EQ(r.new_self_intersections, 0u);
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(merged));
+  // Still a torus: Euler characteristic 0.
+  EXPECT_EQ(static_cast<long>(merged.number_of_vertices()) - static_cast<long>(merged.number_of_edges()) +
+                static_cast<long>(merged.number_of_faces()),
+            0);
+  // The bend stays (far from the seams the parts move rigidly), so the reference is the
+  // snapped parts: the merged surface lies on them.
+  SurfaceMesh both = oa;
+  CGAL::copy_face_graph(ob, both);
+  EXPECT_LT((CGAL::Polygon_mesh_processing::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
+                merged, both,
+                CGAL::parameters::number_of_points_per_area_unit(20000 / CGAL::Polygon_mesh_processing::area(merged)))),
+            0.005 * s.diag);
+}
+
+// A loop pair named by the caller: only that one snaps.
+TEST(Snap, AGivenLoopPairIsTheOnlyOne) {
+  const Split s = split(torus(1.0, 0.3, 160, 40), 0, 0.5, 0.06);
+  SnapOptions opt;
+  opt.loop_a = 0, opt.loop_b = 0;
+  opt.merge = false;
+  const auto la = boundary_loops(s.lower), lb = boundary_loops(s.upper);
+  // Loop 0 of each part: the one with the smallest vertex; make sure they face each other.
+  const auto ca = s.lower.point(SurfaceMesh::Vertex_index(static_cast<std::uint32_t>(la[0][0])));
+  double best = 1e30;
+  int partner = 0;
+  for (int j = 0; j < 2; ++j) {
+    const auto cb = s.upper.point(SurfaceMesh::Vertex_index(static_cast<std::uint32_t>(lb[j][0])));
+    if (CGAL::squared_distance(ca, cb) < best) best = CGAL::squared_distance(ca, cb), partner = j;
+  }
+  opt.loop_b = partner;
+  SurfaceMesh oa, ob;
+  const SnapResult r = snap(s.lower, s.upper, opt, oa, ob);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  ASSERT_EQ(r.pairs.size(), 1u);
+  EXPECT_EQ(r.pairs[0].loop_a, 0);
+  EXPECT_EQ(r.pairs[0].loop_b, partner);
+}
+
+TEST(Snap, SameInputSameOutput) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)));
+  SurfaceMesh oa1, ob1, m1, oa2, ob2, m2;
+  snap(s.lower, moved, SnapOptions(), oa1, ob1, &m1);
+  snap(s.lower, moved, SnapOptions(), oa2, ob2, &m2);
+  ASSERT_EQ(m1.number_of_vertices(), m2.number_of_vertices());
+  auto it = m2.vertices().begin();
+  for (auto v : m1.vertices()) ASSERT_EQ(m1.point(v), m2.point(*it++));
+}
+
+}  // namespace
+}  // namespace graft::test
