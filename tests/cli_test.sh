@@ -169,6 +169,19 @@ fails_cleanly compose_bad_volume "x0,y0,z0,x1,y1,z1" compose "$data/cow.off" "$d
   --keep-b "box:0,-1,-1,1,1,1" --volume 1,2,3 -o "$tmp/x.ply"
 fails_cleanly compose_too_fine "MiB" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
   --keep-b "box:0,-1,-1,1,1,1" --resolution 20000 -o "$tmp/x.ply"
+# --- snap: the two parts of the cut leg meet edge to edge, without overlap: a status ---
+if [ -s "$tmp/leg_1.ply" ] && run snap_touching 3 snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" -o "$tmp/snapped.off" \
+     --json "$tmp/snap.json"; then
+  has snap_touching out "status: not_enough_overlap"
+  if [ ! -e "$tmp/snapped.off" ]; then ok; else ko "snap: wrote a mesh without snapping"; fi
+  if grep -q '"status": "not_enough_overlap"' "$tmp/snap.json" && grep -q '"ms_total"' "$tmp/snap.json"; then ok; else
+    ko "snap: JSON fields missing"; fi
+fi
+if run snap_closed 3 snap "$tmp/leg_1.ply" "$data/cow.off" -o "$tmp/snapped.off"; then
+  has snap_closed out "part B has no boundary loop"
+fi
+fails_cleanly snap_bad_weights "three numbers" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --weights 1,2 -o "$tmp/x.off"
+fails_cleanly snap_bad_k "elasticity" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --elasticity 20 -o "$tmp/x.off"
 if run help 0 --help; then has help out "info"; fi
 
 echo "cli: $passed passed, $failed failed"

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Soft-ICP snapping and merging (SnapPaste §3-6) on real and generated meshes.
 #include "test_support.h"
+#include "support/snap_scenes.h"
 
 #include <graft/core/mesh_report.h>
 #include <graft/core/transform.h>
@@ -15,7 +16,6 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/boost/graph/helpers.h>
-#include <CGAL/boost/graph/IO/OFF.h>
 
 #include <cmath>
 #include <random>
@@ -23,36 +23,8 @@
 namespace graft::test {
 namespace {
 
-// The faces of `m` whose centroid satisfies keep(c), as a new mesh (largest piece only).
-template <class Keep>
-SurfaceMesh faces_where(const SurfaceMesh& m, Keep keep) {
-  std::vector<Point_3> pts;
-  std::vector<std::array<std::size_t, 3>> tris;
-  std::vector<std::size_t> number(m.number_of_vertices(), SIZE_MAX);
-  for (auto f : m.faces()) {
-    std::array<SurfaceMesh::Vertex_index, 3> v;
-    int k = 0;
-    for (auto x : CGAL::vertices_around_face(m.halfedge(f), m)) v[k++] = x;
-    const Point_3 c = CGAL::centroid(m.point(v[0]), m.point(v[1]), m.point(v[2]));
-    if (!keep(c)) continue;
-    std::array<std::size_t, 3> t;
-    for (int i = 0; i < 3; ++i) {
-      if (number[v[i].idx()] == SIZE_MAX) number[v[i].idx()] = pts.size(), pts.push_back(m.point(v[i]));
-      t[i] = number[v[i].idx()];
-    }
-    tris.push_back(t);
-  }
-  SurfaceMesh out;
-  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, tris, out);
-  return out;
-}
-
-void move(SurfaceMesh& m, const Transform& t) {
-  for (auto v : m.vertices()) {
-    const auto p = t.apply({m.point(v).x(), m.point(v).y(), m.point(v).z()});
-    m.point(v) = Point_3(p[0], p[1], p[2]);
-  }
-}
+using scenes::faces_where;
+using scenes::move;
 
 double diagonal(const SurfaceMesh& m) {
   const auto b = CGAL::Polygon_mesh_processing::bbox(m);
@@ -368,6 +340,26 @@ TEST(Snap, SameInputSameOutput) {
   ASSERT_EQ(m1.number_of_vertices(), m2.number_of_vertices());
   auto it = m2.vertices().begin();
   for (auto v : m1.vertices()) ASSERT_EQ(m1.point(v), m2.point(*it++));
+}
+
+// The puppet of Table 1 at the sample meshes' own size: a camel's head and neck dragged into a
+// hand's open wrist; the two ends differ in shape, so the snap has to bend both.
+TEST(Snap, PuppetHandAndCamel) {
+  const scenes::Puppet p = scenes::puppet(GRAFT_SAMPLE_DATA_DIR, 0, 0);
+  ASSERT_EQ(boundary_loops(p.hand).size(), 1u);
+  ASSERT_EQ(boundary_loops(p.head).size(), 1u);
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(p.hand, p.head, SnapOptions(), oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_LT(r.mean_after, 0.25 * r.mean_before);
+  EXPECT_EQ(r.seam_loops, 1u);
+  EXPECT_EQ(r.open_loops, 0u);
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  // Known limit, not asserted: on this pair the merge still leaves intersecting faces near
+  // the seam (the neck's end is ragged and the overlap deep); new_self_intersections reports
+  // them (323 today).
 }
 
 }  // namespace
