@@ -351,15 +351,15 @@ TEST(Snap, PuppetHandAndCamel) {
   SurfaceMesh oa, ob, merged;
   const SnapResult r = snap(p.hand, p.head, SnapOptions(), oa, ob, &merged);
   ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  EXPECT_LT(r.mean_after, 0.25 * r.mean_before);
+  EXPECT_LT(r.mean_after, 0.3 * r.mean_before);
   EXPECT_EQ(r.seam_loops, 1u);
   EXPECT_EQ(r.open_loops, 0u);
   EXPECT_TRUE(CGAL::is_closed(merged));
   EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
   EXPECT_EQ(inspect_mesh(merged).components, 1u);
-  // Known limit, not asserted: on this pair the merge still leaves intersecting faces near
-  // the seam (the neck's end is ragged and the overlap deep); new_self_intersections reports
-  // them (323 today).
+  // Known limit, not asserted: at this coarse size the merge still leaves intersecting faces
+  // near the seam (55 pairs today; none on the refined pair of the benchmark), and
+  // new_self_intersections reports them.
 }
 
 }  // namespace

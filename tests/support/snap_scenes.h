@@ -88,7 +88,7 @@ inline OpenEnd open_end(const SurfaceMesh& m) {
 }
 
 // The puppet: hand.off without its wrist, and camel.off's head and neck, scaled to the wrist,
-// turned to face it and pushed into it by half the wrist's radius (the loose overlap a user's
+// turned to face it and pushed into it by 0.3 of the wrist's radius (the loose overlap a user's
 // drag gives), after `hand_loops` and `camel_loops` Loop subdivisions.
 struct Puppet {
   SurfaceMesh hand, head;
@@ -97,11 +97,11 @@ inline Puppet puppet(const std::string& dir, int hand_loops, int camel_loops) {
   Puppet p;
   const SurfaceMesh hand = refined(dir, "hand.off", hand_loops), camel = refined(dir, "camel.off", camel_loops);
   p.hand = faces_where(hand, [](const Point_3& c) { return c.z() > -0.2; });
-  p.head = faces_where(camel, [](const Point_3& c) { return c.z() > 0.3; });
+  p.head = faces_where(camel, [](const Point_3& c) { return c.y() > 0.1 && c.z() > 0.2; });  // across the neck
   const OpenEnd h = open_end(p.hand), c = open_end(p.head);
   const double s = h.radius / c.radius;
   const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(c.out, -h.out).toRotationMatrix();
-  const Eigen::Vector3d target = h.centre - 0.5 * h.radius * h.out;  // the neck's end, inside the wrist
+  const Eigen::Vector3d target = h.centre - 0.3 * h.radius * h.out;  // the neck's end, inside the wrist
   const Eigen::Vector3d t = target - s * R * c.centre;
   Transform::Matrix mat;
   for (int r = 0; r < 3; ++r) {

@@ -271,9 +271,11 @@ struct Zone {
 };
 
 // The part's vertices nearest to the other part's loop `other` (at most 512 of its vertices),
-// among the vertices reached by `g` with label `pair`; the median distance.
+// among the vertices reached by `g` with label `pair`, for the loop vertices within max_gap of
+// them; the median distance of all.
 inline std::vector<std::uint32_t> closest_to_loop(const Part& p, const Growth& g, int pair, const Part& q,
-                                                  const std::vector<std::uint32_t>& other, double& median_gap) {
+                                                  const std::vector<std::uint32_t>& other, double max_gap,
+                                                  double& median_gap) {
   std::vector<std::uint32_t> ids;
   std::vector<KdTree::Point> pts;
   for (auto v : g.order)
@@ -288,8 +290,10 @@ inline std::vector<std::uint32_t> closest_to_loop(const Part& p, const Growth& g
     double d2;
     const auto k = tree.nearest(q.pos[other[i]], inf, d2);
     if (k == KdTree::none) continue;
-    out.push_back(ids[k]);
     gaps.push_back(std::sqrt(d2));
+    // A stretch of the other loop that sticks out of this part (shapes that differ) lies over
+    // none of it: its nearest points say nothing about the overlap.
+    if (std::sqrt(d2) <= max_gap) out.push_back(ids[k]);
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());

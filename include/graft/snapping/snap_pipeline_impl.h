@@ -65,7 +65,8 @@ inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, con
   grow(x, sources, opt.search_distance * radius + 2 * x.mean_edge, g);
   for (std::size_t k = 0; k < lx.size(); ++k) {
     double gap;
-    pr.closest.push_back(closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]], gap));
+    pr.closest.push_back(
+        closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]], opt.max_gap * y.loop_radius[ly[k]], gap));
     double R = 0;
     for (auto v : pr.closest.back()) R = std::max(R, g.dist[v]);
     pr.R_plain.push_back(R);
@@ -414,6 +415,124 @@ inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, c
   return value;
 }
 
+// Re-meshes the triangles flagged in `in` (isotropic remeshing, CGAL) without touching the
+// rest, and writes the whole mesh to `out`. The band is copied into a mesh of its own (so that
+// the cost follows the band, not the mesh) and re-meshed to edge length h with its border
+// constrained: border vertices stay, border edges are not collapsed but may be split at their
+// midpoints; a triangle outside the band that held a split edge is then split into a fan at
+// the new points, so that the band fits back without cracks.
+inline void remesh_band(const std::vector<V3>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
+                        const std::vector<std::uint32_t>& off, const std::vector<std::uint32_t>& around,
+                        const std::vector<char>& in, double h, int iterations, SurfaceMesh& out) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  SurfaceMesh sub;
+  auto orig = sub.add_property_map<SurfaceMesh::Vertex_index, std::uint32_t>("v:graft_orig", none).first;
+  std::vector<SurfaceMesh::Vertex_index> to_sub(points.size(), SurfaceMesh::null_vertex());
+  for (std::size_t f = 0; f < tris.size(); ++f) {
+    if (!in[f]) continue;
+    std::array<SurfaceMesh::Vertex_index, 3> t;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = tris[f][k];
+      if (to_sub[v] == SurfaceMesh::null_vertex()) {
+        to_sub[v] = sub.add_vertex(Point_3(points[v][0], points[v][1], points[v][2]));
+        orig[to_sub[v]] = v;
+      }
+      t[k] = to_sub[v];
+    }
+    if (sub.add_face(t[0], t[1], t[2]) == SurfaceMesh::null_face()) {  // not a clean band: leave it
+      soup_to_mesh(points, tris, out);
+      return;
+    }
+  }
+  PMP::isotropic_remeshing(
+      sub.faces(), h, sub,
+      CGAL::parameters::number_of_iterations(static_cast<unsigned>(iterations)).collapse_constraints(false));
+  sub.collect_garbage();
+  // Points: the input's, then the band's new ones.
+  std::vector<V3> pts(points);
+  std::vector<std::uint32_t> sub_number(sub.num_vertices(), none);
+  for (auto v : sub.vertices()) {
+    if (orig[v] != none) {
+      sub_number[v.idx()] = orig[v];
+    } else {
+      sub_number[v.idx()] = static_cast<std::uint32_t>(pts.size());
+      pts.push_back({sub.point(v).x(), sub.point(v).y(), sub.point(v).z()});
+    }
+  }
+  // Border runs a -> new points -> b (in the outside triangle's orientation): that triangle
+  // (a, b, x) becomes a fan (a, m1, x), (m1, m2, x), ..., (mk, b, x).
+  std::vector<std::array<std::vector<std::uint32_t>, 3>> fans(tris.size());  // per outside triangle and edge: its run
+  std::vector<char> seen(sub.num_halfedges(), 0);
+  for (auto hd : sub.halfedges()) {
+    if (!sub.is_border(hd) || seen[hd.idx()] || orig[sub.source(hd)] == none) continue;
+    // Walk the loop from an original vertex.
+    std::vector<std::uint32_t> run{orig[sub.source(hd)]};
+    for (auto x = hd;; x = sub.next(x)) {
+      seen[x.idx()] = 1;
+      const auto t = sub.target(x);
+      if (orig[t] == none) {
+        run.push_back(sub_number[t.idx()]);
+        continue;
+      }
+      run.push_back(orig[t]);
+      if (run.size() > 2) {
+        const std::uint32_t a = run.front(), b = run.back();
+        for (std::uint32_t j = off[a]; j < off[a + 1]; ++j) {
+          const std::uint32_t f = around[j];
+          if (in[f]) continue;
+          const auto& tri = tris[f];
+          for (int k = 0; k < 3; ++k)
+            if (tri[k] == a && tri[(k + 1) % 3] == b) fans[f][k] = run;
+        }
+      }
+      run.assign(1, orig[t]);
+      if (sub.next(x) == hd || seen[sub.next(x).idx()]) break;
+    }
+  }
+  std::vector<std::array<std::uint32_t, 3>> res;
+  res.reserve(tris.size());
+  for (std::size_t f = 0; f < tris.size(); ++f) {
+    if (in[f]) continue;
+    const auto& tri = tris[f];
+    const int split = !fans[f][0].empty() + !fans[f][1].empty() + !fans[f][2].empty();
+    if (split == 0) {
+      res.push_back(tri);
+    } else if (split == 1) {  // a fan from the corner opposite the split edge
+      int k = 0;
+      while (fans[f][k].empty()) ++k;
+      const auto& run = fans[f][k];
+      const std::uint32_t x = tri[(k + 2) % 3];
+      for (std::size_t i = 0; i + 1 < run.size(); ++i) res.push_back({run[i], run[i + 1], x});
+    } else {  // several split edges: a fan around a new point at the centroid
+      const std::uint32_t c = static_cast<std::uint32_t>(pts.size());
+      V3 g{0, 0, 0};
+      for (auto v : tri)
+        for (int d = 0; d < 3; ++d) g[d] += pts[v][d] / 3;
+      pts.push_back(g);
+      for (int k = 0; k < 3; ++k) {
+        std::vector<std::uint32_t> run = fans[f][k];
+        if (run.empty()) run = {tri[k], tri[(k + 1) % 3]};
+        for (std::size_t i = 0; i + 1 < run.size(); ++i) res.push_back({run[i], run[i + 1], c});
+      }
+    }
+  }
+  for (auto f : sub.faces()) {
+    std::array<std::uint32_t, 3> t;
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(sub.halfedge(f), sub)) t[k++] = sub_number[v.idx()];
+    res.push_back(t);
+  }
+  // Drop the points the band no longer uses, keeping the order of the rest.
+  std::vector<std::uint32_t> number(pts.size(), none);
+  std::vector<V3> used;
+  for (auto& t : res)
+    for (auto& v : t) {
+      if (number[v] == none) number[v] = static_cast<std::uint32_t>(used.size()), used.push_back(pts[v]);
+      v = number[v];
+    }
+  soup_to_mesh(used, res, out);
+}
+
 // Merge (§6): A keeps the side of its overlap away from its loop, B the side away from its own,
 // split in the middle by A's normalised distance to its loop (carried over to B by closest
 // points), with a gap of about one edge that the zipper bridges; then the band around the seam
@@ -447,24 +566,31 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   so.smooth_distance = 2 * h;
   StitchedMesh s = stitch(ca, cb, so);
   r.seam_loops = s.paired_loops;
-  soup_to_mesh(s.points, s.triangles, out);
-  const bool same_faces = out.number_of_faces() == s.triangles.size();
-  // The band: seam faces and `remesh_rings` rings of faces around them.
-  if (opt.remesh_rings > 0 && same_faces) {
-    std::vector<char> in(out.number_of_faces(), 0);
-    std::vector<SurfaceMesh::Face_index> band;
-    for (auto f : out.faces())
-      if (s.origin[f.idx()] == FaceOrigin::seam) in[f.idx()] = 1, band.push_back(f);
+  // The band: seam triangles and `remesh_rings` rings of triangles around them.
+  if (opt.remesh_rings > 0) {
+    const std::size_t nt = s.triangles.size();
+    std::vector<std::uint32_t> off(s.points.size() + 1, 0), around;
+    for (const auto& t : s.triangles)
+      for (auto v : t) ++off[v + 1];
+    for (std::size_t v = 0; v < s.points.size(); ++v) off[v + 1] += off[v];
+    around.resize(off.back());
+    std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+    for (std::uint32_t t = 0; t < nt; ++t)
+      for (auto v : s.triangles[t]) around[fill[v]++] = t;
+    std::vector<char> in(nt, 0);
+    std::vector<std::uint32_t> band;
+    for (std::uint32_t t = 0; t < nt; ++t)
+      if (s.origin[t] == FaceOrigin::seam) in[t] = 1, band.push_back(t);
     for (int ring = 0; ring < opt.remesh_rings; ++ring) {
       const std::size_t n = band.size();
       for (std::size_t i = 0; i < n; ++i)
-        for (auto v : CGAL::vertices_around_face(out.halfedge(band[i]), out))
-          for (auto g : CGAL::faces_around_target(out.halfedge(v), out))
-            if (g != SurfaceMesh::null_face() && !in[g.idx()]) in[g.idx()] = 1, band.push_back(g);
+        for (auto v : s.triangles[band[i]])
+          for (std::uint32_t j = off[v]; j < off[v + 1]; ++j)
+            if (!in[around[j]]) in[around[j]] = 1, band.push_back(around[j]);
     }
-    if (!band.empty())
-      PMP::isotropic_remeshing(band, h, out, CGAL::parameters::number_of_iterations(opt.remesh_iterations));
-    out.collect_garbage();
+    remesh_band(s.points, s.triangles, off, around, in, h, opt.remesh_iterations, out);
+  } else {
+    soup_to_mesh(s.points, s.triangles, out);
   }
   r.open_loops = border_loop_count(out);
   // Self-intersections among the faces around the seam (the rest are the parts' own faces).
