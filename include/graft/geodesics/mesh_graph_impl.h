@@ -77,14 +77,27 @@ MeshGraph mesh_graph(const internal::Mesh_arrays& mesh) {
     if (l > 0)
       for (auto& c : nv) c /= l;
   }
-  std::sort(arcs.begin(), arcs.end());  // by (from, to, length): the shortest arc of a pair first
+  // Arcs bucketed by their tail, each bucket sorted by (head, length): the shortest arc of a
+  // pair first (a counting sort, then small sorts: no O(E log E) sort of all arcs).
+  std::vector<std::uint32_t> start(n + 1, 0);
+  for (const auto& arc : arcs) ++start[std::get<0>(arc) + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<std::pair<std::uint32_t, double>> bucket(arcs.size());
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (const auto& [a, b, l] : arcs) bucket[fill[a]++] = {b, l};
+  }
   g.offsets.assign(n + 1, 0);
-  for (std::size_t i = 0; i < arcs.size(); ++i) {
-    const auto [a, b, l] = arcs[i];
-    if (i > 0 && std::get<0>(arcs[i - 1]) == a && std::get<1>(arcs[i - 1]) == b) continue;
-    g.targets.push_back(b);
-    g.lengths.push_back(l);
-    ++g.offsets[a + 1];
+  g.targets.reserve(arcs.size() / 2 + n);
+  g.lengths.reserve(arcs.size() / 2 + n);
+  for (std::size_t a = 0; a < n; ++a) {
+    std::sort(bucket.begin() + start[a], bucket.begin() + start[a + 1]);
+    for (std::uint32_t i = start[a]; i < start[a + 1]; ++i) {
+      if (i > start[a] && bucket[i - 1].first == bucket[i].first) continue;
+      g.targets.push_back(bucket[i].first);
+      g.lengths.push_back(bucket[i].second);
+      ++g.offsets[a + 1];
+    }
   }
   for (std::size_t i = 0; i < n; ++i) g.offsets[i + 1] += g.offsets[i];
   return g;

@@ -320,14 +320,19 @@ inline void soft_icp_step(Part& p, Zone& z, const Matches& m, double l, double k
 }
 
 // Keeps the part of `p` where f > 0, cutting edges where f crosses 0 (linear interpolation).
-inline ClippedPart clip_positive(const Part& p, const std::vector<double>& f) {
+// Only the triangles flagged in `near` are looked at; `src` receives, per point of the result,
+// the part's vertex it is (none for a point on the cut).
+inline ClippedPart clip_positive(const Part& p, const std::vector<double>& f, const std::vector<char>& near,
+                                 std::vector<std::uint32_t>& src) {
   ClippedPart out;
+  src.clear();
   std::vector<std::uint32_t> number(p.size(), none);
   auto vid = [&](std::uint32_t v) {
     if (number[v] == none) {
       number[v] = static_cast<std::uint32_t>(out.points.size());
       out.points.push_back(p.pos[v]);
       out.on_cut.push_back(0);
+      src.push_back(v);
     }
     return number[v];
   };
@@ -344,10 +349,12 @@ inline ClippedPart clip_positive(const Part& p, const std::vector<double>& f) {
     const std::uint32_t id = static_cast<std::uint32_t>(out.points.size());
     out.points.push_back(x);
     out.on_cut.push_back(1);
+    src.push_back(none);
     cut.emplace(key, id);
     return id;
   };
   for (std::size_t ti = 0; ti < p.tris.size(); ++ti) {
+    if (!near[ti]) continue;
     const auto& t = p.tris[ti];
     const bool in[3] = {f[t[0]] > 0, f[t[1]] > 0, f[t[2]] > 0};
     const int count = in[0] + in[1] + in[2];
@@ -461,7 +468,8 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
   }
   // Border runs a -> new points -> b (in the outside triangle's orientation): that triangle
   // (a, b, x) becomes a fan (a, m1, x), (m1, m2, x), ..., (mk, b, x).
-  std::vector<std::array<std::vector<std::uint32_t>, 3>> fans(tris.size());  // per outside triangle and edge: its run
+  std::unordered_map<std::uint32_t, std::array<std::vector<std::uint32_t>, 3>>
+      fans;  // outside triangle -> run per edge
   std::vector<char> seen(sub.num_halfedges(), 0);
   for (auto hd : sub.halfedges()) {
     if (!sub.is_border(hd) || seen[hd.idx()] || orig[sub.source(hd)] == none) continue;
@@ -494,13 +502,17 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
   for (std::size_t f = 0; f < tris.size(); ++f) {
     if (in[f]) continue;
     const auto& tri = tris[f];
-    const int split = !fans[f][0].empty() + !fans[f][1].empty() + !fans[f][2].empty();
-    if (split == 0) {
+    const auto it = fans.find(static_cast<std::uint32_t>(f));
+    if (it == fans.end()) {
       res.push_back(tri);
-    } else if (split == 1) {  // a fan from the corner opposite the split edge
+      continue;
+    }
+    const auto& runs = it->second;
+    const int split = !runs[0].empty() + !runs[1].empty() + !runs[2].empty();
+    if (split == 1) {  // a fan from the corner opposite the split edge
       int k = 0;
-      while (fans[f][k].empty()) ++k;
-      const auto& run = fans[f][k];
+      while (runs[k].empty()) ++k;
+      const auto& run = runs[k];
       const std::uint32_t x = tri[(k + 2) % 3];
       for (std::size_t i = 0; i + 1 < run.size(); ++i) res.push_back({run[i], run[i + 1], x});
     } else {  // several split edges: a fan around a new point at the centroid
@@ -510,7 +522,7 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
         for (int d = 0; d < 3; ++d) g[d] += pts[v][d] / 3;
       pts.push_back(g);
       for (int k = 0; k < 3; ++k) {
-        std::vector<std::uint32_t> run = fans[f][k];
+        std::vector<std::uint32_t> run = runs[k];
         if (run.empty()) run = {tri[k], tri[(k + 1) % 3]};
         for (std::size_t i = 0; i + 1 < run.size(); ++i) res.push_back({run[i], run[i + 1], c});
       }
@@ -558,7 +570,23 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
     }
   });
   for (std::size_t q = 0; q < zb.region.size(); ++q) fb[zb.vertex[zb.region[q]]] = (0.5 - delta) - phi_b[q];
-  const ClippedPart ca = clip_positive(a, fa), cb = clip_positive(b, fb);
+  // Only the triangles near the overlap go through clipping and zipping (the rest of each part
+  // is copied as it is), so that their cost follows the overlap.
+  auto near_of = [&](const Part& p, const Zone& z) {
+    std::vector<char> near(p.tris.size(), 0);
+    for (std::size_t t = 0; t < p.tris.size(); ++t) {
+      bool in = true;
+      for (auto v : p.tris[t]) {
+        const std::uint32_t i = z.local[v];
+        in = in && i != none && z.d[i] <= z.reach[z.pair[i]] + 8 * h;
+      }
+      near[t] = in;
+    }
+    return near;
+  };
+  const std::vector<char> near_a = near_of(a, za), near_b = near_of(b, zb);
+  std::vector<std::uint32_t> src_a, src_b;
+  const ClippedPart ca = clip_positive(a, fa, near_a, src_a), cb = clip_positive(b, fb, near_b, src_b);
   StitchOptions so;
   so.pair_distance = std::max(6 * h, 4 * r.mean_after);
   so.fill_perimeter = 0;
@@ -566,6 +594,30 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   so.smooth_distance = 2 * h;
   StitchedMesh s = stitch(ca, cb, so);
   r.seam_loops = s.paired_loops;
+  // The whole mesh: the zipped overlap, then the far triangles of A and of B, sharing the
+  // points where they meet.
+  std::vector<char> seam(s.triangles.size(), 0);
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) seam[t] = s.origin[t] == FaceOrigin::seam;
+  for (const auto* side : {&a, &b}) {
+    const bool is_a = side == &a;
+    const auto& src = is_a ? src_a : src_b;
+    const auto& near = is_a ? near_a : near_b;
+    const std::uint32_t base = is_a ? 0u : static_cast<std::uint32_t>(ca.points.size());
+    std::vector<std::uint32_t> index(side->size(), none);
+    for (std::uint32_t i = 0; i < src.size(); ++i)
+      if (src[i] != none) index[src[i]] = base + i;
+    for (std::size_t t = 0; t < side->tris.size(); ++t) {
+      if (near[t]) continue;
+      std::array<std::uint32_t, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = side->tris[t][k];
+        if (index[v] == none) index[v] = static_cast<std::uint32_t>(s.points.size()), s.points.push_back(side->pos[v]);
+        tri[k] = index[v];
+      }
+      s.triangles.push_back(tri);
+      seam.push_back(0);
+    }
+  }
   // The band: seam triangles and `remesh_rings` rings of triangles around them.
   if (opt.remesh_rings > 0) {
     const std::size_t nt = s.triangles.size();
@@ -580,7 +632,7 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
     std::vector<char> in(nt, 0);
     std::vector<std::uint32_t> band;
     for (std::uint32_t t = 0; t < nt; ++t)
-      if (s.origin[t] == FaceOrigin::seam) in[t] = 1, band.push_back(t);
+      if (seam[t]) in[t] = 1, band.push_back(t);
     for (int ring = 0; ring < opt.remesh_rings; ++ring) {
       const std::size_t n = band.size();
       for (std::size_t i = 0; i < n; ++i)

@@ -8,10 +8,106 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
 #include <array>
+#include <limits>
 #include <cstdint>
 #include <vector>
 
 namespace graft::internal {
+
+// Builds `out` from a soup that is an oriented manifold with every point used (vertex i is
+// point i, face j is triangle j), setting the halfedges directly: twins from each vertex's
+// outgoing edges, border halfedges chained around each hole. Returns false, leaving `out`
+// to be cleared, for anything else (an edge used twice the same way, a vertex whose faces
+// form two fans, an unused point, a degenerate triangle). O(n) with small sorts.
+inline bool build_oriented_manifold(const std::vector<Point_3>& points,
+                                    const std::vector<std::array<std::uint32_t, 3>>& tris, SurfaceMesh& out) {
+  using Index = SurfaceMesh::size_type;
+  using H = SurfaceMesh::Halfedge_index;
+  const std::size_t n = points.size(), nt = tris.size();
+  constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  // Directed edges 3t + k: tris[t][k] -> tris[t][k+1], bucketed by tail.
+  std::vector<std::uint32_t> start(n + 1, 0);
+  for (const auto& t : tris) {
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || t[0] >= n || t[1] >= n || t[2] >= n) return false;
+    for (auto v : t) ++start[v + 1];
+  }
+  for (std::size_t v = 0; v < n; ++v) {
+    if (start[v + 1] == 0) return false;  // an unused point
+    start[v + 1] += start[v];
+  }
+  std::vector<std::uint32_t> outgoing(3 * nt);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::uint32_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) outgoing[fill[tris[t][k]]++] = 3 * t + k;
+  }
+  auto head = [&](std::uint32_t e) { return tris[e / 3][(e % 3 + 1) % 3]; };
+  auto tail = [&](std::uint32_t e) { return tris[e / 3][e % 3]; };
+  std::vector<std::uint32_t> twin(3 * nt, none);
+  for (std::uint32_t e = 0; e < 3 * nt; ++e) {
+    const std::uint32_t u = tail(e), v = head(e);
+    std::uint32_t same = 0;
+    for (std::uint32_t i = start[u]; i < start[u + 1]; ++i) same += head(outgoing[i]) == v;
+    if (same != 1) return false;  // u -> v used twice
+    for (std::uint32_t i = start[v]; i < start[v + 1]; ++i)
+      if (head(outgoing[i]) == u) twin[e] = outgoing[i];
+  }
+  // Halfedge 2i + 0 / 2i + 1 of edge i; a directed edge and its twin share an edge.
+  std::vector<H> half(3 * nt);
+  std::uint32_t edges = 0;
+  for (std::uint32_t e = 0; e < 3 * nt; ++e) {
+    if (half[e] != H()) continue;
+    half[e] = H(static_cast<Index>(2 * edges));
+    if (twin[e] != none) half[twin[e]] = H(static_cast<Index>(2 * edges + 1));
+    ++edges;
+  }
+  out.clear();
+  out.resize(static_cast<Index>(n), static_cast<Index>(edges), static_cast<Index>(nt));  // no per-element push_back
+  for (std::size_t v = 0; v < n; ++v) out.point(SurfaceMesh::Vertex_index(static_cast<Index>(v))) = points[v];
+  std::vector<H> border_from(n, H());  // the border halfedge leaving each vertex
+  for (std::uint32_t e = 0; e < 3 * nt; ++e) {
+    const H h = half[e];
+    out.set_target(h, SurfaceMesh::Vertex_index(static_cast<Index>(head(e))));
+    if (twin[e] == none) {  // a border edge: the opposite halfedge has no face and leaves head(e)
+      const H b = out.opposite(h);
+      out.set_target(b, SurfaceMesh::Vertex_index(static_cast<Index>(tail(e))));
+      out.set_face(b, SurfaceMesh::null_face());
+      if (border_from[head(e)] != H()) return false;  // two holes meet at one vertex
+      border_from[head(e)] = b;
+    }
+  }
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    const SurfaceMesh::Face_index f(static_cast<Index>(t));
+    for (int k = 0; k < 3; ++k) {
+      const H h = half[3 * t + k];
+      out.set_face(h, f);
+      out.set_next(h, half[3 * t + (k + 1) % 3]);
+      out.set_halfedge(out.target(h), h);
+    }
+    out.set_halfedge(f, half[3 * t]);
+  }
+  // Border halfedges: u -> v is followed by the border halfedge leaving v; a border vertex's
+  // halfedge is its incoming border halfedge (Surface_mesh's convention).
+  for (std::size_t v = 0; v < n; ++v) {
+    const H b = border_from[v];
+    if (b == H()) continue;
+    const std::uint32_t w = static_cast<std::uint32_t>(out.target(b).idx());
+    if (border_from[w] == H()) return false;
+    out.set_next(b, border_from[w]);
+    out.set_halfedge(out.target(b), b);
+  }
+  // One fan per vertex: the walk around it meets every face it is in.
+  for (std::size_t v = 0; v < n; ++v) {
+    std::uint32_t faces = 0, steps = 0;
+    const SurfaceMesh::Vertex_index x(static_cast<Index>(v));
+    for (auto h : CGAL::halfedges_around_target(out.halfedge(x), out)) {
+      faces += !out.is_border(h);
+      if (++steps > start[v + 1] - start[v] + 1) return false;
+    }
+    if (faces != start[v + 1] - start[v]) return false;
+  }
+  return true;
+}
 
 // Triangles keep their order; pinched vertices are split (orient_polygon_soup) when the soup
 // is not already a valid polygon mesh.
@@ -21,43 +117,12 @@ inline void soup_to_mesh(const std::vector<std::array<double, 3>>& pts,
   std::vector<Point_3> points;
   points.reserve(pts.size());
   for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
+  out.clear();
+  if (build_oriented_manifold(points, tris, out)) return;
+  out.clear();
   std::vector<std::array<std::size_t, 3>> polys;
   polys.reserve(tris.size());
   for (const auto& t : tris) polys.push_back({t[0], t[1], t[2]});
-  out.clear();
-  // Fast path: a soup that is already an oriented manifold without unused points goes in face
-  // by face (vertex i is point i). add_face refuses a bad edge, and one walk around each vertex
-  // finds a vertex whose faces form two fans, which add_face lets through. Anything else goes
-  // the slow way: CGAL orients the soup and splits pinched vertices.
-  {
-    using Index = SurfaceMesh::size_type;
-    out.reserve(static_cast<Index>(points.size()), static_cast<Index>(3 * polys.size() / 2 + 3),
-                static_cast<Index>(polys.size()));
-    for (const auto& p : points) out.add_vertex(p);
-    std::vector<std::uint32_t> degree(points.size(), 0);
-    bool ok = true;
-    for (const auto& t : polys) {
-      const SurfaceMesh::Vertex_index a(static_cast<Index>(t[0])), b(static_cast<Index>(t[1])),
-          c(static_cast<Index>(t[2]));
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || out.add_face(a, b, c) == SurfaceMesh::null_face()) {
-        ok = false;
-        break;
-      }
-      ++degree[t[0]], ++degree[t[1]], ++degree[t[2]];
-    }
-    for (auto v : out.vertices()) {
-      if (!ok) break;
-      if (degree[v.idx()] == 0) {
-        ok = false;
-        break;
-      }
-      std::uint32_t faces = 0;
-      for (auto h : CGAL::halfedges_around_target(out.halfedge(v), out)) faces += !out.is_border(h);
-      ok = faces == degree[v.idx()];
-    }
-    if (ok) return;
-  }
-  out.clear();
   if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) PMP::orient_polygon_soup(points, polys);  // splits pinches
   PMP::polygon_soup_to_polygon_mesh(points, polys, out);
 }
