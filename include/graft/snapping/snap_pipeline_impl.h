@@ -766,8 +766,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     return r;
   }
   Zone za, zb;
-  build_zone(pa, plan.loop_a, qa, opt, za);
-  build_zone(pb, plan.loop_b, qb, opt, zb);
+  both([&] { build_zone(pa, plan.loop_a, qa, opt, za); }, [&] { build_zone(pb, plan.loop_b, qb, opt, zb); });
   for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
     SnapLoopPair lp;
     lp.loop_a = plan.loop_a[k], lp.loop_b = plan.loop_b[k];
@@ -846,11 +845,17 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   }
   r.rigid_a = to_transform(za.global);
   r.rigid_b = to_transform(zb.global);
-  to_mesh(a, pa, out_a);
-  to_mesh(b, pb, out_b);
+  // The deformed parts are written while the merge runs (it reads the parts, not the outputs).
+  t = std::chrono::steady_clock::now();
+  both(
+      [&] {
+        to_mesh(a, pa, out_a);
+        to_mesh(b, pb, out_b);
+      },
+      [&] {
+        if (opt.merge && merged) merge(pa, za, pb, zb, opt, *merged, r);
+      });
   if (opt.merge && merged) {
-    t = std::chrono::steady_clock::now();
-    merge(pa, za, pb, zb, opt, *merged, r);
     r.ms_merge = ms_since(t);
     progress.report("merge", 1);
   }

@@ -10,6 +10,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #endif
 
 namespace graft::internal {
@@ -43,6 +44,17 @@ void for_blocks_with(std::size_t n, std::size_t grain, Make&& make, F&& f) {
 #endif
   auto one = make();
   f(std::size_t(0), n, one);
+}
+
+// Runs f() and g(), at the same time when TBB is there. They must not write the same data.
+template <class F, class G>
+void both(F&& f, G&& g) {
+#if defined(CGAL_LINKED_WITH_TBB)
+  tbb::parallel_invoke(f, g);
+#else
+  f();
+  g();
+#endif
 }
 
 }  // namespace graft::internal

@@ -2,12 +2,14 @@
 // A triangle soup (points and index triples) into a Surface_mesh (internal).
 #pragma once
 
+#include <graft/core/internal/parallel.h>
 #include <graft/core/types.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
 #include <array>
+#include <atomic>
 #include <limits>
 #include <cstdint>
 #include <vector>
@@ -35,23 +37,28 @@ inline bool build_oriented_manifold(const std::vector<Point_3>& points,
     if (start[v + 1] == 0) return false;  // an unused point
     start[v + 1] += start[v];
   }
-  std::vector<std::uint32_t> outgoing(3 * nt);
+  // Per tail, its directed edges as (head, edge), next to each other in memory.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> outgoing(3 * nt);
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (std::uint32_t t = 0; t < nt; ++t)
-      for (int k = 0; k < 3; ++k) outgoing[fill[tris[t][k]]++] = 3 * t + k;
+      for (int k = 0; k < 3; ++k) outgoing[fill[tris[t][k]]++] = {tris[t][(k + 1) % 3], 3 * t + k};
   }
   auto head = [&](std::uint32_t e) { return tris[e / 3][(e % 3 + 1) % 3]; };
   auto tail = [&](std::uint32_t e) { return tris[e / 3][e % 3]; };
   std::vector<std::uint32_t> twin(3 * nt, none);
-  for (std::uint32_t e = 0; e < 3 * nt; ++e) {
-    const std::uint32_t u = tail(e), v = head(e);
-    std::uint32_t same = 0;
-    for (std::uint32_t i = start[u]; i < start[u + 1]; ++i) same += head(outgoing[i]) == v;
-    if (same != 1) return false;  // u -> v used twice
-    for (std::uint32_t i = start[v]; i < start[v + 1]; ++i)
-      if (head(outgoing[i]) == u) twin[e] = outgoing[i];
-  }
+  std::atomic<bool> twice{false};  // some u -> v used twice
+  for_blocks(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t u = begin; u < end; ++u)
+      for (std::uint32_t i = start[u]; i < start[u + 1]; ++i) {
+        const auto [v, e] = outgoing[i];
+        for (std::uint32_t j = i + 1; j < start[u + 1]; ++j)
+          if (outgoing[j].first == v) twice = true;
+        for (std::uint32_t j = start[v]; j < start[v + 1]; ++j)
+          if (outgoing[j].first == u) twin[e] = outgoing[j].second;
+      }
+  });
+  if (twice) return false;
   // Halfedge 2i + 0 / 2i + 1 of edge i; a directed edge and its twin share an edge.
   std::vector<H> half(3 * nt);
   std::uint32_t edges = 0;
@@ -97,16 +104,19 @@ inline bool build_oriented_manifold(const std::vector<Point_3>& points,
     out.set_halfedge(out.target(b), b);
   }
   // One fan per vertex: the walk around it meets every face it is in.
-  for (std::size_t v = 0; v < n; ++v) {
-    std::uint32_t faces = 0, steps = 0;
-    const SurfaceMesh::Vertex_index x(static_cast<Index>(v));
-    for (auto h : CGAL::halfedges_around_target(out.halfedge(x), out)) {
-      faces += !out.is_border(h);
-      if (++steps > start[v + 1] - start[v] + 1) return false;
+  std::atomic<bool> pinched{false};
+  for_blocks(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end && !pinched; ++v) {
+      std::uint32_t faces = 0, steps = 0;
+      const SurfaceMesh::Vertex_index x(static_cast<Index>(v));
+      for (auto h : CGAL::halfedges_around_target(out.halfedge(x), out)) {
+        faces += !out.is_border(h);
+        if (++steps > start[v + 1] - start[v] + 1) break;
+      }
+      if (faces != start[v + 1] - start[v]) pinched = true;
     }
-    if (faces != start[v + 1] - start[v]) return false;
-  }
-  return true;
+  });
+  return !pinched;
 }
 
 // Triangles keep their order; pinched vertices are split (orient_polygon_soup) when the soup
