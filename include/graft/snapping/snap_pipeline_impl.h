@@ -91,21 +91,46 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
   for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.local[z.vertex[i]] = i;
   z.pair.resize(z.vertex.size());
   for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.pair[i] = g.label[z.vertex[i]];
+  // Geodesics (unfolded Dijkstra) on the inner zone, which holds the region with a margin;
+  // beyond it, where distances only fade the motion into the rigid one, the edge distances of
+  // the growth, scaled to agree with the geodesics at the inner zone's edge. The cost of the
+  // zone beyond the region is then one plain Dijkstra.
+  const double inner_bound = 1.3 * 1.5 * Rmax + 4 * x.mean_edge;
+  std::vector<std::uint32_t> inner_of(z.vertex.size(), none), inner_zone;
+  for (std::uint32_t i = 0; i < z.vertex.size(); ++i)
+    if (g.dist[z.vertex[i]] <= inner_bound)
+      inner_of[i] = static_cast<std::uint32_t>(inner_zone.size()), inner_zone.push_back(i);
   {
     Mesh_arrays arr;
-    arr.points.reserve(z.vertex.size());
-    for (auto v : z.vertex) arr.points.push_back(x.rest[v]);
-    for (const auto& t : x.tris)
-      if (z.local[t[0]] != none && z.local[t[1]] != none && z.local[t[2]] != none)
-        arr.faces.push_back({z.local[t[0]], z.local[t[1]], z.local[t[2]]});
+    arr.points.reserve(inner_zone.size());
+    for (auto i : inner_zone) arr.points.push_back(x.rest[z.vertex[i]]);
+    for (const auto& t : x.tris) {
+      std::array<std::uint32_t, 3> q{none, none, none};
+      for (int k = 0; k < 3; ++k)
+        if (z.local[t[k]] != none) q[k] = inner_of[z.local[t[k]]];
+      if (q[0] != none && q[1] != none && q[2] != none) arr.faces.push_back({q[0], q[1], q[2]});
+    }
     z.graph = mesh_graph(arr);
   }
   BoundedDijkstra bd(z.graph, true);
   std::vector<std::pair<std::uint32_t, double>> src;
-  for (const auto& [v, l] : sources) src.push_back({z.local[v], 0.0});
+  for (const auto& [v, l] : sources) src.push_back({inner_of[z.local[v]], 0.0});
   bd.run(src, inf);
+  std::vector<double> ratios;
+  for (std::uint32_t j = 0; j < inner_zone.size(); ++j) {
+    const double plain = g.dist[z.vertex[inner_zone[j]]], geo = bd.distance(j);
+    if (plain >= 0.5 * inner_bound && std::isfinite(geo) && plain > 0) ratios.push_back(geo / plain);
+  }
+  double kappa = 1;
+  if (!ratios.empty()) {
+    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    kappa = ratios[ratios.size() / 2];
+  }
   z.d.resize(z.vertex.size());
-  for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.d[i] = bd.distance(i);
+  for (std::uint32_t i = 0; i < z.vertex.size(); ++i) {
+    const double geo = inner_of[i] != none ? bd.distance(inner_of[i]) : inf;
+    z.d[i] = std::isfinite(geo) ? geo : kappa * g.dist[z.vertex[i]];
+  }
   z.R.assign(lx.size(), 0.0);
   for (std::size_t k = 0; k < lx.size(); ++k) {
     for (auto v : pr.closest[k])
@@ -116,23 +141,31 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
   constexpr double extend = 0.5;
   for (std::size_t k = 0; k < lx.size(); ++k) z.reach.push_back(z.R[k] * (1 + extend));
   for (std::size_t k = 0; k < lx.size(); ++k) z.D.push_back(z.R[k] * (1 + opt.rigid_distance));
-  // The region, and each other zone point's foot: where its shortest path from the loop leaves
-  // the region (settled order: a point's nearer neighbours come first).
+  // The region (inside the inner zone), and each other zone point's foot: where its shortest
+  // path from the loop leaves the region (in order of distance, a point's nearer neighbours
+  // come first).
   z.region_of.assign(z.vertex.size(), none);
   for (std::uint32_t i = 0; i < z.vertex.size(); ++i)
-    if (z.d[i] <= z.reach[z.pair[i]])
+    if (inner_of[i] != none && z.d[i] <= z.reach[z.pair[i]])
       z.region_of[i] = static_cast<std::uint32_t>(z.region.size()), z.region.push_back(i);
   z.foot.assign(z.vertex.size(), none);
-  for (auto i : bd.settled()) {
-    if (z.d[i] <= z.R[z.pair[i]]) {
+  std::vector<std::uint32_t> by_distance(z.vertex.size());
+  std::iota(by_distance.begin(), by_distance.end(), 0u);
+  std::sort(by_distance.begin(), by_distance.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return z.d[a] != z.d[b] ? z.d[a] < z.d[b] : a < b; });
+  for (auto i : by_distance) {
+    if (z.region_of[i] != none && z.d[i] <= z.R[z.pair[i]]) {
       z.foot[i] = z.region_of[i];
       continue;
     }
     double best = inf;
-    for (std::uint32_t e = z.graph.offsets[i]; e < z.graph.offsets[i + 1]; ++e) {
-      const auto j = z.graph.targets[e];
-      if (z.d[j] < z.d[i] && z.foot[j] != none && z.d[j] < best) best = z.d[j], z.foot[i] = z.foot[j];
-    }
+    const std::uint32_t v = z.vertex[i];
+    for (std::uint32_t e = x.vt_off[v]; e < x.vt_off[v + 1]; ++e)
+      for (auto w : x.tris[x.vt[e]]) {
+        const std::uint32_t j = z.local[w];
+        if (j == none || j == i) continue;
+        if (z.d[j] < z.d[i] && z.foot[j] != none && z.d[j] < best) best = z.d[j], z.foot[i] = z.foot[j];
+      }
   }
   // The region's own graph and GeoTree.
   MeshGraph rg;
@@ -140,21 +173,23 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
     Mesh_arrays arr;
     for (auto i : z.region) arr.points.push_back(x.rest[z.vertex[i]]);
     for (const auto& t : z.graph.triangles) {
-      const auto a = z.region_of[t[0]], b = z.region_of[t[1]], c = z.region_of[t[2]];
+      const auto a = z.region_of[inner_zone[t[0]]], b = z.region_of[inner_zone[t[1]]],
+                 c = z.region_of[inner_zone[t[2]]];
       if (a != none && b != none && c != none) arr.faces.push_back({a, b, c});
     }
     rg = mesh_graph(arr);
   }
   z.area = rg.areas;
   {
-    std::vector<char> border(z.vertex.size());
-    for (std::uint32_t i = 0; i < z.vertex.size(); ++i) border[i] = x.on_border[z.vertex[i]];
+    std::vector<char> border(inner_zone.size());
+    for (std::uint32_t j = 0; j < inner_zone.size(); ++j) border[j] = x.on_border[z.vertex[inner_zone[j]]];
     const std::vector<double> K = gaussian_curvature(z.graph, border);
     z.curvature.resize(z.region.size());
     z.rim.resize(z.region.size());
     z.inner.resize(z.region.size());
     for (std::size_t r = 0; r < z.region.size(); ++r) {
-      z.curvature[r] = K[z.region[r]], z.rim[r] = border[z.region[r]];
+      const std::uint32_t j = inner_of[z.region[r]];
+      z.curvature[r] = K[j], z.rim[r] = border[j];
       z.inner[r] = z.d[z.region[r]] <= z.R[z.pair[z.region[r]]];
     }
   }
@@ -287,29 +322,36 @@ inline void soft_icp_step(Part& p, Zone& z, const Matches& m, double l, double k
   }
   // Move the zone: region points blend the transforms around them; points beyond the region
   // fade from their foot's motion into the part's global transform.
+  auto blended_at = [&](std::uint32_t r, const V3& x) {
+    V3 y{0, 0, 0};
+    for (std::uint32_t j = z.blend_off[r]; j < z.blend_off[r + 1]; ++j) {
+      const V3 t = T[z.blend[j].first](x);
+      for (int c = 0; c < 3; ++c) y[c] += z.blend[j].second * t[c];
+    }
+    return y;
+  };
+  // Each region point's move, and how far it differs from the global transform's: points
+  // beyond the region take their foot's difference (a translation, so that a local rotation is
+  // not levered up by the distance to the foot), fading out towards the rigid distance.
+  std::vector<V3> region_move(nr), correction(nr);
+  for_blocks(nr, 1024, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t r = begin; r < end; ++r) {
+      const V3& x = p.pos[z.vertex[z.region[r]]];
+      region_move[r] = blended_at(static_cast<std::uint32_t>(r), x);
+      correction[r] = sub(region_move[r], global(x));
+    }
+  });
   std::vector<V3> moved(z.vertex.size());
   for_blocks(z.vertex.size(), 1024, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const V3& x = p.pos[z.vertex[i]];
-      auto blended_at = [&](std::uint32_t r, const V3& x) {
-        V3 y{0, 0, 0};
-        for (std::uint32_t j = z.blend_off[r]; j < z.blend_off[r + 1]; ++j) {
-          const V3 t = T[z.blend[j].first](x);
-          for (int c = 0; c < 3; ++c) y[c] += z.blend[j].second * t[c];
-        }
-        return y;
-      };
       const int pr = z.pair[i];
       if (z.region_of[i] != none && z.inner[z.region_of[i]]) {
-        moved[i] = blended_at(z.region_of[i], x);
+        moved[i] = region_move[z.region_of[i]];
       } else if (z.foot[i] != none && z.d[i] < z.D[pr]) {
         const double lam = smoothstep((z.d[i] - z.R[pr]) / std::max(z.D[pr] - z.R[pr], 1e-300));
-        // The global transform, plus a fading share of how far the foot's own transform takes
-        // the foot from where the global one would: a translation, so that a local rotation is
-        // not levered up by the distance to the foot.
-        const V3& f = p.pos[z.vertex[z.region[z.foot[i]]]];
-        const V3 a = blended_at(z.foot[i], f), b = global(f), g = global(x);
-        for (int c = 0; c < 3; ++c) moved[i][c] = g[c] + (1 - lam) * (a[c] - b[c]);
+        const V3 g = global(x);
+        for (int c = 0; c < 3; ++c) moved[i][c] = g[c] + (1 - lam) * correction[z.foot[i]][c];
       } else {
         moved[i] = global(x);
       }
