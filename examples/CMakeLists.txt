@@ -11,6 +11,11 @@ add_executable(compose_models compose_models.cpp)
 target_link_libraries(compose_models PRIVATE graft_instances)
 set_target_properties(compose_models PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(snap_puppet snap_puppet.cpp)
+target_link_libraries(snap_puppet PRIVATE graft_instances)
+target_include_directories(snap_puppet PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+set_target_properties(snap_puppet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 # The examples run as tests too, so that the README's code keeps working.
 if(GRAFT_BUILD_TESTS)
   add_test(NAME example_quickstart COMMAND quickstart ${GRAFT_SAMPLE_DATA_DIR}/camel.off ${CMAKE_CURRENT_BINARY_DIR})
@@ -18,6 +23,8 @@ if(GRAFT_BUILD_TESTS)
     ${CMAKE_CURRENT_BINARY_DIR}/select_part)
   add_test(NAME example_compose_models COMMAND compose_models ${GRAFT_SAMPLE_DATA_DIR}/cow.off
     ${GRAFT_SAMPLE_DATA_DIR}/bull.off ${CMAKE_CURRENT_BINARY_DIR}/compose_models)
+  add_test(NAME example_snap_puppet COMMAND snap_puppet ${GRAFT_SAMPLE_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/snap_puppet)
+  set_tests_properties(example_snap_puppet PROPERTIES PASS_REGULAR_EXPRESSION "closed, 1 component.*wrote .*puppet.png")
   set_tests_properties(example_compose_models PROPERTIES PASS_REGULAR_EXPRESSION "closed, 1 component.*wrote .*composed.png")
   set_tests_properties(example_quickstart PROPERTIES PASS_REGULAR_EXPRESSION "head faces; wrote .*moved.ply")
   set_tests_properties(example_select_part PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*selection.ply and .*selection.png")

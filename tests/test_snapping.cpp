@@ -14,7 +14,9 @@
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polyhedron_3.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
+#include <CGAL/boost/graph/graph_traits_Polyhedron_3.h>
 #include <CGAL/boost/graph/helpers.h>
 
 #include <cmath>
@@ -328,6 +330,29 @@ TEST(Snap, AGivenLoopPairIsTheOnlyOne) {
   ASSERT_EQ(r.pairs.size(), 1u);
   EXPECT_EQ(r.pairs[0].loop_a, 0);
   EXPECT_EQ(r.pairs[0].loop_b, partner);
+}
+
+// Any FaceGraph: Polyhedron_3 parts give the same snap as Surface_mesh ones.
+TEST(Snap, WorksOnPolyhedra) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)));
+  using Poly = CGAL::Polyhedron_3<Kernel>;
+  Poly pa, pb, oa, ob, pm;
+  CGAL::copy_face_graph(s.lower, pa);
+  CGAL::copy_face_graph(moved, pb);
+  const SnapResult r = snap(pa, pb, SnapOptions(), oa, ob, &pm);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  // copy_face_graph numbers the vertices its own way, and the snap breaks ties by vertex
+  // number: the same result up to such ties.
+  SurfaceMesh sa, sb, sm;
+  const SnapResult q = snap(s.lower, moved, SnapOptions(), sa, sb, &sm);
+  EXPECT_EQ(num_vertices(oa), num_vertices(sa));
+  EXPECT_EQ(num_faces(ob), num_faces(sb));
+  EXPECT_NEAR(double(num_faces(pm)), double(num_faces(sm)), 0.01 * num_faces(sm));
+  EXPECT_TRUE(CGAL::is_closed(pm));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(pm));
+  EXPECT_NEAR(r.mean_after, q.mean_after, 0.2 * q.mean_after);
 }
 
 TEST(Snap, SameInputSameOutput) {

@@ -64,6 +64,9 @@ struct GeoNeighbourhood {
   std::vector<std::pair<int, std::uint32_t>> whole;
   std::vector<std::uint32_t> partial;   ///< the answer's vertices in leaves it only partly covers
   std::vector<std::uint32_t> vertices;  ///< the answer: the vertices of `whole`, then `partial`
+  /// false: leave `vertices` empty (a caller that only sums over `whole` and `partial`, as
+  /// GeoTree::sum does, then pays nothing per vertex of the whole patches).
+  bool list_vertices = true;
   // Scratch, kept between queries: distances per level, reset sparsely.
   std::vector<std::vector<double>> scratch_dist;
   std::vector<std::vector<std::uint32_t>> scratch_touched;

@@ -852,6 +852,7 @@ void GeoTree::query(std::uint32_t v, double r, GeoNeighbourhood& out, int max_pa
       if (std::max(e_uv, est) < r) out.partial.push_back(u);
     }
   }
+  if (!out.list_vertices) return;
   for (const auto& [l, q] : out.whole)
     out.vertices.insert(out.vertices.end(), order_.begin() + levels_[l].begin[q],
                         order_.begin() + levels_[l].begin[q + 1]);

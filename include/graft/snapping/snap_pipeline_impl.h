@@ -290,7 +290,12 @@ inline void soft_icp_step(Part& p, Zone& z, const Matches& m, double l, double k
   };
   if (opt.aggregate) {
     for_blocks_with(
-        z.sample.size(), 16, [] { return GeoNeighbourhood(); },
+        z.sample.size(), 16,
+        [] {
+          GeoNeighbourhood nb;
+          nb.list_vertices = false;  // sums only
+          return nb;
+        },
         [&](std::size_t begin, std::size_t end, GeoNeighbourhood& nb) {
           for (std::size_t s = begin; s < end; ++s) {
             // A neighbourhood without matches (beyond the other part's border) grows until it
@@ -470,9 +475,13 @@ inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, c
 // constrained: border vertices stay, border edges are not collapsed but may be split at their
 // midpoints; a triangle outside the band that held a split edge is then split into a fan at
 // the new points, so that the band fits back without cracks.
+// `mark` flags input triangles; `marked` receives the same flag per face of `out` (band faces
+// marked).
 inline void remesh_band(const std::vector<V3>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
                         const std::vector<std::uint32_t>& off, const std::vector<std::uint32_t>& around,
-                        const std::vector<char>& in, double h, int iterations, SurfaceMesh& out) {
+                        const std::vector<char>& in, double h, int iterations, const std::vector<char>& mark,
+                        SurfaceMesh& out, std::vector<char>& marked) {
+  marked.clear();
   namespace PMP = CGAL::Polygon_mesh_processing;
   SurfaceMesh sub;
   auto orig = sub.add_property_map<SurfaceMesh::Vertex_index, std::uint32_t>("v:graft_orig", none).first;
@@ -490,6 +499,7 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
     }
     if (sub.add_face(t[0], t[1], t[2]) == SurfaceMesh::null_face()) {  // not a clean band: leave it
       soup_to_mesh(points, tris, out);
+      if (out.number_of_faces() == tris.size()) marked = mark;
       return;
     }
   }
@@ -545,8 +555,10 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
     if (in[f]) continue;
     const auto& tri = tris[f];
     const auto it = fans.find(static_cast<std::uint32_t>(f));
+    const std::size_t before = res.size();
     if (it == fans.end()) {
       res.push_back(tri);
+      marked.push_back(mark[f]);
       continue;
     }
     const auto& runs = it->second;
@@ -569,12 +581,15 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
         for (std::size_t i = 0; i + 1 < run.size(); ++i) res.push_back({run[i], run[i + 1], c});
       }
     }
+    marked.resize(res.size(), mark[f]);
+    (void)before;
   }
   for (auto f : sub.faces()) {
     std::array<std::uint32_t, 3> t;
     int k = 0;
     for (auto v : CGAL::vertices_around_face(sub.halfedge(f), sub)) t[k++] = sub_number[v.idx()];
     res.push_back(t);
+    marked.push_back(1);
   }
   // Drop the points the band no longer uses, keeping the order of the rest.
   std::vector<std::uint32_t> number(pts.size(), none);
@@ -585,6 +600,7 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
       v = number[v];
     }
   soup_to_mesh(used, res, out);
+  if (out.number_of_faces() != res.size()) marked.assign(out.number_of_faces(), 1);  // rebuilt: check all
 }
 
 // Merge (§6): A keeps the side of its overlap away from its loop, B the side away from its own,
@@ -638,6 +654,7 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   r.seam_loops = s.paired_loops;
   // The whole mesh: the zipped overlap, then the far triangles of A and of B, sharing the
   // points where they meet.
+  const std::size_t near_triangles = s.triangles.size();
   std::vector<char> seam(s.triangles.size(), 0);
   for (std::size_t t = 0; t < s.triangles.size(); ++t) seam[t] = s.origin[t] == FaceOrigin::seam;
   for (const auto* side : {&a, &b}) {
@@ -660,6 +677,8 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
       seam.push_back(0);
     }
   }
+  std::vector<char> near_mark(s.triangles.size(), 0), marked;  // the faces made from near triangles
+  std::fill(near_mark.begin(), near_mark.begin() + near_triangles, 1);
   // The band: seam triangles and `remesh_rings` rings of triangles around them.
   if (opt.remesh_rings > 0) {
     const std::size_t nt = s.triangles.size();
@@ -682,25 +701,17 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
           for (std::uint32_t j = off[v]; j < off[v + 1]; ++j)
             if (!in[around[j]]) in[around[j]] = 1, band.push_back(around[j]);
     }
-    remesh_band(s.points, s.triangles, off, around, in, h, opt.remesh_iterations, out);
+    remesh_band(s.points, s.triangles, off, around, in, h, opt.remesh_iterations, near_mark, out, marked);
   } else {
     soup_to_mesh(s.points, s.triangles, out);
+    marked = out.number_of_faces() == near_mark.size() ? near_mark : std::vector<char>(out.number_of_faces(), 1);
   }
   r.open_loops = border_loop_count(out);
-  // Self-intersections among the faces around the seam (the rest are the parts' own faces).
-  CGAL::Bbox_3 box;
-  for (const auto& c : {&ca, &cb})
-    for (std::size_t i = 0; i < c->points.size(); ++i)
-      if (c->on_cut[i]) box += Point_3(c->points[i][0], c->points[i][1], c->points[i][2]).bbox();
-  const double m = 4 * h + 2 * opt.remesh_rings * h;
-  box = CGAL::Bbox_3(box.xmin() - m, box.ymin() - m, box.zmin() - m, box.xmax() + m, box.ymax() + m, box.zmax() + m);
+  // Self-intersections among the faces made from the triangles near the overlap (the rest are
+  // the parts' own faces, as they were).
   std::vector<SurfaceMesh::Face_index> near;
-  for (auto f : out.faces()) {
-    bool inside = false;
-    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out))
-      inside = inside || CGAL::do_overlap(box, out.point(v).bbox());
-    if (inside) near.push_back(f);
-  }
+  for (auto f : out.faces())
+    if (f.idx() < marked.size() && marked[f.idx()]) near.push_back(f);
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
   PMP::self_intersections(near, out, std::back_inserter(pairs));
   r.new_self_intersections = pairs.size();
