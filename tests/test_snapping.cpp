@@ -383,7 +383,7 @@ TEST(Snap, PuppetHandAndCamel) {
   EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
   EXPECT_EQ(inspect_mesh(merged).components, 1u);
   // Known limit, not asserted: at this coarse size the merge still leaves intersecting faces
-  // near the seam (55 pairs today; none on the refined pair of the benchmark), and
+  // near the seam (55 pairs today, more on finer meshes: see the README's limits), and
   // new_self_intersections reports them.
 }
 
