@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
     ro.size = 600;
     const std::vector<graft::Rgb> grey(p.hand.number_of_faces(), graft::Rgb{200, 200, 205}),
         orange(p.head.number_of_faces(), graft::Rgb{235, 120, 40});
-    graft::render::render_png({graft::render::to_render_mesh(placed_hand, grey), graft::render::to_render_mesh(placed_head, orange)},
-                              ro, out / "placed.png");
+    graft::render::render_png(
+        {graft::render::to_render_mesh(placed_hand, grey), graft::render::to_render_mesh(placed_head, orange)}, ro,
+        out / "placed.png");
     graft::render::render_png({graft::render::to_render_mesh(merged)}, ro, out / "puppet.png");
     std::cout << "wrote " << (out / "puppet.ply").string() << ", " << (out / "placed.png").string() << " and "
               << (out / "puppet.png").string() << "\n";

@@ -382,9 +382,11 @@ TEST(Snap, PuppetHandAndCamel) {
   EXPECT_TRUE(CGAL::is_closed(merged));
   EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
   EXPECT_EQ(inspect_mesh(merged).components, 1u);
-  // Known limit, not asserted: at this coarse size the merge still leaves intersecting faces
-  // near the seam (55 pairs today, more on finer meshes: see the README's limits), and
-  // new_self_intersections reports them.
+  // The snap folds the hand's region where it is pressed onto the narrower neck; the merge
+  // smooths where faces cross until none do.
+  EXPECT_EQ(r.new_self_intersections, 0u);
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(merged));
+  EXPECT_GE(r.unfold_rounds, 1);
 }
 
 }  // namespace

@@ -66,6 +66,10 @@ struct SnapOptions {
   /// are re-meshed with CGAL's isotropic remeshing (band border kept), 0: none.
   int remesh_rings = 2;
   int remesh_iterations = 3;
+  /// Rounds of local smoothing where faces near the overlap cross after the merge (each: three
+  /// Laplacian steps on the crossing faces' vertices and two rings around them), until none
+  /// cross. 0: report crossings only.
+  int unfold_rounds = 6;
   ProgressCallback progress;  ///< stages "regions", "soft-icp", "merge"
 };
 
@@ -99,7 +103,8 @@ struct SnapResult {
   // Merge (with merge = true and status snapped):
   std::size_t seam_loops = 0;              ///< pairs of borders zipped
   std::size_t open_loops = 0;              ///< border loops of the merged mesh
-  std::size_t new_self_intersections = 0;  ///< pairs of intersecting faces near the seam
+  std::size_t new_self_intersections = 0;  ///< pairs of intersecting faces near the seam, after unfolding
+  int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
   double ms_regions = 0, ms_correspondence = 0, ms_transforms = 0, ms_merge = 0, ms_total = 0;
 };
 

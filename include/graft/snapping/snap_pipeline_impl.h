@@ -475,8 +475,8 @@ inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, c
 // constrained: border vertices stay, border edges are not collapsed but may be split at their
 // midpoints; a triangle outside the band that held a split edge is then split into a fan at
 // the new points, so that the band fits back without cracks.
-// `mark` flags input triangles; `marked` receives the same flag per face of `out` (band faces
-// marked).
+// `mark` labels input triangles; `marked` receives the label per face of `out` (band faces and
+// the triangles that took a split border edge: 1).
 inline void remesh_band(const std::vector<V3>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
                         const std::vector<std::uint32_t>& off, const std::vector<std::uint32_t>& around,
                         const std::vector<char>& in, double h, int iterations, const std::vector<char>& mark,
@@ -581,7 +581,7 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
         for (std::size_t i = 0; i + 1 < run.size(); ++i) res.push_back({run[i], run[i + 1], c});
       }
     }
-    marked.resize(res.size(), mark[f]);
+    marked.resize(res.size(), 1);
     (void)before;
   }
   for (auto f : sub.faces()) {
@@ -657,8 +657,11 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   const std::size_t near_triangles = s.triangles.size();
   std::vector<char> seam(s.triangles.size(), 0);
   for (std::size_t t = 0; t < s.triangles.size(); ++t) seam[t] = s.origin[t] == FaceOrigin::seam;
+  std::size_t far_b_start = 0;  // the first far triangle of B
+  std::vector<char> far_bent;   // per far triangle, in order
   for (const auto* side : {&a, &b}) {
     const bool is_a = side == &a;
+    if (!is_a) far_b_start = s.triangles.size();
     const auto& src = is_a ? src_a : src_b;
     const auto& near = is_a ? near_a : near_b;
     const std::uint32_t base = is_a ? 0u : static_cast<std::uint32_t>(ca.points.size());
@@ -675,10 +678,24 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
       }
       s.triangles.push_back(tri);
       seam.push_back(0);
+      // A far triangle with a corner that did not move rigidly (the fade zone) counts as near
+      // for the self-intersection check.
+      const Zone& z = is_a ? za : zb;
+      bool bent = false;
+      for (auto v : side->tris[t]) {
+        const std::uint32_t i = z.local[v];
+        bent = bent || (i != none && z.d[i] < z.D[z.pair[i]]);
+      }
+      far_bent.push_back(bent);
     }
   }
-  std::vector<char> near_mark(s.triangles.size(), 0), marked;  // the faces made from near triangles
+  // Per triangle: 1 made near the overlap or moved other than rigidly, 2 a far face of A that
+  // moved rigidly, 3 one of B.
+  std::vector<char> near_mark(s.triangles.size(), 2), marked;
   std::fill(near_mark.begin(), near_mark.begin() + near_triangles, 1);
+  std::fill(near_mark.begin() + far_b_start, near_mark.end(), 3);
+  for (std::size_t i = 0; i < far_bent.size(); ++i)
+    if (far_bent[i]) near_mark[near_triangles + i] = 1;
   // The band: seam triangles and `remesh_rings` rings of triangles around them.
   if (opt.remesh_rings > 0) {
     const std::size_t nt = s.triangles.size();
@@ -707,13 +724,66 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
     marked = out.number_of_faces() == near_mark.size() ? near_mark : std::vector<char>(out.number_of_faces(), 1);
   }
   r.open_loops = border_loop_count(out);
-  // Self-intersections among the faces made from the triangles near the overlap (the rest are
-  // the parts' own faces, as they were).
-  std::vector<SurfaceMesh::Face_index> near;
+  // New self-intersections: pairs of crossing faces of which one was made near the overlap, or
+  // which are far faces of different parts (far faces of one part moved rigidly together, so
+  // their crossings are the input's own). Candidates: the near faces and every face with a
+  // corner in their bounding box.
+  auto mark_of = [&](SurfaceMesh::Face_index f) { return f.idx() < marked.size() ? marked[f.idx()] : char(1); };
+  CGAL::Bbox_3 box;
   for (auto f : out.faces())
-    if (f.idx() < marked.size() && marked[f.idx()]) near.push_back(f);
+    if (mark_of(f) == 1)
+      for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) box += out.point(v).bbox();
+  std::vector<SurfaceMesh::Face_index> near;
+  for (auto f : out.faces()) {
+    bool in = mark_of(f) == 1;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out))
+      in = in || CGAL::do_overlap(box, out.point(v).bbox());
+    if (in) near.push_back(f);
+  }
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
-  PMP::self_intersections(near, out, std::back_inserter(pairs));
+  auto find_new = [&] {
+    pairs.clear();
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
+    PMP::self_intersections(near, out, std::back_inserter(all));
+    for (const auto& [f, g] : all)
+      if (mark_of(f) == 1 || mark_of(g) == 1 || mark_of(f) != mark_of(g)) pairs.push_back({f, g});
+  };
+  find_new();
+  // Where faces cross (a fold where the snap pressed one surface onto a narrower one), smooth
+  // the vertices around them and look again, a few rounds: Laplacian steps on the crossing
+  // faces' vertices and two rings around them, the mesh's border vertices kept.
+  for (int round = 0; round < opt.unfold_rounds && !pairs.empty(); ++round) {
+    std::vector<char> pick(out.num_vertices(), 0);
+    std::vector<SurfaceMesh::Vertex_index> todo;
+    for (const auto& [f, g] : pairs)
+      for (auto x : {f, g})
+        for (auto v : CGAL::vertices_around_face(out.halfedge(x), out))
+          if (!pick[v.idx()]) pick[v.idx()] = 1, todo.push_back(v);
+    for (int ring = 0; ring < 2; ++ring) {
+      const std::size_t n = todo.size();
+      for (std::size_t i = 0; i < n; ++i)
+        for (auto w : CGAL::vertices_around_target(out.halfedge(todo[i]), out))
+          if (!pick[w.idx()]) pick[w.idx()] = 1, todo.push_back(w);
+    }
+    for (int step = 0; step < 3; ++step) {
+      std::vector<Point_3> next(todo.size());
+      for (std::size_t i = 0; i < todo.size(); ++i) {
+        const auto v = todo[i];
+        next[i] = out.point(v);
+        if (out.is_border(v)) continue;
+        double c[3] = {0, 0, 0};
+        int k = 0;
+        for (auto w : CGAL::vertices_around_target(out.halfedge(v), out))
+          c[0] += out.point(w).x(), c[1] += out.point(w).y(), c[2] += out.point(w).z(), ++k;
+        if (k == 0) continue;
+        const auto& p = out.point(v);
+        next[i] = Point_3(0.5 * p.x() + 0.5 * c[0] / k, 0.5 * p.y() + 0.5 * c[1] / k, 0.5 * p.z() + 0.5 * c[2] / k);
+      }
+      for (std::size_t i = 0; i < todo.size(); ++i) out.point(todo[i]) = next[i];
+    }
+    r.unfold_rounds = round + 1;
+    find_new();
+  }
   r.new_self_intersections = pairs.size();
 }
 
@@ -753,7 +823,8 @@ inline void check_snap_options(const SnapOptions& o) {
     bad("rigid_distance must be finite and >= 0.25", "it is in units of the snapping region's size");
   if (o.leaf_size < 4 || o.leaf_size > 4096) bad("leaf_size must be in [4, 4096]", "the default is 24");
   if (!(o.tolerance >= 0)) bad("tolerance must be >= 0", "0 runs every iteration");
-  if (o.remesh_rings < 0 || o.remesh_iterations < 0) bad("remesh_rings and remesh_iterations must be >= 0", "");
+  if (o.remesh_rings < 0 || o.remesh_iterations < 0 || o.unfold_rounds < 0)
+    bad("remesh_rings, remesh_iterations and unfold_rounds must be >= 0", "");
   if ((o.loop_a < 0) != (o.loop_b < 0)) bad("give both loop_a and loop_b, or neither", "");
 }
 
