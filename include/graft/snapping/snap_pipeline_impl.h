@@ -741,14 +741,14 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
     if (in) near.push_back(f);
   }
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
-  auto find_new = [&] {
+  auto find_new = [&](const std::vector<SurfaceMesh::Face_index>& faces) {
     pairs.clear();
     std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
-    PMP::self_intersections(near, out, std::back_inserter(all));
+    PMP::self_intersections(faces, out, std::back_inserter(all));
     for (const auto& [f, g] : all)
       if (mark_of(f) == 1 || mark_of(g) == 1 || mark_of(f) != mark_of(g)) pairs.push_back({f, g});
   };
-  find_new();
+  find_new(near);
   // Where faces cross (a fold where the snap pressed one surface onto a narrower one), smooth
   // the vertices around them and look again, a few rounds: Laplacian steps on the crossing
   // faces' vertices and two rings around them, the mesh's border vertices kept.
@@ -782,7 +782,17 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
       for (std::size_t i = 0; i < todo.size(); ++i) out.point(todo[i]) = next[i];
     }
     r.unfold_rounds = round + 1;
-    find_new();
+    // Only faces around the moved points can have changed (every crossing pair had its
+    // corners moved): look again among them and the faces whose box meets theirs.
+    CGAL::Bbox_3 moved_box;
+    for (auto v : todo) moved_box += out.point(v).bbox();
+    std::vector<SurfaceMesh::Face_index> again;
+    for (auto f : near) {
+      CGAL::Bbox_3 fb;
+      for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) fb += out.point(v).bbox();
+      if (CGAL::do_overlap(fb, moved_box)) again.push_back(f);
+    }
+    find_new(again);
   }
   r.new_self_intersections = pairs.size();
 }
