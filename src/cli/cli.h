@@ -5,6 +5,7 @@
 #include <graft/core/progress.h>
 #include <graft/core/mesh_report.h>
 #include <graft/io/read_mesh.h>
+#include <graft/io/write_mesh.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,10 @@ void add_json_option(CLI::App* cmd, std::string& path);
 /// Throws Error(io) when one of the (non-empty) outputs is one of the inputs: checked before
 /// any work is done, so that nothing is written when one output is refused.
 void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::filesystem::path>& inputs);
+
+/// Writes two meshes, both or neither: when the second fails, the first is removed again.
+void write_both(const std::string& path_1, const SurfaceMesh& mesh_1, const std::string& path_2,
+                const SurfaceMesh& mesh_2, const WriteOptions& options);
 
 /// A mesh read from a file, with what reading did.
 struct LoadedMesh {

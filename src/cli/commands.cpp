@@ -101,6 +101,18 @@ void add_json_option(CLI::App* cmd, std::string& path) {
   cmd->add_option("--json", path, "also write the figures to this JSON file");
 }
 
+void write_both(const std::string& path_1, const SurfaceMesh& mesh_1, const std::string& path_2,
+                const SurfaceMesh& mesh_2, const WriteOptions& options) {
+  write_mesh(path_1, mesh_1, options);
+  try {
+    write_mesh(path_2, mesh_2, options);
+  } catch (...) {  // both or neither
+    std::error_code ec;
+    std::filesystem::remove(path_1, ec);
+    throw;
+  }
+}
+
 void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::filesystem::path>& inputs) {
   for (const std::string& o : outputs)
     if (!o.empty()) io::check_not_an_input(o, inputs);

@@ -63,14 +63,7 @@ void add_cut(CLI::App& app, int& status) {
                   static_cast<std::size_t>(r.parts[1].number_of_faces()), r.boundary_loops[0], r.boundary_loops[1]);
       WriteOptions wo;
       wo.inputs = inputs;
-      write_mesh(out1, r.parts[0], wo);
-      try {
-        write_mesh(out2, r.parts[1], wo);
-      } catch (...) {  // both parts or neither
-        std::error_code ec;
-        std::filesystem::remove(out1, ec);
-        throw;
-      }
+      write_both(out1, r.parts[0], out2, r.parts[1], wo);
       std::cout << "wrote " << out1 << " and " << out2 << "\n";
     }
     if (!x->json.empty()) {

@@ -83,14 +83,7 @@ void add_snap(CLI::App& app, int& status) {
         write_mesh(outs[0], merged, wo);
         std::cout << "wrote " << outs[0] << "\n";
       } else {
-        write_mesh(outs[0], oa, wo);
-        try {
-          write_mesh(outs[1], ob, wo);
-        } catch (...) {  // both parts or neither
-          std::error_code ec;
-          std::filesystem::remove(outs[0], ec);
-          throw;
-        }
+        write_both(outs[0], oa, outs[1], ob, wo);
         std::cout << "wrote " << outs[0] << " and " << outs[1] << "\n";
       }
     }
