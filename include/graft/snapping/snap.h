@@ -132,8 +132,10 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// and vertices in the input order); with merge, `merged` (when not null) is one mesh: the parts
 /// cut in the middle of their overlap, the borders zipped and the band around the seam
 /// re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
-/// are closed (open_loops counts what is left open); new_self_intersections reports what the
-/// seam could not avoid. Other statuses leave the outputs empty.
+/// are closed (open_loops counts what is left open). Faces that cross, among those the snap
+/// made or bent (and between the two parts), are smoothed locally in up to unfold_rounds
+/// rounds; new_self_intersections counts the pairs still crossing (0 in the tests; see the
+/// README's limits). Other statuses leave the outputs empty.
 /// Complexity: O(n) to read and write the parts plus O(Z log Z + t_max (S + leaves * query))
 /// for Z points within the rigid distance and S in the snapping regions.
 /// Deterministic, with or without TBB.
