@@ -246,6 +246,12 @@ TEST(Snap, APartWithoutBoundaryIsReported) {
   EXPECT_EQ(snap(s.lower, s.upper, bad, oa, ob).status, SnapStatus::no_boundary_loop);
   SurfaceMesh quads = to_mesh(cube_soup(true));
   expect_error([&] { snap(s.lower, quads, SnapOptions(), oa, ob); }, ErrorCategory::invalid_mesh, {"part B"});
+  EXPECT_TRUE(boundary_loops(quads).empty());  // any polygon mesh: a closed cube of quads has none
+  Soup open_box = cube_soup(true);
+  open_box.faces.pop_back();
+  const auto loops = boundary_loops(to_mesh(open_box));
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_EQ(loops[0].size(), 4u);
 }
 
 // A torus (genus 1) cut by a plane: each half has two loops, and both pairs snap together in

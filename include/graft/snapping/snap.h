@@ -46,12 +46,12 @@ struct SnapOptions {
   /// Not enough overlap when the median distance from a loop to the other part exceeds this
   /// many times the loop's radius, or when a snapping region is under two edges wide.
   double max_gap = 0.5;
-  /// Where the other loop's closest points are looked for: within this many loop radii of the
-  /// part's own loop (geodesically).
+  /// Where the other loop's closest points are looked for: within this many loop radii (the
+  /// largest loop of the pairs) of the part's own loops, along the mesh's edges.
   double search_distance = 4.0;
   /// Points farther than (1 + rigid_distance) R from their loop (R the snapping region's size)
-  /// move with one rigid transform per part, computed from all its correspondences (§9). The
-  /// per-point work then follows the snapping region, not the mesh.
+  /// move with one transform per part, computed from all its correspondences (§9): rigid, or
+  /// a similarity when allow_scale is on.
   double rigid_distance = 2.0;
   /// false: each point's transform from the correspondences of its whole neighbourhood, listed
   /// vertex by vertex (the paper's way, O(neighbourhood) per point; the benchmark's baseline).
@@ -96,8 +96,9 @@ struct SnapResult {
   /// Euclidean distance of each snapping-region vertex to its correspondence (§4), both ways:
   /// mean and maximum before the first iteration and after the last.
   double mean_before = 0, max_before = 0, mean_after = 0, max_after = 0;
-  /// The rigid transforms that moved each part's points far from the seam (beyond
-  /// (1 + rigid_distance) R). Identity for a part that did not move.
+  /// The transforms that moved each part's points far from the seam (beyond
+  /// (1 + rigid_distance) R): rigid, or similarities with allow_scale. Identity for a part
+  /// that did not move.
   Transform rigid_a, rigid_b;
   std::size_t zone_vertices_a = 0, zone_vertices_b = 0;  ///< points that got their own transform
   // Merge (with merge = true and status snapped):
@@ -132,7 +133,8 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// and vertices in the input order); with merge, `merged` (when not null) is one mesh: the parts
 /// cut in the middle of their overlap, the borders zipped and the band around the seam
 /// re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
-/// are closed (open_loops counts what is left open). Faces that cross, among those the snap
+/// are closed (open_loops counts what is left open; if a zipped soup is not a clean manifold,
+/// CGAL's soup orientation splits it, which can open it there). Faces that cross, among those the snap
 /// made or bent (and between the two parts), are smoothed locally in up to unfold_rounds
 /// rounds; new_self_intersections counts the pairs still crossing (0 in the tests; see the
 /// README's limits). Other statuses leave the outputs empty.

@@ -93,7 +93,13 @@ inline Part make_part(const SurfaceMesh& m) {
   for (auto f : m.faces()) {
     std::array<std::uint32_t, 3> t{};
     int k = 0;
-    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) t[k++] = number[v.idx()];
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (k == 3)
+        throw Error(ErrorCategory::invalid_mesh, "snap: a face is not a triangle",
+                    "triangulate the part first (graft reads polygon files as triangles)");
+      t[k++] = number[v.idx()];
+    }
+    if (k != 3) throw Error(ErrorCategory::invalid_mesh, "snap: a face has fewer than three corners");
     p.tris.push_back(t);
     for (int e = 0; e < 3; ++e) len += dist(p.rest[t[e]], p.rest[t[(e + 1) % 3]]), ++edges;
   }
@@ -410,10 +416,21 @@ inline KdTree region_tree(const Part& p, const Zone& z) {
 
 }  // namespace snapping
 
-std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& mesh) {
-  const snapping::Part p = snapping::make_part(mesh);
+std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& m) {
+  // Halfedges only: any polygon mesh. Same numbering and order as make_part's loops.
+  std::vector<std::size_t> number(m.num_vertices() + m.number_of_removed_vertices(), 0);
+  std::size_t n = 0;
+  for (auto v : m.vertices()) number[v.idx()] = n++;
+  std::vector<char> seen(m.num_halfedges() + m.number_of_removed_halfedges(), 0);
   std::vector<std::vector<std::size_t>> out;
-  for (const auto& l : p.loops) out.emplace_back(l.begin(), l.end());
+  for (auto h : m.halfedges()) {
+    if (!m.is_border(h) || seen[h.idx()]) continue;
+    std::vector<std::size_t> loop;
+    for (auto x = h; !seen[x.idx()]; x = m.next(x)) seen[x.idx()] = 1, loop.push_back(number[m.source(x).idx()]);
+    std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+    out.push_back(std::move(loop));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
   return out;
 }
 

@@ -167,6 +167,25 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
         if (z.d[j] < z.d[i] && z.foot[j] != none && z.d[j] < best) best = z.d[j], z.foot[i] = z.foot[j];
       }
   }
+  // A point whose neighbours are all farther (a local minimum of the mixed distances) got no
+  // foot: it takes one from a neighbour that has one, spreading outwards.
+  {
+    std::vector<std::uint32_t> frontier;
+    for (std::uint32_t i = 0; i < z.vertex.size(); ++i)
+      if (z.foot[i] != none) frontier.push_back(i);
+    while (!frontier.empty()) {
+      std::vector<std::uint32_t> next;
+      for (auto i : frontier) {
+        const std::uint32_t v = z.vertex[i];
+        for (std::uint32_t e = x.vt_off[v]; e < x.vt_off[v + 1]; ++e)
+          for (auto w : x.tris[x.vt[e]]) {
+            const std::uint32_t j = z.local[w];
+            if (j != none && z.foot[j] == none) z.foot[j] = z.foot[i], next.push_back(j);
+          }
+      }
+      frontier.swap(next);
+    }
+  }
   // The region's own graph and GeoTree.
   MeshGraph rg;
   {
@@ -511,8 +530,9 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
   std::vector<V3> pts(points);
   std::vector<std::uint32_t> sub_number(sub.num_vertices(), none);
   for (auto v : sub.vertices()) {
-    if (orig[v] != none) {
+    if (orig[v] != none) {  // an original vertex: the remesher may have moved it (not on the border)
       sub_number[v.idx()] = orig[v];
+      pts[orig[v]] = {sub.point(v).x(), sub.point(v).y(), sub.point(v).z()};
     } else {
       sub_number[v.idx()] = static_cast<std::uint32_t>(pts.size());
       pts.push_back({sub.point(v).x(), sub.point(v).y(), sub.point(v).z()});
@@ -591,7 +611,7 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
     res.push_back(t);
     marked.push_back(1);
   }
-  // Drop the points the band no longer uses, keeping the order of the rest.
+  // Drop the points the band no longer uses; points are renumbered in order of first use.
   std::vector<std::uint32_t> number(pts.size(), none);
   std::vector<V3> used;
   for (auto& t : res)
@@ -873,7 +893,9 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   Plan plan = pair_loops(pa, pb, opt);
   Probe qa, qb;
   std::string why;
-  for (int round = 0; round < 2 && !plan.loop_a.empty(); ++round) {
+  // Probe, drop the pairs that do not overlap, and probe again until every pair left passes
+  // (dropping a loop changes which points the others reach, so the probe is redone).
+  while (!plan.loop_a.empty()) {
     qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt);
     qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
     Plan kept;
@@ -901,6 +923,13 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   }
   Zone za, zb;
   both([&] { build_zone(pa, plan.loop_a, qa, opt, za); }, [&] { build_zone(pb, plan.loop_b, qb, opt, zb); });
+  for (std::size_t k = 0; k < plan.loop_a.size(); ++k)
+    if (!(za.R[k] >= pa.mean_edge) || !(zb.R[k] >= pb.mean_edge)) {
+      r.status = SnapStatus::not_enough_overlap;
+      r.message = "the parts overlap by less than an edge at loop " + std::to_string(plan.loop_a[k]) +
+                  " of A: drag the parts so that their open ends overlap";
+      return r;
+    }
   for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
     SnapLoopPair lp;
     lp.loop_a = plan.loop_a[k], lp.loop_b = plan.loop_b[k];

@@ -20,7 +20,7 @@ namespace graft::internal {
 // point i, face j is triangle j), setting the halfedges directly: twins from each vertex's
 // outgoing edges, border halfedges chained around each hole. Returns false, leaving `out`
 // to be cleared, for anything else (an edge used twice the same way, a vertex whose faces
-// form two fans, an unused point, a degenerate triangle). O(n) with small sorts.
+// form two fans, an unused point, a degenerate triangle). O(sum of vertex degree squared).
 inline bool build_oriented_manifold(const std::vector<Point_3>& points,
                                     const std::vector<std::array<std::uint32_t, 3>>& tris, SurfaceMesh& out) {
   using Index = SurfaceMesh::size_type;
