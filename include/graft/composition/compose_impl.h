@@ -9,6 +9,7 @@
 #include <graft/composition/transition_surface.h>
 #include <graft/core/error.h>
 #include <graft/core/internal/soup_mesh.h>
+#include <graft/core/internal/timing.h>
 #include <graft/core/mesh_report.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -172,10 +173,6 @@ inline std::size_t seam_self_intersections(const SurfaceMesh& m, const StitchedM
     fresh += a == FaceOrigin::seam || b == FaceOrigin::seam || a != b;
   }
   return fresh;
-}
-
-inline double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
 ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,

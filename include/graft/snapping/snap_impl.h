@@ -6,6 +6,7 @@
 #include <graft/core/error.h>
 #include <graft/core/internal/parallel.h>
 #include <graft/core/internal/soup_mesh.h>
+#include <graft/core/internal/timing.h>
 #include <graft/core/mesh_report.h>
 #include <graft/geodesics/geotree.h>
 #include <graft/geodesics/mesh_graph.h>
@@ -43,10 +44,6 @@ inline V3 cross(const V3& a, const V3& b) {
 }
 inline double norm(const V3& a) { return std::sqrt(dot(a, a)); }
 inline double dist(const V3& a, const V3& b) { return norm(sub(a, b)); }
-
-inline double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
 
 // x -> A x + b.
 struct Affine {

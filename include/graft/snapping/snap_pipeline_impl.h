@@ -334,11 +334,13 @@ inline void soft_icp_step(Part& p, Zone& z, const Matches& m, double l, double k
         [&](std::size_t begin, std::size_t end, BoundedDijkstra& bd) {
           for (std::size_t s = begin; s < end; ++s) {
             PairMoments M;
-            for (double r = radius_at(s); !(M.w > min_w) && r < 4 * z.r_max; r *= 2)
+            for (double r = radius_at(s); !(M.w > min_w) && r < 4 * z.r_max; r *= 2) {
+              M = PairMoments();
               bd.run({{z.sample[s], 0.0}}, r, [&](std::uint32_t v, double) {
                 M += mom[v];
                 return true;
               });
+            }
             if (!(M.w > min_w)) M = total;
             T[s] = solve_similarity(M, l, opt.allow_scale, min_spread2);
           }
@@ -575,7 +577,6 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
     if (in[f]) continue;
     const auto& tri = tris[f];
     const auto it = fans.find(static_cast<std::uint32_t>(f));
-    const std::size_t before = res.size();
     if (it == fans.end()) {
       res.push_back(tri);
       marked.push_back(mark[f]);
@@ -602,7 +603,6 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
       }
     }
     marked.resize(res.size(), 1);
-    (void)before;
   }
   for (auto f : sub.faces()) {
     std::array<std::uint32_t, 3> t;
