@@ -16,6 +16,13 @@
 #include <numeric>
 #include <type_traits>
 
+// Hot per-point helpers are lambdas; GCC does not always inline them at -O2.
+#if defined(__GNUC__)
+#define GRAFT_INLINE __attribute__((always_inline))
+#else
+#define GRAFT_INLINE
+#endif
+
 namespace graft {
 namespace internal {
 
@@ -71,21 +78,26 @@ inline Eigen::Matrix4d umeyama(const std::vector<Eigen::Vector3d>& p, const std:
   return m;
 }
 
-// Morton (Z-order) key of a point in a box, 21 bits per axis: queries made in this order
+// Morton (Z-order) key of a point in a box, 10 bits per axis: queries made in this order
 // visit the kd-tree in nearly the same order, which keeps it in cache.
-inline std::uint64_t morton(const std::array<double, 3>& p, const std::array<double, 3>& lo, double inv) {
-  std::uint64_t key = 0;
-  std::uint64_t c[3];
+inline std::uint32_t morton(const std::array<double, 3>& p, const std::array<double, 3>& lo, double inv) {
+  auto spread = [](std::uint32_t v) {  // bit i of v to bit 3i
+    v = (v | (v << 16)) & 0x030000FFu;
+    v = (v | (v << 8)) & 0x0300F00Fu;
+    v = (v | (v << 4)) & 0x030C30C3u;
+    v = (v | (v << 2)) & 0x09249249u;
+    return v;
+  };
+  std::uint32_t key = 0;
   for (int k = 0; k < 3; ++k) {
     const double t = std::clamp((p[k] - lo[k]) * inv, 0.0, 1.0);
-    c[k] = static_cast<std::uint64_t>(t * 2097151.0);
+    key |= spread(static_cast<std::uint32_t>(t * 1023.0)) << (2 - k);
   }
-  for (int bit = 20; bit >= 0; --bit)
-    for (int k = 0; k < 3; ++k) key = (key << 1) | ((c[k] >> bit) & 1u);
   return key;
 }
 
-// The indices of `points` sorted by Morton key in their bounding box (ties by index).
+// The indices of `points` sorted by Morton key in their bounding box, ties by index (a stable
+// radix sort of the 30-bit keys, 8 bits a pass: O(n)).
 inline std::vector<std::uint32_t> morton_order(const std::vector<std::array<double, 3>>& points) {
   const std::size_t n = points.size();
   std::vector<std::uint32_t> order(n);
@@ -95,10 +107,15 @@ inline std::vector<std::uint32_t> morton_order(const std::vector<std::array<doub
   for (const auto& p : points)
     for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
   const double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300});
-  std::vector<std::uint64_t> key(n);
+  std::vector<std::uint32_t> key(n), next(n);
   for (std::size_t i = 0; i < n; ++i) key[i] = morton(points[i], lo, 1.0 / ext);
-  std::sort(order.begin(), order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; });
+  for (int shift = 0; shift < 32; shift += 8) {
+    std::array<std::size_t, 257> start{};
+    for (std::size_t i = 0; i < n; ++i) ++start[((key[order[i]] >> shift) & 255u) + 1];
+    for (int d = 0; d < 256; ++d) start[d + 1] += start[d];
+    for (std::size_t i = 0; i < n; ++i) next[start[(key[order[i]] >> shift) & 255u]++] = order[i];
+    order.swap(next);
+  }
   return order;
 }
 
@@ -202,21 +219,25 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
 
   std::vector<std::uint32_t> match(n, KdTree::none);  // in visiting order
   std::vector<double> dist2(n);                       // of the pair; -1: not a pair
+  std::vector<std::uint16_t> bin(n);                  // dist2's trimming bin (see bin_of)
   // Where each point's match was last proven nearest, and the squared distance it may move
   // from there and keep that match (0: ask the tree again).
   std::vector<Eigen::Vector3d> anchor(n, Eigen::Vector3d::Zero());
   std::vector<double> slack2(n, 0.0);
+  // Copies of each match's target point and normal, in visiting order: the passes that keep
+  // their matches read them in sequence instead of gathering from the target.
+  std::vector<std::array<double, 3>> match_point(n), match_normal(tc.normals.empty() ? 0 : n);
   Eigen::Matrix4d current = internal::to_eigen(initial);
 
   // Everything is summed per fixed block of points and the blocks are added in order, so the
   // result is the same with any number of threads.
-  constexpr std::size_t block = 4096;
+  constexpr std::size_t block = 1024;
   const std::size_t blocks = (n + block - 1) / block;
   // Squared distances are binned on a log scale (16 bins an octave of d2 / max_d2, 40
   // octaves), so that trimming finds its cutoff among few values at any scale.
   constexpr std::size_t bins = 1 + 40 * 16 + 1;
   const double inv_max_d2 = 1.0 / max_d2;
-  auto bin_of = [&](double d2) -> std::size_t {
+  auto bin_of = [&](double d2) GRAFT_INLINE -> std::size_t {
     const double t = d2 * inv_max_d2;
     if (!(t > 0x1p-40)) return 0;
     if (t >= 1) return bins - 1;
@@ -228,10 +249,10 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
   // The point-to-plane row of pair k (moved point p): the linearised residual of
   // (p + s p + w x p + t - q) . n over (w, t[, s]), about the target's centroid for
   // conditioning; returns the right-hand side's factor (q - p) . n.
-  auto plane_row = [&](std::size_t k, const Eigen::Vector3d& moved, double* row) {
+  auto plane_row = [&](std::size_t k, const Eigen::Vector3d& moved, double* row) GRAFT_INLINE {
     const Eigen::Vector3d p = moved - centre;
-    const auto& qt = tc.points[match[k]];
-    const auto& nt = tc.normals[match[k]];
+    const auto& qt = match_point[k];
+    const auto& nt = match_normal[k];
     const Eigen::Vector3d q = Eigen::Vector3d(qt[0], qt[1], qt[2]) - centre, nq(nt[0], nt[1], nt[2]);
     const Eigen::Vector3d c = p.cross(nq);
     row[0] = c[0], row[1] = c[1], row[2] = c[2], row[3] = nq[0], row[4] = nq[1], row[5] = nq[2];
@@ -241,20 +262,28 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
 
   struct Sums {  // of one block, or of all
     std::vector<std::uint32_t> hist;
-    double wd2 = 0, w = 0, pairs = 0;  // sum w d2, sum w, count
-    std::array<double, 28 + 7> ag{};   // upper triangle of A (row-major), then g
+    double wd2 = 0, w = 0, pairs = 0;     // sum w d2, sum w, count
+    std::array<double, 28 + 7> ag{};      // upper triangle of A (row-major), then g
+    std::vector<std::uint32_t> deferred;  // pairs beyond the expected cutoff: not in the sums yet
   };
   // Adds w * (row row^T | r row) to the first dim x (dim + 1) sums of `ag` (D = dim).
-  auto add_row = [](auto dim_tag, double* ag, double w, const double* row, double r) {
+  auto add_row = [](auto dim_tag, double* ag, double w, const double* row, double r) GRAFT_INLINE {
     constexpr int D = decltype(dim_tag)::value;
-    double* a = ag;
+    int a = 0;
+#pragma GCC unroll 8
     for (int i = 0; i < D; ++i) {
       const double wi = w * row[i];
-      for (int j = i; j < D; ++j) *a++ += wi * row[j];
+#pragma GCC unroll 8
+      for (int j = i; j < D; ++j) ag[a++] += wi * row[j];
     }
-    for (int i = 0; i < D; ++i) ag[28 + i] += w * r * row[i];
+    const double wr = w * r;
+#pragma GCC unroll 8
+    for (int i = 0; i < D; ++i) ag[28 + i] += wr * row[i];
   };
   std::vector<Sums> block_sums(blocks);
+  // Pairs beyond this are left out of the sums at first (the last trimming cutoff: the next
+  // one is near it), so that few pairs need adding or taking out once the cutoff is known.
+  double expected_cutoff = max_d2;
 
   struct Stats {
     std::size_t pairs = 0;
@@ -263,13 +292,12 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
     Eigen::VectorXd g;
   };
   // a v (+ b), written out: Eigen's fixed-size product is not always inlined at -O2.
-  auto apply = [](const Eigen::Matrix3d& a, const std::array<double, 3>& v) -> Eigen::Vector3d {
+  auto apply = [](const Eigen::Matrix3d& a, const std::array<double, 3>& v) GRAFT_INLINE -> Eigen::Vector3d {
     return {a(0, 0) * v[0] + a(0, 1) * v[1] + a(0, 2) * v[2], a(1, 0) * v[0] + a(1, 1) * v[1] + a(1, 2) * v[2],
             a(2, 0) * v[0] + a(2, 1) * v[1] + a(2, 2) * v[2]};
   };
-  auto moved_point = [&](const Eigen::Matrix3d& a, const Eigen::Vector3d& b, std::size_t k) -> Eigen::Vector3d {
-    return apply(a, sp[k]) + b;
-  };
+  auto moved_point = [&](const Eigen::Matrix3d& a, const Eigen::Vector3d& b, std::size_t k)
+                         GRAFT_INLINE -> Eigen::Vector3d { return apply(a, sp[k]) + b; };
   // The normal test c / |m| < min_cos without the square root.
   const double min_cos2 = min_cos * min_cos;
   auto normal_rejected = [&](double c, double m2) {
@@ -280,8 +308,9 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
   auto pair_block = [&](auto dim_tag, const Eigen::Matrix3d& a, const Eigen::Vector3d& b, std::size_t bi) {
     constexpr int D = decltype(dim_tag)::value;
     Sums& bs = block_sums[bi];
-    bs = Sums();
+    bs.wd2 = bs.w = bs.pairs = 0;
     bs.hist.assign(bins, 0);
+    bs.deferred.clear();
     std::array<double, 28 + 7> ag{};        // local: kept in registers
     std::uint32_t previous = KdTree::none;  // the last match in this block: a hint nearby
     for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
@@ -290,17 +319,22 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       std::uint32_t j = match[k];
       if ((p - anchor[k]).squaredNorm() < slack2[k]) {
         // Moved less than half the gap to the second nearest since j was proven nearest.
-        const auto& q = tc.points[j];
+        const auto& q = match_point[k];
         d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
       } else {
         double second = 0;
         const KdTree::Point pq{p[0], p[1], p[2]};
         const std::uint32_t hint = j != KdTree::none ? j : previous;
-        j = target.tree().nearest_certified(pq, hint, d2, second);
-        if (j == KdTree::none) j = target.tree().nearest_two(pq, max_d2, d2, second, hint);
+        std::uint32_t reached = hint;
+        j = target.tree().nearest_certified(pq, hint, d2, second, 8, &reached);
+        if (j == KdTree::none) j = target.tree().nearest_two(pq, max_d2, d2, second, reached);
         const double gap = j == KdTree::none ? 0.0 : 0.5 * (second - std::sqrt(d2)) * (1.0 - 1e-9);
         anchor[k] = p;
         slack2[k] = gap > 0 ? gap * gap : 0.0;
+        if (j != KdTree::none) {
+          match_point[k] = tc.points[j];
+          if (!match_normal.empty()) match_normal[k] = tc.normals[j];
+        }
       }
       match[k] = j;  // kept as the next hint even when the pair is rejected
       dist2[k] = -1;
@@ -309,12 +343,18 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       if (d2 > max_d2) continue;
       if (normals) {
         const Eigen::Vector3d m = apply(a, sn[k]);
-        const auto& nt = tc.normals[j];
+        const auto& nt = match_normal[k];
         if (normal_rejected(m[0] * nt[0] + m[1] * nt[1] + m[2] * nt[2], m.squaredNorm())) continue;
       }
       dist2[k] = d2;
+      const std::size_t c = bin_of(d2);
+      bin[k] = static_cast<std::uint16_t>(c);
+      ++bs.hist[c];
+      if (d2 > expected_cutoff) {  // most likely trimmed: summed later if it is not
+        bs.deferred.push_back(static_cast<std::uint32_t>(k));
+        continue;
+      }
       const double w = weight(k);
-      ++bs.hist[bin_of(d2)];
       bs.wd2 += w * d2, bs.w += w, bs.pairs += 1;
       if constexpr (D > 0) {
         double row[7];
@@ -357,7 +397,7 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       for (std::size_t bi = b0; bi < b1; ++bi) {
         in_bins[bi].reserve(block_sums[bi].hist[cut_bin]);
         for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k)
-          if (dist2[k] >= 0 && bin_of(dist2[k]) == cut_bin) in_bins[bi].push_back(dist2[k]);
+          if (dist2[k] >= 0 && bin[k] == cut_bin) in_bins[bi].push_back(dist2[k]);
       }
     });
     std::vector<double> in_bin;
@@ -366,24 +406,27 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
     const std::size_t rank = keep - before - 1;
     std::nth_element(in_bin.begin(), in_bin.begin() + rank, in_bin.end());
     st.cutoff = in_bin[rank];
-    if (keep < n_valid) {
-      const Eigen::Matrix3d a = current.topLeftCorner<3, 3>();
-      const Eigen::Vector3d b = current.topRightCorner<3, 1>();
-      internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-        for (std::size_t bi = b0; bi < b1; ++bi) {
-          Sums& bs = block_sums[bi];
-          for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k) {
-            if (!(dist2[k] > st.cutoff)) continue;
-            const double w = weight(k);
-            bs.wd2 -= w * dist2[k], bs.w -= w, bs.pairs -= 1;
-            double row[7];
-            const double r = dim > 0 ? plane_row(k, moved_point(a, b, k), row) : 0.0;
-            if (dim == 7) add_row(std::integral_constant<int, 7>(), bs.ag.data(), -w, row, r);
-            if (dim == 6) add_row(std::integral_constant<int, 6>(), bs.ag.data(), -w, row, r);
-          }
-        }
-      });
-    }
+    // The sums hold the pairs up to expected_cutoff: add the deferred ones the cutoff keeps,
+    // take out those it trims.
+    auto adjust = [&](Sums& bs, std::size_t k, double sign) {
+      const double w = sign * weight(k);
+      bs.wd2 += w * dist2[k], bs.w += w, bs.pairs += sign;
+      double row[7];
+      const double r = dim > 0 ? plane_row(k, moved_point(a, b, k), row) : 0.0;
+      if (dim == 7) add_row(std::integral_constant<int, 7>(), bs.ag.data(), w, row, r);
+      if (dim == 6) add_row(std::integral_constant<int, 6>(), bs.ag.data(), w, row, r);
+    };
+    internal::for_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t bi = b0; bi < b1; ++bi) {
+        Sums& bs = block_sums[bi];
+        for (const std::uint32_t k : bs.deferred)
+          if (dist2[k] <= st.cutoff) adjust(bs, k, 1.0);
+        if (st.cutoff < expected_cutoff)
+          for (std::size_t k = bi * block; k < std::min(n, (bi + 1) * block); ++k)
+            if (dist2[k] > st.cutoff && dist2[k] <= expected_cutoff) adjust(bs, k, -1.0);
+      }
+    });
+    expected_cutoff = st.cutoff;
     for (const Sums& bs : block_sums) {
       all.wd2 += bs.wd2, all.w += bs.w, all.pairs += bs.pairs;
       for (std::size_t i = 0; i < all.ag.size(); ++i) all.ag[i] += bs.ag[i];

@@ -143,9 +143,12 @@ class KdTree {
   /// `d2` receives the squared distance to the answer and `second` a lower bound on the
   /// distance (not squared) from q to every other point. A caller that moves q by less than
   /// (second - sqrt(d2)) / 2 keeps the same nearest point without asking again.
+  /// When it returns `none`, `reached` (if given) receives the nearest point the walk met: a
+  /// better hint for nearest_two() than `hint`.
   /// Complexity: O(neighbours * steps). Requires a tree built with hint lists.
-  std::uint32_t nearest_certified(const Point& q, std::uint32_t hint, double& d2, double& second,
-                                  int max_steps = 8) const {
+  std::uint32_t nearest_certified(const Point& q, std::uint32_t hint, double& d2, double& second, int max_steps = 8,
+                                  std::uint32_t* reached = nullptr) const {
+    if (reached) *reached = hint;
     if (reach_.empty() || hint >= points_.size()) return none;
     const double inf = std::numeric_limits<double>::infinity();
     std::uint32_t h = hint;
@@ -162,6 +165,7 @@ class KdTree {
         second = std::min(std::sqrt(best.second.d2), r - std::sqrt(dh));
         return best.first.index;
       }
+      if (reached) *reached = best.first.index;
       if (best.first.index == h || step == max_steps) return none;
       h = best.first.index;
       dh = best.first.d2;
