@@ -66,6 +66,8 @@ add_library(graft_instances STATIC
   src/instances/geodesics.cpp
   src/instances/cutting.cpp
   src/instances/snapping.cpp
+  src/applications/database.cpp
+  src/applications/repair.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)
 set_target_properties(graft_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)

@@ -16,6 +16,7 @@ add_executable(graft_tests
   test_geodesics.cpp
   test_cutting.cpp
   test_snapping.cpp
+  test_applications.cpp
   test_generic_surface_mesh.cpp
   test_generic_polyhedron.cpp)
 target_link_libraries(graft_tests PRIVATE graft_instances GTest::gtest_main)

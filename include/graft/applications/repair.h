@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The composition paper's applications (§5): hole filling and restoration from a model
+// database, and piecewise-rigid deformation by composing a model with a moved clone.
+//
+// Declarations; the definitions are in src/applications/repair.cpp (graft::instances).
+#pragma once
+
+#include <graft/applications/database.h>
+#include <graft/composition/compose.h>
+#include <graft/registration/icp.h>
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace graft {
+
+/// How fill_hole() and restore() choose, place and join the database model.
+struct RepairOptions {
+  SearchOptions search;
+  /// Refine the search's translation by ICP of the model's surface in the box onto the
+  /// input's (the fine stage of part-in-whole alignment, the query and the match as parts).
+  bool refine = true;
+  /// Constraints on the input: its faces whose corners all lie outside the box or within this
+  /// fraction of the box's shortest side from a side of the box.
+  double side_band = 0.15;
+  /// Restoration: the model's faces in the box whose corners all lie within this fraction of
+  /// the box's shortest side of the box's centre (beyond the distance of the model's surface
+  /// nearest the centre) are kept.
+  double centre_radius = 0.2;
+  /// Hole filling: the model's faces in the box whose corners are all farther than this
+  /// fraction of the box's shortest side from the input's surface are kept (the distance
+  /// transform of the input's rasterization, 64 voxels along the box's longest side, read at
+  /// the corners). When none is that far, the farthest ones (at least 80% of the largest
+  /// distance) are kept.
+  double hole_distance = 0.1;
+  /// The composition; its transition volume is always the box. Its resolution defaults to
+  /// 64 voxels along the box's longest side here.
+  ComposeOptions compose;
+};
+
+enum class RepairStatus {
+  repaired,       ///< `out` holds the input with the box's content replaced
+  no_constraint,  ///< the chosen model has no face to keep in the box (message says why)
+  not_composed,   ///< the composition failed (compose.status says how)
+};
+const char* to_string(RepairStatus s) noexcept;
+
+struct RepairResult {
+  RepairStatus status = RepairStatus::repaired;
+  std::string message;
+  SearchResult match;                          ///< the model chosen and its scores
+  Transform placement;                         ///< moves the chosen model (its own coordinates) onto the input
+  IcpResult refinement;                        ///< the ICP that refined the search's translation (when refine)
+  std::size_t keep_input = 0, keep_model = 0;  ///< constrained faces
+  ComposeResult compose;
+  double ms_search = 0, ms_refine = 0, ms_compose = 0, ms_total = 0;
+};
+
+/// Fills a hole (or holes) of `input` inside the closed box `box` (x0, y0, z0, x1, y1, z1)
+/// with the surface of the database model that matches the box best (§5.2): the model is
+/// found by database.search(), moved onto the input (and refined by ICP), constrained where
+/// it is farthest from the input's surface, the input where it is near the box's sides, and
+/// the two are composed with the box as the transition volume.
+///
+/// Requires a triangle mesh input with surface in the box, a non-empty database and a valid
+/// box (Error otherwise, as search()). Guarantees with status repaired: `out` is the
+/// composition (see compose(): outside the box and away from the seam it is the input's own
+/// surface; closed and manifold when the input was closed but for the holes in the box and
+/// the model is closed). Expected failures are a status, with `out` empty. Deterministic.
+/// Complexity: the search, one ICP on the faces in the box, one composition.
+RepairResult fill_hole(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
+                       const RepairOptions& options, SurfaceMesh& out);
+
+/// Restores a flawed part of `input` (a dent, a scar, noise) near the centre of `box` with
+/// the best database model's surface (§5.1): as fill_hole(), but the model is constrained
+/// near the box's centre. The same requirements and guarantees.
+RepairResult restore(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
+                     const RepairOptions& options, SurfaceMesh& out);
+
+/// Piecewise-rigid deformation (§5.3): a model, a part that stays and a part that moves, made
+/// once; then any number of moves, each composing the model with a clone moved rigidly
+/// (a bent arm, a turned head).
+class RigidDeformer {
+ public:
+  /// `fixed` and `moving` are face indices of `mesh` (as from select_faces), in the model's
+  /// own coordinates. Requires a triangle mesh without non-manifold vertices and non-empty,
+  /// in-range selections (Error otherwise). The mesh is copied.
+  RigidDeformer(const SurfaceMesh& mesh, std::vector<std::size_t> fixed, std::vector<std::size_t> moving);
+
+  /// The model with the part `moving` moved by `move` (applied to a clone: a rotation about
+  /// a joint, a translation), joined to the part `fixed` where the model and its clone are
+  /// closest, by compose() (transition volume: both models' box unless options.volume).
+  /// Guarantees as compose(): the fixed faces unchanged, the moving faces moved rigidly by
+  /// `move`; closed and manifold when the model is. `move` must keep orientation (no
+  /// mirror; Error(invalid_argument)). Expected failures (the parts do not meet) are
+  /// compose's status, with `out` empty. Deterministic. Complexity: one composition.
+  ComposeResult apply(const Transform& move, const ComposeOptions& options, SurfaceMesh& out) const;
+
+  const SurfaceMesh& mesh() const { return mesh_; }
+
+ private:
+  SurfaceMesh mesh_;
+  std::vector<std::size_t> fixed_, moving_;
+};
+
+}  // namespace graft

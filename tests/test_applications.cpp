@@ -1,0 +1,235 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The composition paper's applications: database search, hole filling, restoration, rigid
+// deformation, scenes.
+#include "support/database_scenes.h"
+#include "test_support.h"
+
+#include <graft/applications/database.h>
+#include <graft/applications/repair.h>
+#include <graft/core/mesh_report.h>
+#include <graft/core/selection.h>
+#include <graft/core/transform_mesh.h>
+
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace graft {
+namespace {
+
+using test::sample;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+bool inside(const Point_3& p, const std::array<double, 6>& b) {
+  return p.x() >= b[0] && p.x() <= b[3] && p.y() >= b[1] && p.y() <= b[4] && p.z() >= b[2] && p.z() <= b[5];
+}
+
+// The faces of `m` whose vertices all lie in the box.
+SurfaceMesh part_in(const SurfaceMesh& m, const std::array<double, 6>& b) {
+  SurfaceMesh out = m;
+  std::vector<SurfaceMesh::Face_index> gone;
+  for (auto f : out.faces()) {
+    bool in = true;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) in = in && inside(out.point(v), b);
+    if (!in) gone.push_back(f);
+  }
+  for (auto f : gone) CGAL::Euler::remove_face(out.halfedge(f), out);
+  out.collect_garbage();
+  return out;
+}
+
+// The largest distance from points sampled on `x` to the surface `y`.
+double one_sided(const SurfaceMesh& x, const SurfaceMesh& y) {
+  return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
+      x, y, CGAL::parameters::number_of_points_per_area_unit(20000 / PMP::area(x)));
+}
+
+// How many vertices of `a` lying outside the box (farther than `margin`) have no vertex of `b`
+// at exactly their place.
+std::size_t moved_outside(const SurfaceMesh& a, const SurfaceMesh& b, const std::array<double, 6>& box, double margin) {
+  std::set<std::array<double, 3>> at;
+  for (auto v : b.vertices()) at.insert({b.point(v).x(), b.point(v).y(), b.point(v).z()});
+  std::array<double, 6> grown = box;
+  for (int k = 0; k < 3; ++k) grown[k] -= margin, grown[k + 3] += margin;
+  std::size_t missing = 0;
+  for (auto v : a.vertices())
+    if (!inside(a.point(v), grown) && !at.count({a.point(v).x(), a.point(v).y(), a.point(v).z()})) ++missing;
+  return missing;
+}
+
+// Repaired with the cow's copy into one closed manifold mesh.
+void expect_repaired(const RepairResult& r, const SurfaceMesh& out) {
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.match.name, "cow_copy");
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+}
+
+struct CowScene {
+  SurfaceMesh original;
+  std::array<double, 6> box;
+  double diag = 0;
+  ModelDatabase db;
+};
+
+// The cow (x along the body, y up), a box on its back, and a database of 5 other sample meshes and a copy of the cow.
+const CowScene& cow_scene() {
+  static const CowScene s = [] {
+    CowScene c;
+    read_mesh(sample("cow.off"), c.original);
+    c.diag = scenes::diagonal(scenes::box_of(c.original));
+    c.box = scenes::box_near(c.original, {-0.1, 0.4, 0.0}, 0.08 * c.diag);  // on its back
+    auto d = scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, c.original, "cow", 5);
+    c.db = ModelDatabase(std::move(d.models), std::move(d.names));
+    return c;
+  }();
+  return s;
+}
+
+TEST(DatabaseSearch, FindsTheCopyAndItsPlace) {
+  const CowScene& s = cow_scene();
+  const SurfaceMesh input = scenes::with_hole(s.original, s.box, 0.5);
+  const SearchResult r = s.db.search(input, s.box);
+  EXPECT_EQ(r.name, "cow_copy");
+  ASSERT_EQ(r.levels.size(), 3u);
+  EXPECT_EQ(r.levels[0].scores.size(), 6u);  // every model at the coarsest level
+  EXPECT_EQ(r.levels[1].scores.size(), 3u);  // the better half at the next
+  EXPECT_EQ(r.levels[2].scores.size(), 2u);
+  // The copy is in the original's frame: the translation is within a finest voxel.
+  const auto& m = r.placement.matrix();
+  const double h = s.db.voxel_sizes().back();
+  for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(m[4 * k + 3]), 1.01 * h);
+  // Coarse to fine finds what the exhaustive search at the finest level finds.
+  SearchOptions all;
+  all.coarse_to_fine = false;
+  const SearchResult b = s.db.search(input, s.box, all);
+  EXPECT_EQ(b.name, r.name);
+  EXPECT_EQ(b.levels.back().scores.front().site, r.levels.back().scores.front().site);
+  EXPECT_DOUBLE_EQ(b.levels.back().scores.front().score, r.levels.back().scores.front().score);
+}
+
+TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
+  const CowScene& s = cow_scene();
+  test::expect_error(
+      [&] {
+        s.db.search(s.original, {0, 0, 0, -1, 1, 1});
+      },
+      ErrorCategory::invalid_argument, {"query box"});
+  test::expect_error(
+      [&] {
+        s.db.search(s.original, {1e6, 1e6, 1e6, 1e6 + 1, 1e6 + 1, 1e6 + 1});
+      },
+      ErrorCategory::empty_selection, {"no surface"});
+  test::expect_error([&] { ModelDatabase({}, {}); }, ErrorCategory::invalid_argument, {"no models"});
+
+  const auto dir = test::scratch_dir();
+  for (const char* f : {"bull.off", "hand.off", "cow.off"}) std::filesystem::copy_file(sample(f), dir / f);
+  const auto cache = dir / "db.cache";
+  const ModelDatabase a = ModelDatabase::open(dir, {}, cache);
+  EXPECT_FALSE(a.from_cache());
+  ASSERT_TRUE(std::filesystem::exists(cache));
+  const ModelDatabase b = ModelDatabase::open(dir, {}, cache);
+  EXPECT_TRUE(b.from_cache());
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b.name(1), "cow");
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t l = 0; l < 3; ++l) EXPECT_EQ(a.occupancy(i, l).words, b.occupancy(i, l).words);
+  const SearchResult ra = a.search(s.original, s.box), rb = b.search(s.original, s.box);
+  EXPECT_EQ(ra.name, "cow");
+  EXPECT_EQ(ra.levels.back().scores.front().score, 0.0);  // the model itself, in place
+  EXPECT_EQ(rb.levels.back().scores.front().site, ra.levels.back().scores.front().site);
+  // Another options set does not read the stale cache.
+  DatabaseOptions other;
+  other.levels = 2;
+  const ModelDatabase c = ModelDatabase::open(dir, other, cache);
+  EXPECT_FALSE(c.from_cache());
+  EXPECT_EQ(c.voxel_sizes().size(), 2u);
+  test::expect_error([&] { ModelDatabase::open(dir / "nothing"); }, ErrorCategory::io, {"not a folder"});
+}
+
+TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
+  const CowScene& s = cow_scene();
+  const SurfaceMesh input = scenes::with_hole(s.original, s.box, 0.5);
+  ASSERT_FALSE(inspect_mesh(input).closed);
+  SurfaceMesh out;
+  const RepairResult r = fill_hole(input, s.box, s.db, RepairOptions(), out);
+  expect_repaired(r, out);
+  // Inside the box: near the original, both ways.
+  const SurfaceMesh got = part_in(out, s.box), want = part_in(s.original, s.box);
+  EXPECT_LT(one_sided(got, s.original), 0.01 * s.diag);
+  EXPECT_LT(one_sided(want, out), 0.01 * s.diag);
+  // Outside the box: the input itself.
+  EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
+}
+
+TEST(Restoration, ReplacesADentedPatch) {
+  const CowScene& s = cow_scene();
+  std::array<double, 3> centre{};
+  for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (s.box[k] + s.box[k + 3]);
+  const double half = 0.5 * (s.box[3] - s.box[0]);
+  // The surface point nearest the box's centre is the dent's centre.
+  double best = 1e300;
+  std::array<double, 3> at{};
+  for (auto v : s.original.vertices()) {
+    const auto p = s.original.point(v);
+    const double d = CGAL::squared_distance(p, Point_3(centre[0], centre[1], centre[2]));
+    if (d < best) best = d, at = {p.x(), p.y(), p.z()};
+  }
+  const SurfaceMesh input = scenes::dented(s.original, at, 0.4 * half, 0.025 * s.diag, 0.002 * s.diag, 3);
+  const SurfaceMesh input_part = part_in(input, s.box);
+  ASSERT_GT(one_sided(input_part, s.original), 0.01 * s.diag);  // the flaw is there
+  SurfaceMesh out;
+  const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
+  expect_repaired(r, out);
+  EXPECT_LT(one_sided(part_in(out, s.box), s.original), 0.005 * s.diag);
+  EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
+}
+
+TEST(Deformation, BendsACapsuleAtItsMiddle) {
+  const SurfaceMesh m = scenes::capsule(1.0, 3.0);
+  std::vector<std::size_t> fixed, moving;
+  for (auto f : m.faces()) {
+    double x = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) x += m.point(v).x() / 3;
+    if (x < -1.5) fixed.push_back(f.idx());
+    if (x > 1.5) moving.push_back(f.idx());
+  }
+  const RigidDeformer deformer(m, fixed, moving);  // selections made once, used for every angle
+  for (double angle : {30.0, 60.0, 90.0}) {
+    SCOPED_TRACE(angle);
+    const Transform move = Transform::rotation(0, 0, 1, angle, {0, 0, 0});
+    SurfaceMesh out;
+    const ComposeResult r = deformer.apply(move, ComposeOptions(), out);
+    ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+    const MeshReport rep = inspect_mesh(out);
+    EXPECT_TRUE(rep.closed);
+    EXPECT_TRUE(rep.manifold());
+    EXPECT_EQ(rep.components, 1u);
+    EXPECT_FALSE(PMP::does_self_intersect(out));
+    std::set<std::array<double, 3>> at;
+    for (auto v : out.vertices()) at.insert({out.point(v).x(), out.point(v).y(), out.point(v).z()});
+    std::size_t lost_fixed = 0, lost_moving = 0;
+    for (auto f : fixed)
+      for (auto v : CGAL::vertices_around_face(m.halfedge(SurfaceMesh::Face_index(f)), m))
+        lost_fixed += !at.count({m.point(v).x(), m.point(v).y(), m.point(v).z()});
+    for (auto f : moving)
+      for (auto v : CGAL::vertices_around_face(m.halfedge(SurfaceMesh::Face_index(f)), m)) {
+        const auto q = move.apply({m.point(v).x(), m.point(v).y(), m.point(v).z()});
+        lost_moving += !at.count(q);
+      }
+    EXPECT_EQ(lost_fixed, 0u);
+    EXPECT_EQ(lost_moving, 0u);
+  }
+  SurfaceMesh sink;
+  test::expect_error([&] { deformer.apply(Transform::mirror(1, 0, 0), ComposeOptions(), sink); },
+                     ErrorCategory::invalid_argument, {"mirrors"});
+  test::expect_error([&] { RigidDeformer(m, {}, moving); }, ErrorCategory::empty_selection, {"fixed"});
+}
+
+}  // namespace
+}  // namespace graft
