@@ -68,6 +68,7 @@ add_library(graft_instances STATIC
   src/instances/snapping.cpp
   src/applications/database.cpp
   src/applications/repair.cpp
+  src/applications/scene.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)
 set_target_properties(graft_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)
@@ -77,10 +78,15 @@ target_compile_options(graft_instances PRIVATE -Wall -Wextra)
 # analysis inside Boost's edge iterators (not in graft's code).
 set_source_files_properties(src/instances/cutting.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
+# The scene runner reads JSON (header-only nlohmann_json: its headers at compile time only).
+find_package(nlohmann_json 3 REQUIRED)
+target_include_directories(graft_instances PRIVATE
+  $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
+
 # --- the graft command ------------------------------------------------------------------------
 find_package(CLI11 CONFIG REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-add_executable(graft_cli src/cli/main.cpp src/cli/commands.cpp src/cli/cut_command.cpp src/cli/snap_command.cpp)
+add_executable(graft_cli src/cli/main.cpp src/cli/commands.cpp src/cli/cut_command.cpp src/cli/snap_command.cpp
+  src/cli/apps_command.cpp)
 set_target_properties(graft_cli PROPERTIES OUTPUT_NAME graft RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(graft_cli PRIVATE graft_instances CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(graft_cli PRIVATE -Wall -Wextra)

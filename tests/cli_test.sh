@@ -182,6 +182,62 @@ if run snap_closed 3 snap "$tmp/leg_1.ply" "$data/cow.off" -o "$tmp/snapped.off"
 fi
 fails_cleanly snap_bad_weights "three numbers" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --weights 1,2 -o "$tmp/x.off"
 fails_cleanly snap_bad_k "elasticity" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --elasticity 20 -o "$tmp/x.off"
+
+# --- deform, fill-hole, restore, run ---
+cat >"$tmp/capsule.py" <<'PY'
+import math, sys
+R, L, rings, cyl, seg = float(sys.argv[1]), float(sys.argv[2]), 8, 24, 32
+prof = [(-L - R * math.cos(0.5 * math.pi * i / rings), R * math.sin(0.5 * math.pi * i / rings)) for i in range(1, rings + 1)]
+prof += [(-L + 2 * L * i / cyl, R) for i in range(1, cyl)]
+prof += [(L + R * math.sin(0.5 * math.pi * i / rings), R * math.cos(0.5 * math.pi * i / rings)) for i in range(rings)]
+V = [(-L - R, 0, 0)] + [(x, r * math.cos(2 * math.pi * s / seg), r * math.sin(2 * math.pi * s / seg)) for x, r in prof for s in range(seg)] + [(L + R, 0, 0)]
+idx = lambda i, s: 1 + i * seg + s
+F = []
+for s in range(seg):
+    n = (s + 1) % seg
+    F.append((0, idx(0, n), idx(0, s)))
+    for i in range(len(prof) - 1):
+        F += [(idx(i, s), idx(i, n), idx(i + 1, n)), (idx(i, s), idx(i + 1, n), idx(i + 1, s))]
+    F.append((idx(len(prof) - 1, s), idx(len(prof) - 1, n), len(V) - 1))
+print("OFF\n%d %d 0" % (len(V), len(F)))
+for v in V: print("%.17g %.17g %.17g" % v)
+for t in F: print("3 %d %d %d" % t)
+PY
+if command -v python3 >/dev/null 2>&1; then
+  python3 "$tmp/capsule.py" 1 3 >"$tmp/body.off"
+  if run deform_capsule 0 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 --keep-moved box:1.5,-2,-2,5,2,2 \
+       --move rotate:0,0,1,60 -o "$tmp/bent.off" --json "$tmp/bent.json"; then
+    has deform_capsule out "status: composed"
+    has deform_capsule out "closed: true"
+    if grep -q '"status": "composed"' "$tmp/bent.json"; then ok; else ko "deform: JSON status missing"; fi
+  fi
+  fails_cleanly deform_mirror "mirrors" deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 \
+    --keep-moved box:1.5,-2,-2,5,2,2 --move mirror:1,0,0 -o "$tmp/x.off"
+  cat >"$tmp/scene.json" <<'JSON'
+{"steps": [
+  {"op": "load", "file": "body.off", "as": "body"},
+  {"op": "deform", "mesh": "body", "keep_fixed": "box:-5,-2,-2,-1.5,2,2", "keep_moved": "box:1.5,-2,-2,5,2,2",
+   "move": "rotate:0,0,1,45", "as": "bent"},
+  {"op": "save", "mesh": "bent", "file": "scene_bent.off"},
+  {"op": "save", "mesh": "nothing", "file": "never.off"}
+]}
+JSON
+  if run scene_fails 3 run "$tmp/scene.json" --json "$tmp/scene_report.json"; then
+    has scene_fails out "step 3 save bent: ok"
+    has scene_fails err "step 4 (save): no mesh named 'nothing'"
+    if [ -s "$tmp/scene_bent.off" ] && [ ! -e "$tmp/never.off" ]; then ok; else ko "run: earlier output lost or later written"; fi
+    if grep -q '"ok": false' "$tmp/scene_report.json"; then ok; else ko "run: JSON ok missing"; fi
+  fi
+fi
+mkdir -p "$tmp/db" && cp "$data/bull.off" "$data/hand.off" "$tmp/db/"
+if run restore_cow 0 restore "$data/cow.off" --box=-0.19,0.11,-0.1,0.0,0.31,0.1 --database "$tmp/db" -o "$tmp/restored.off" \
+     --json "$tmp/restore.json"; then
+  has restore_cow out "status:"
+  if [ -s "$tmp/db/.graft-database.cache" ]; then ok; else ko "restore: no database cache written"; fi
+  if grep -q '"levels"' "$tmp/restore.json" && grep -q '"model"' "$tmp/restore.json"; then ok; else ko "restore: JSON fields missing"; fi
+fi
+fails_cleanly fill_bad_box "x0,y0,z0,x1,y1,z1" fill-hole "$data/cow.off" --box 1,2,3 --database "$tmp/db" -o "$tmp/x.off"
+fails_cleanly fill_no_db "not a folder" fill-hole "$data/cow.off" --box=-1,-1,-1,1,1,1 --database "$tmp/none" -o "$tmp/x.off"
 if run help 0 --help; then has help out "info"; fi
 
 echo "cli: $passed passed, $failed failed"

@@ -6,9 +6,11 @@
 
 #include <graft/applications/database.h>
 #include <graft/applications/repair.h>
+#include <graft/applications/scene.h>
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
+#include <graft/io/write_mesh.h>
 
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -229,6 +231,86 @@ TEST(Deformation, BendsACapsuleAtItsMiddle) {
   test::expect_error([&] { deformer.apply(Transform::mirror(1, 0, 0), ComposeOptions(), sink); },
                      ErrorCategory::invalid_argument, {"mirrors"});
   test::expect_error([&] { RigidDeformer(m, {}, moving); }, ErrorCategory::empty_selection, {"fixed"});
+}
+
+// A figure built from four capsules in three compositions: a body, two arms, a leg.
+constexpr const char* figure_scene = R"({"steps": [
+  {"op": "load", "file": "body.off", "as": "body"},
+  {"op": "load", "file": "arm.off", "as": "arm"},
+  {"op": "move", "mesh": "arm", "transform": "rotate:0,0,1,90;translate:1.5,2,0", "as": "arm1"},
+  {"op": "compose", "a": "body", "b": "arm1", "as": "one_arm", "keep_b": "box:0,2.5,-2,3,5,2",
+   "keep_a": ["box:-5,-2,-2,0.7,2,2", "box:2.3,-2,-2,5,2,2", "box:0.7,-2,-2,2.3,-0.2,2"]},
+  {"op": "move", "mesh": "arm", "transform": "rotate:0,0,1,90;translate:-1.5,2,0", "as": "arm2"},
+  {"op": "compose", "a": "one_arm", "b": "arm2", "as": "two_arms", "keep_b": "box:-3,2.5,-2,0,5,2",
+   "keep_a": ["box:-5,-2,-2,-2.3,2,2", "box:-0.7,-2,-2,5,5,2", "box:-2.3,-2,-2,-0.7,-0.2,2"]},
+  {"op": "save", "mesh": "two_arms", "file": "two_arms.off"},
+  {"op": "move", "mesh": "arm", "transform": "rotate:0,0,1,-90;translate:0,-2,0", "as": "leg"},
+  {"op": "compose", "a": "two_arms", "b": "leg", "as": "figure", "keep_b": "box:-1,-5,-2,1,-2.5,2",
+   "keep_a": ["box:-5,-2,-2,-0.8,5,2", "box:0.8,-2,-2,5,5,2", "box:-0.8,0.2,-2,0.8,5,2"]},
+  {"op": "save", "mesh": "figure", "file": "figure.off"}
+]})";
+
+TEST(Scene, BuildsAFigureFromFourModels) {
+  const auto dir = test::scratch_dir();
+  write_mesh(dir / "body.off", scenes::capsule(1.0, 3.0));
+  write_mesh(dir / "arm.off", scenes::capsule(0.5, 1.5));
+  test::write_text(dir / "figure.json", figure_scene);
+  std::vector<std::string> seen;
+  const SceneReport r = run_scene(dir / "figure.json", [&](const SceneStep& s) { seen.push_back(s.op); });
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(r.steps.size(), 10u);
+  EXPECT_EQ(seen.size(), 10u);
+  EXPECT_EQ(r.steps[3].status, "composed");
+  SurfaceMesh figure;
+  read_mesh(dir / "figure.off", figure);
+  const MeshReport rep = inspect_mesh(figure);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(rep.vertices + rep.faces - rep.edges, 2u);  // genus 0: the limbs are joined, not looped
+  EXPECT_FALSE(PMP::does_self_intersect(figure));
+  // All four parts are there: the far ends of the limbs and of the body.
+  const auto b = scenes::box_of(figure);
+  EXPECT_NEAR(b[0], -4.0, 1e-9);
+  EXPECT_NEAR(b[3], 4.0, 1e-9);
+  EXPECT_NEAR(b[4], 4.0, 1e-9);   // the arms' tips
+  EXPECT_NEAR(b[1], -4.0, 1e-9);  // the leg's tip
+}
+
+TEST(Scene, AFailingStepStopsTheSceneAndKeepsWhatWasWritten) {
+  const auto dir = test::scratch_dir();
+  write_mesh(dir / "arm.off", scenes::capsule(0.5, 1.5));
+  test::write_text(dir / "bad.json", R"({"steps": [
+    {"op": "load", "file": "arm.off", "as": "arm"},
+    {"op": "save", "mesh": "arm", "file": "copy.off"},
+    {"op": "compose", "a": "arm", "b": "nobody", "keep_a": "box:-9,-9,-9,0,9,9", "keep_b": "box:0,-9,-9,9,9,9",
+     "as": "x"},
+    {"op": "save", "mesh": "arm", "file": "never.off"}]})");
+  const SceneReport r = run_scene(dir / "bad.json");
+  EXPECT_FALSE(r.ok);
+  ASSERT_EQ(r.steps.size(), 3u);
+  EXPECT_NE(r.message.find("step 3 (compose)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("nobody"), std::string::npos) << r.message;
+  EXPECT_TRUE(std::filesystem::exists(dir / "copy.off"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "never.off"));
+  // Two parts that do not meet: compose's status stops the scene.
+  test::write_text(dir / "apart.json", R"({"steps": [
+    {"op": "load", "file": "arm.off", "as": "arm"},
+    {"op": "move", "mesh": "arm", "transform": "translate:0,10,0", "as": "far"},
+    {"op": "compose", "a": "arm", "b": "far", "keep_a": "box:-9,-9,-9,9,1,9", "keep_b": "box:-9,9,-9,9,19,9",
+     "as": "x"}]})");
+  const SceneReport apart = run_scene(dir / "apart.json");
+  EXPECT_FALSE(apart.ok);
+  EXPECT_EQ(apart.steps.back().status, "no_overlap");
+  // Not JSON, no steps, a save over an input, an unknown op.
+  test::expect_error([&] { run_scene_text("{", dir); }, ErrorCategory::invalid_argument, {"not valid JSON"});
+  test::expect_error([&] { run_scene_text("{}", dir); }, ErrorCategory::invalid_argument, {"\"steps\""});
+  const SceneReport over = run_scene_text(
+      R"({"steps": [{"op": "load", "file": "arm.off"}, {"op": "save", "mesh": "arm", "file": "arm.off"}]})", dir);
+  EXPECT_FALSE(over.ok);
+  EXPECT_NE(over.message.find("step 2 (save)"), std::string::npos) << over.message;
+  const SceneReport unknown = run_scene_text(R"({"steps": [{"op": "explode"}]})", dir);
+  EXPECT_NE(unknown.message.find("unknown op 'explode'"), std::string::npos) << unknown.message;
 }
 
 }  // namespace

@@ -300,34 +300,36 @@ ModelDatabase ModelDatabase::open_files(std::vector<std::filesystem::path> files
     }
     db.rasterize_all(ptrs);
   }
-  if (!cache.empty()) {
-    io::write_file_atomically(
-        cache,
-        [&](std::ostream& os) {
-          put_string(os, cache_magic);
-          put(os, options.levels);
-          put(os, options.finest_voxel);
-          put(os, options.finest_divisions);
-          put(os, static_cast<std::uint64_t>(files.size()));
-          for (double v : db.voxel_) put(os, v);
-          for (std::size_t i = 0; i < files.size(); ++i) {
-            put_string(os, stamps[i].path);
-            put(os, stamps[i].size);
-            put(os, stamps[i].mtime);
-            for (double c : db.origin_[i]) put(os, c);
-            for (const auto& g : db.rasters_[i]) {
-              put(os, g.grid.origin);
-              put(os, g.grid.h);
-              put(os, g.grid.dims);
-              put(os, static_cast<std::uint64_t>(g.occupied));
-              put(os, static_cast<std::uint64_t>(g.words.size()));
-              os.write(reinterpret_cast<const char*>(g.words.data()),
-                       static_cast<std::streamsize>(g.words.size() * sizeof(std::uint64_t)));
+  if (!cache.empty()) try {
+      io::write_file_atomically(
+          cache,
+          [&](std::ostream& os) {
+            put_string(os, cache_magic);
+            put(os, options.levels);
+            put(os, options.finest_voxel);
+            put(os, options.finest_divisions);
+            put(os, static_cast<std::uint64_t>(files.size()));
+            for (double v : db.voxel_) put(os, v);
+            for (std::size_t i = 0; i < files.size(); ++i) {
+              put_string(os, stamps[i].path);
+              put(os, stamps[i].size);
+              put(os, stamps[i].mtime);
+              for (double c : db.origin_[i]) put(os, c);
+              for (const auto& g : db.rasters_[i]) {
+                put(os, g.grid.origin);
+                put(os, g.grid.h);
+                put(os, g.grid.dims);
+                put(os, static_cast<std::uint64_t>(g.occupied));
+                put(os, static_cast<std::uint64_t>(g.words.size()));
+                os.write(reinterpret_cast<const char*>(g.words.data()),
+                         static_cast<std::streamsize>(g.words.size() * sizeof(std::uint64_t)));
+              }
             }
-          }
-        },
-        files, true);
-  }
+          },
+          files, true);
+    } catch (const Error&) {
+      // A cache that cannot be written (a read-only folder) only costs time next run.
+    }
   return db;
 }
 

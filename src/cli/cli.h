@@ -59,5 +59,9 @@ void add_align(CLI::App& app, int& status);
 void add_compose(CLI::App& app, int& status);
 void add_cut(CLI::App& app, int& status);
 void add_snap(CLI::App& app, int& status);
+void add_fill_hole(CLI::App& app, int& status);
+void add_restore(CLI::App& app, int& status);
+void add_deform(CLI::App& app, int& status);
+void add_run(CLI::App& app, int& status);
 
 }  // namespace graft::cli

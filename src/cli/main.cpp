@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
   graft::cli::add_compose(app, status);
   graft::cli::add_cut(app, status);
   graft::cli::add_snap(app, status);
+  graft::cli::add_fill_hole(app, status);
+  graft::cli::add_restore(app, status);
+  graft::cli::add_deform(app, status);
+  graft::cli::add_run(app, status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --help-all, --version

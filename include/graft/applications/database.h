@@ -106,7 +106,8 @@ class ModelDatabase {
   /// A database of the mesh files (.off .obj .ply .stl) in `folder` (sorted by file name), or
   /// of the given files. With `cache` set, the rasterizations are read from that file when it
   /// holds those of exactly these files (same paths, sizes and modification times) and
-  /// options, and written there (atomically) otherwise. The meshes stay on disk until
+  /// options, and written there (atomically; a cache that cannot be written is skipped)
+  /// otherwise. The meshes stay on disk until
   /// mesh() asks for one. Throws Error(io) for a missing folder, an unreadable file or a
   /// folder without meshes.
   static ModelDatabase open(const std::filesystem::path& folder, const DatabaseOptions& options = {},

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Multi-step scenes (composition paper, Fig. 10): a JSON file of steps whose meshes feed later
+// steps, run in order.
+//
+// Declarations; the definitions are in src/applications/scene.cpp (graft::instances).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace graft {
+
+/// What one step did.
+struct SceneStep {
+  std::size_t index = 0;  ///< 1-based, in the file's order
+  std::string op;         ///< "load", "compose", ...
+  std::string name;       ///< the mesh it made or changed ("as", or the mesh it moved)
+  bool ok = true;
+  std::string status;                ///< the operation's own status ("composed", "snapped", "repaired", "ok", ...)
+  std::string message;               ///< why it failed, naming the step
+  std::vector<std::string> details;  ///< "key: value" lines (faces, model chosen, scores, ...)
+  std::vector<std::string> wrote;    ///< files it wrote
+  double ms = 0;
+};
+
+/// What run_scene() did: the steps run, up to and including the first that failed.
+struct SceneReport {
+  bool ok = true;
+  std::vector<SceneStep> steps;
+  std::string message;  ///< of the failing step
+  double ms = 0;
+};
+
+/// Runs a scene file (JSON). The file is an object with a "steps" array; each step is an object
+/// with an "op" and the fields below. Meshes are kept by name; a step's "as" names its result
+/// (for move and align, the default is the mesh moved). Paths are relative to the scene
+/// file's folder. Selections use the command line's syntax (box:..., sphere:..., faces:...,
+/// segment:...), or are a list of such (their union), and are resolved on the mesh as it is at
+/// that step; transforms too
+/// (translate:..., rotate:...).
+///
+///   {"op": "load",    "file": F, "as": N}
+///   {"op": "move",    "mesh": N, "transform": T [, "as": M]}
+///   {"op": "align",   "mesh": N, "to": M, "part": SEL, "part_to": SEL [, "scale": bool] [, "as"]}
+///   {"op": "compose", "a": N, "b": M, "keep_a": SEL, "keep_b": SEL [, "volume": [6 numbers]]
+///                     [, "resolution": n], "as": R}
+///   {"op": "snap",    "a": N, "b": M [, "elasticity": k] [, "iterations": t], "as": R}
+///   {"op": "cut",     "mesh": N, "stroke": [[x, y, z], ...] [, "width": w], "as": [R1, R2]}
+///   {"op": "deform",  "mesh": N, "keep_fixed": SEL, "keep_moved": SEL, "move": T, "as": R}
+///   {"op": "fill" | "restore", "mesh": N, "box": [6 numbers], "database": FOLDER, "as": R}
+///   {"op": "save",    "mesh": N, "file": F}
+///
+/// A step that fails (bad fields, an unknown mesh name, a graft::Error, or an operation whose
+/// status is not success: no overlap, not snapped, ...) stops the scene: the report's last
+/// step says why, naming the step by number and op. Files written by earlier save steps stay
+/// (each is written atomically; a save never writes over a file the scene read). `on_step`,
+/// when set, is called after each step (for printing progress).
+/// Throws Error(io) when the file cannot be read and Error(invalid_argument) when it is not
+/// JSON or has no "steps" array: then nothing is run. Deterministic, as each operation is.
+SceneReport run_scene(const std::filesystem::path& scene_file,
+                      const std::function<void(const SceneStep&)>& on_step = {});
+
+/// The same for a scene given as text, with paths relative to `folder`.
+SceneReport run_scene_text(const std::string& json, const std::filesystem::path& folder,
+                           const std::function<void(const SceneStep&)>& on_step = {});
+
+}  // namespace graft

@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The scene runner (scene.h).
+#include <graft/applications/repair.h>
+#include <graft/applications/scene.h>
+#include <graft/core/error.h>
+#include <graft/core/internal/timing.h>
+#include <graft/core/mesh_report.h>
+#include <graft/core/selection.h>
+#include <graft/core/transform_mesh.h>
+#include <graft/cutting/stroke_cut.h>
+#include <graft/io/read_mesh.h>
+#include <graft/io/write_mesh.h>
+#include <graft/registration/align.h>
+#include <graft/snapping/snap.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace graft {
+namespace {
+
+using Json = nlohmann::json;
+namespace fs = std::filesystem;
+
+// A step's fields, with messages that say which field is missing or wrong.
+struct Fields {
+  const Json& j;
+  std::string where;  // "step 3 (compose)"
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(ErrorCategory::invalid_argument, where + ": " + what, "see graft run --help for the scene format");
+  }
+  bool has(const char* key) const { return j.contains(key); }
+  std::string text(const char* key) const {
+    if (!j.contains(key)) fail(std::string("needs \"") + key + "\"");
+    if (!j[key].is_string()) fail(std::string("\"") + key + "\" must be a string");
+    return j[key].get<std::string>();
+  }
+  std::string text_or(const char* key, const std::string& fallback) const { return has(key) ? text(key) : fallback; }
+  double number(const char* key, double fallback) const {
+    if (!has(key)) return fallback;
+    if (!j[key].is_number()) fail(std::string("\"") + key + "\" must be a number");
+    return j[key].get<double>();
+  }
+  bool flag(const char* key) const {
+    if (!has(key)) return false;
+    if (!j[key].is_boolean()) fail(std::string("\"") + key + "\" must be true or false");
+    return j[key].get<bool>();
+  }
+  std::array<double, 6> box(const char* key) const {
+    if (!has(key)) fail(std::string("needs \"") + key + "\" (6 numbers: x0, y0, z0, x1, y1, z1)");
+    const Json& b = j[key];
+    if (!b.is_array() || b.size() != 6) fail(std::string("\"") + key + "\" must be 6 numbers: x0, y0, z0, x1, y1, z1");
+    std::array<double, 6> r{};
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (!b[i].is_number()) fail(std::string("\"") + key + "\" must be 6 numbers");
+      r[i] = b[i].get<double>();
+    }
+    return r;
+  }
+};
+
+struct Runner {
+  fs::path folder;
+  std::map<std::string, SurfaceMesh> meshes;
+  std::vector<fs::path> read;  // files loaded: never written over
+
+  SurfaceMesh& mesh(const Fields& f, const char* key) {
+    const std::string name = f.text(key);
+    const auto it = meshes.find(name);
+    if (it == meshes.end()) f.fail("no mesh named '" + name + "' (load or make it in an earlier step)");
+    return it->second;
+  }
+  // A selection, or a list of them (their union).
+  std::vector<std::size_t> selection(const Fields& f, const char* key, const SurfaceMesh& m) {
+    if (!f.has(key)) f.fail(std::string("needs \"") + key + "\"");
+    std::vector<std::string> texts;
+    if (f.j[key].is_array()) {
+      for (const auto& t : f.j[key]) {
+        if (!t.is_string()) f.fail(std::string("\"") + key + "\" must be a selection or a list of selections");
+        texts.push_back(t.get<std::string>());
+      }
+    } else {
+      texts.push_back(f.text(key));
+    }
+    std::vector<std::size_t> faces;
+    for (const auto& text : texts) {
+      Selection s = parse_selection(text);
+      if (auto* list = std::get_if<FaceListSelection>(&s))
+        if (!list->source.empty() && fs::path(list->source).is_relative())
+          list->source = (folder / list->source).string();
+      const auto part = select_faces(m, s, {}, f.where + " \"" + key + "\"");
+      faces.insert(faces.end(), part.begin(), part.end());
+    }
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return faces;
+  }
+  fs::path path(const Fields& f, const char* key) const {
+    const fs::path p = f.text(key);
+    return p.is_absolute() ? p : folder / p;
+  }
+
+  void run(const Json& j, SceneStep& step) {
+    if (!j.is_object())
+      throw Error(ErrorCategory::invalid_argument, "step " + std::to_string(step.index) + ": not an object");
+    step.op = j.contains("op") && j["op"].is_string() ? j["op"].get<std::string>() : "";
+    const Fields f{j, "step " + std::to_string(step.index) + " (" + (step.op.empty() ? "?" : step.op) + ")"};
+    if (step.op.empty()) f.fail("needs \"op\"");
+    auto faces_detail = [&](const SurfaceMesh& m) {
+      const MeshReport r = inspect_mesh(m);
+      step.details.push_back("faces: " + std::to_string(r.faces));
+      step.details.push_back(std::string("closed: ") + (r.closed ? "true" : "false"));
+    };
+    auto store = [&](const std::string& name, SurfaceMesh m) {
+      faces_detail(m);
+      step.name = name;
+      meshes[name] = std::move(m);
+    };
+    step.status = "ok";
+    if (step.op == "load") {
+      const fs::path p = path(f, "file");
+      SurfaceMesh m;
+      read_mesh(p, m);
+      read.push_back(p);
+      store(f.text_or("as", p.stem().string()), std::move(m));
+    } else if (step.op == "move") {
+      SurfaceMesh m = transformed_copy(mesh(f, "mesh"), parse_transform(f.text("transform")));
+      store(f.text_or("as", f.text("mesh")), std::move(m));
+    } else if (step.op == "align") {
+      const SurfaceMesh& b = mesh(f, "mesh");
+      const SurfaceMesh& a = mesh(f, "to");
+      AlignOptions opt;
+      opt.with_scale = f.flag("scale");
+      const AlignResult r = align_parts(a, f.has("part_to") ? selection(f, "part_to", a) : std::vector<std::size_t>{},
+                                        b, f.has("part") ? selection(f, "part", b) : std::vector<std::size_t>{}, opt);
+      step.status = r.converged ? "converged" : "not_converged";
+      step.details.push_back("rms: " + std::to_string(r.rms));
+      store(f.text_or("as", f.text("mesh")), transformed_copy(b, r.transform));
+    } else if (step.op == "compose") {
+      const SurfaceMesh& a = mesh(f, "a");
+      const SurfaceMesh& b = mesh(f, "b");
+      ComposeOptions opt;
+      if (f.has("volume")) opt.volume = f.box("volume");
+      opt.resolution = static_cast<std::uint32_t>(f.number("resolution", 0));
+      SurfaceMesh out;
+      const ComposeResult r = compose(a, selection(f, "keep_a", a), b, selection(f, "keep_b", b), opt, out);
+      step.status = to_string(r.status);
+      if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
+      store(f.text("as"), std::move(out));
+    } else if (step.op == "snap") {
+      SnapOptions opt;
+      opt.elasticity = f.number("elasticity", opt.elasticity);
+      opt.iterations = static_cast<int>(f.number("iterations", opt.iterations));
+      SurfaceMesh out_a, out_b, merged;
+      const SnapResult r = snap(mesh(f, "a"), mesh(f, "b"), opt, out_a, out_b, &merged);
+      step.status = to_string(r.status);
+      if (r.status != SnapStatus::snapped) f.fail(std::string("not snapped (") + step.status + "): " + r.message);
+      store(f.text("as"), std::move(merged));
+    } else if (step.op == "cut") {
+      std::vector<std::array<double, 3>> stroke;
+      if (!j.contains("stroke") || !j["stroke"].is_array()) f.fail("needs \"stroke\": [[x, y, z], ...]");
+      for (const auto& p : j["stroke"]) {
+        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+          f.fail("\"stroke\" points must be [x, y, z]");
+        stroke.push_back({p[0].get<double>(), p[1].get<double>(), p[2].get<double>()});
+      }
+      if (!j.contains("as") || !j["as"].is_array() || j["as"].size() != 2 || !j["as"][0].is_string() ||
+          !j["as"][1].is_string())
+        f.fail("needs \"as\": [name of part 1, name of part 2]");
+      StrokeCutOptions opt;
+      opt.width = static_cast<int>(f.number("width", opt.width));
+      const StrokeCutter cutter(mesh(f, "mesh"));
+      StrokeCutResult r = cutter.cut(stroke, opt);
+      step.status = to_string(r.status);
+      if (r.status != StrokeCutStatus::cut) f.fail(std::string("not cut (") + step.status + "): " + r.message);
+      store(j["as"][0].get<std::string>(), std::move(r.parts[0]));
+      const std::string first = step.name;
+      store(j["as"][1].get<std::string>(), std::move(r.parts[1]));
+      step.name = first + ", " + step.name;
+    } else if (step.op == "deform") {
+      const SurfaceMesh& m = mesh(f, "mesh");
+      const RigidDeformer d(m, selection(f, "keep_fixed", m), selection(f, "keep_moved", m));
+      SurfaceMesh out;
+      const ComposeResult r = d.apply(parse_transform(f.text("move")), ComposeOptions(), out);
+      step.status = to_string(r.status);
+      if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
+      store(f.text("as"), std::move(out));
+    } else if (step.op == "fill" || step.op == "restore") {
+      const SurfaceMesh& m = mesh(f, "mesh");
+      const fs::path dir = path(f, "database");
+      const ModelDatabase db = ModelDatabase::open(dir, {}, dir / ".graft-database.cache");
+      SurfaceMesh out;
+      const RepairResult r = step.op == "fill" ? fill_hole(m, f.box("box"), db, RepairOptions(), out)
+                                               : restore(m, f.box("box"), db, RepairOptions(), out);
+      step.status = to_string(r.status);
+      step.details.push_back("model: " + r.match.name);
+      if (r.status != RepairStatus::repaired) f.fail(std::string("not repaired (") + step.status + "): " + r.message);
+      store(f.text("as"), std::move(out));
+    } else if (step.op == "save") {
+      const SurfaceMesh& m = mesh(f, "mesh");
+      const fs::path p = path(f, "file");
+      WriteOptions wo;
+      wo.inputs = read;
+      write_mesh(p, m, wo);
+      step.name = f.text("mesh");
+      step.wrote.push_back(p.string());
+    } else {
+      f.fail("unknown op '" + step.op + "' (load, move, align, compose, snap, cut, deform, fill, restore, save)");
+    }
+  }
+};
+
+}  // namespace
+
+SceneReport run_scene_text(const std::string& text, const std::filesystem::path& folder,
+                           const std::function<void(const SceneStep&)>& on_step) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Json scene;
+  try {
+    scene = Json::parse(text);
+  } catch (const Json::exception& e) {
+    throw Error(ErrorCategory::invalid_argument, std::string("the scene is not valid JSON: ") + e.what());
+  }
+  if (!scene.is_object() || !scene.contains("steps") || !scene["steps"].is_array())
+    throw Error(ErrorCategory::invalid_argument, "the scene has no \"steps\" array",
+                "write {\"steps\": [{\"op\": \"load\", ...}, ...]}");
+  Runner runner;
+  runner.folder = folder;
+  SceneReport report;
+  for (std::size_t i = 0; i < scene["steps"].size(); ++i) {
+    SceneStep step;
+    step.index = i + 1;
+    const auto ts = std::chrono::steady_clock::now();
+    try {
+      runner.run(scene["steps"][i], step);
+    } catch (const Error& e) {
+      step.ok = false;
+      step.message = e.what();
+      const std::string prefix = "step " + std::to_string(step.index);
+      if (step.message.rfind(prefix, 0) != 0) step.message = prefix + " (" + step.op + "): " + step.message;
+    }
+    step.ms = internal::ms_since(ts);
+    report.steps.push_back(step);
+    if (on_step) on_step(step);
+    if (!step.ok) {
+      report.ok = false;
+      report.message = step.message;
+      break;
+    }
+  }
+  report.ms = internal::ms_since(t0);
+  return report;
+}
+
+SceneReport run_scene(const std::filesystem::path& scene_file, const std::function<void(const SceneStep&)>& on_step) {
+  std::ifstream is(scene_file, std::ios::binary);
+  if (!is) throw Error(ErrorCategory::io, "cannot read the scene '" + scene_file.string() + "'");
+  std::ostringstream text;
+  text << is.rdbuf();
+  return run_scene_text(text.str(), scene_file.has_parent_path() ? scene_file.parent_path() : fs::path("."), on_step);
+}
+
+}  // namespace graft

@@ -1,0 +1,211 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// graft fill-hole, restore, deform and run: the composition paper's applications (§5).
+#include "cli.h"
+
+#include <graft/applications/repair.h>
+#include <graft/applications/scene.h>
+#include <graft/core/internal/parse_numbers.h>
+#include <graft/core/selection.h>
+#include <graft/io/write_mesh.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+namespace graft::cli {
+namespace {
+
+std::array<double, 6> parse_box6(const std::string& text, const char* option) {
+  const auto v = internal::parse_numbers(text, std::string(option) + " '" + text + "'");
+  if (v.size() != 6)
+    throw Error(ErrorCategory::invalid_argument, std::string(option) + " '" + text + "' is not x0,y0,z0,x1,y1,z1");
+  return {v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
+Json compose_json(const ComposeResult& r) {
+  Json j;
+  j["status"] = to_string(r.status);
+  if (!r.message.empty()) j["reason"] = r.message;
+  j["grid"] = std::vector<std::uint32_t>{r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]};
+  j["cut_cost"] = r.cut_cost;
+  j["seam_loops"] = r.seam_loops;
+  j["open_loops"] = r.open_loops;
+  j["new_self_intersections"] = r.new_self_intersections;
+  j["ms_total"] = r.ms_total;
+  return j;
+}
+
+// fill-hole and restore: one command shape, two constraint rules.
+void add_repair(CLI::App& app, int& status, bool fill) {
+  auto* cmd = app.add_subcommand(fill ? "fill-hole" : "restore",
+                                 fill ? "Fill the holes inside a box with the best-matching surface of a model database"
+                                      : "Replace a flawed part (near a box's centre) with the best-matching surface "
+                                        "of a model database");
+  struct Args {
+    std::string mesh, box, database, out, json, cache;
+    bool no_cache = false;
+  };
+  auto x = std::make_shared<Args>();
+  cmd->add_option("MESH", x->mesh, "the mesh to repair")->required();
+  cmd->add_option("--box", x->box, "the box around the hole or flaw: x0,y0,z0,x1,y1,z1")->required();
+  cmd->add_option("--database", x->database, "a folder of meshes (.off .obj .ply .stl), aligned with MESH")->required();
+  cmd->add_option("--cache", x->cache, "the database's rasterizations (default: DIR/.graft-database.cache)");
+  cmd->add_flag("--no-cache", x->no_cache, "rasterize the database anew and write no cache");
+  cmd->add_option("-o,--output", x->out, "the repaired mesh")->required();
+  add_json_option(cmd, x->json);
+  cmd->callback([x, fill, &status] {
+    const std::array<double, 6> box = parse_box6(x->box, "--box");
+    LoadedMesh m = load(x->mesh);
+    const std::vector<std::filesystem::path> inputs{m.path};
+    check_outputs({x->out, x->json}, inputs);
+    const std::filesystem::path dir = x->database;
+    const std::filesystem::path cache = x->no_cache        ? std::filesystem::path()
+                                        : x->cache.empty() ? dir / ".graft-database.cache"
+                                                           : std::filesystem::path(x->cache);
+    const ModelDatabase db = ModelDatabase::open(dir, {}, cache);
+    RepairOptions opt;
+    opt.compose.progress = terminal_progress();
+    SurfaceMesh out;
+    const RepairResult r = fill ? fill_hole(m.mesh, box, db, opt, out) : restore(m.mesh, box, db, opt, out);
+    std::printf("status: %s\n", to_string(r.status));
+    if (!r.message.empty()) std::printf("reason: %s\n", r.message.c_str());
+    std::printf("model: %s\n", r.match.name.c_str());
+    for (const auto& level : r.match.levels)
+      std::printf("level: voxel %.6g, best %s %.6f (%zu models)\n", level.voxel, db.name(level.scores[0].model).c_str(),
+                  level.scores[0].score, level.scores.size());
+    if (r.status == RepairStatus::repaired) {
+      WriteOptions wo;
+      wo.inputs = inputs;
+      write_mesh(x->out, out, wo);
+      const MeshReport rep = inspect_mesh(out);
+      std::printf("faces: %zu\nclosed: %s\n", rep.faces, rep.closed ? "true" : "false");
+      std::cout << "wrote " << x->out << "\n";
+    }
+    if (!x->json.empty()) {
+      Json j;
+      j["mesh"] = x->mesh;
+      j["status"] = to_string(r.status);
+      if (!r.message.empty()) j["reason"] = r.message;
+      j["model"] = r.match.name;
+      j["database_cached"] = db.from_cache();
+      Json levels = Json::array();
+      for (const auto& level : r.match.levels) {
+        Json l;
+        l["voxel"] = level.voxel;
+        Json scores = Json::array();
+        for (const auto& s : level.scores) scores.push_back({{"model", db.name(s.model)}, {"score", s.score}});
+        l["scores"] = scores;
+        levels.push_back(l);
+      }
+      j["levels"] = levels;
+      j["matrix"] = r.placement.matrix4();
+      j["keep_input_faces"] = r.keep_input;
+      j["keep_model_faces"] = r.keep_model;
+      j["compose"] = compose_json(r.compose);
+      j["ms_search"] = r.ms_search;
+      j["ms_refine"] = r.ms_refine;
+      j["ms_compose"] = r.ms_compose;
+      j["ms_total"] = r.ms_total;
+      write_json(x->json, j, inputs);
+    }
+    status = r.status == RepairStatus::repaired ? 0 : 3;
+  });
+}
+
+}  // namespace
+
+void add_fill_hole(CLI::App& app, int& status) { add_repair(app, status, true); }
+void add_restore(CLI::App& app, int& status) { add_repair(app, status, false); }
+
+void add_deform(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand("deform",
+                                 "Piecewise-rigid deformation: move a clone of the mesh and join the kept part of the "
+                                 "original to the kept part of the clone (a bent arm, a turned head)");
+  struct Args {
+    std::string mesh, fixed, moved, move, out, json;
+  };
+  auto x = std::make_shared<Args>();
+  cmd->add_option("MESH", x->mesh, "the mesh to deform")->required();
+  cmd->add_option("--keep-fixed", x->fixed, "the part that stays (a selection)")->required();
+  cmd->add_option("--keep-moved", x->moved, "the part that moves (a selection, before the move)")->required();
+  cmd->add_option("--move", x->move, "the move, e.g. rotate:0,0,1,60,cx,cy,cz (a rotation about a joint)")->required();
+  cmd->add_option("-o,--output", x->out, "the deformed mesh")->required();
+  add_json_option(cmd, x->json);
+  cmd->callback([x, &status] {
+    const Selection fixed = parse_selection(x->fixed), moved = parse_selection(x->moved);
+    const Transform move = parse_transform(x->move);
+    LoadedMesh m = load(x->mesh);
+    std::vector<std::filesystem::path> inputs{m.path};
+    for (const auto* sel : {&fixed, &moved})
+      if (auto* fl = std::get_if<FaceListSelection>(sel)) inputs.emplace_back(fl->source);
+    check_outputs({x->out, x->json}, inputs);
+    const RigidDeformer d(m.mesh, select_faces(m.mesh, fixed, {}, "--keep-fixed"),
+                          select_faces(m.mesh, moved, {}, "--keep-moved"));
+    ComposeOptions opt;
+    opt.progress = terminal_progress();
+    SurfaceMesh out;
+    const ComposeResult r = d.apply(move, opt, out);
+    std::printf("status: %s\n", to_string(r.status));
+    if (!r.message.empty()) std::printf("reason: %s\n", r.message.c_str());
+    if (r.status == ComposeStatus::composed) {
+      WriteOptions wo;
+      wo.inputs = inputs;
+      write_mesh(x->out, out, wo);
+      const MeshReport rep = inspect_mesh(out);
+      std::printf("faces: %zu\nclosed: %s\nnew_self_intersections: %zu\n", rep.faces, rep.closed ? "true" : "false",
+                  r.new_self_intersections);
+      std::cout << "wrote " << x->out << "\n";
+    }
+    if (!x->json.empty()) {
+      Json j = compose_json(r);
+      j["mesh"] = x->mesh;
+      j["move"] = move.matrix4();
+      write_json(x->json, j, inputs);
+    }
+    status = r.status == ComposeStatus::composed ? 0 : 3;
+  });
+}
+
+void add_run(CLI::App& app, int& status) {
+  auto* cmd = app.add_subcommand(
+      "run",
+      "Run a scene: a JSON file of steps (load, move, align, compose, snap, cut, deform, fill, restore, save) whose "
+      "meshes feed later steps. See include/graft/applications/scene.h for the format");
+  struct Args {
+    std::string scene, json;
+  };
+  auto x = std::make_shared<Args>();
+  cmd->add_option("SCENE", x->scene, "the scene file (.json)")->required();
+  add_json_option(cmd, x->json);
+  cmd->callback([x, &status] {
+    const SceneReport r = run_scene(x->scene, [](const SceneStep& s) {
+      std::printf("step %zu %s%s%s: %s (%.0f ms)\n", s.index, s.op.c_str(), s.name.empty() ? "" : " ", s.name.c_str(),
+                  s.ok ? s.status.c_str() : "failed", s.ms);
+      for (const auto& d : s.details) std::printf("  %s\n", d.c_str());
+      for (const auto& w : s.wrote) std::printf("  wrote %s\n", w.c_str());
+      std::fflush(stdout);
+    });
+    if (!r.ok) std::fprintf(stderr, "graft: error: %s\n", r.message.c_str());
+    if (!x->json.empty()) {
+      Json j;
+      j["scene"] = x->scene;
+      j["ok"] = r.ok;
+      if (!r.ok) j["reason"] = r.message;
+      Json steps = Json::array();
+      for (const auto& s : r.steps)
+        steps.push_back({{"step", s.index},
+                         {"op", s.op},
+                         {"name", s.name},
+                         {"ok", s.ok},
+                         {"status", s.status},
+                         {"ms", s.ms},
+                         {"wrote", s.wrote}});
+      j["steps"] = steps;
+      j["ms"] = r.ms;
+      write_json(x->json, j, {x->scene});
+    }
+    status = r.ok ? 0 : 3;
+  });
+}
+
+}  // namespace graft::cli
