@@ -131,6 +131,30 @@ bool get_string(std::istream& is, std::string& s) {
   return static_cast<bool>(is.read(s.data(), static_cast<std::streamsize>(n)));
 }
 
+void check_options(const DatabaseOptions& o) {
+  if (o.levels < 1 || o.levels > 6) throw Error(ErrorCategory::invalid_argument, "model database: levels must be 1..6");
+  if (!(o.finest_voxel >= 0) || !std::isfinite(o.finest_voxel) || !(o.finest_divisions >= 1) ||
+      !std::isfinite(o.finest_divisions))
+    throw Error(ErrorCategory::invalid_argument,
+                "model database: finest_voxel must be finite and >= 0, finest_divisions finite and >= 1");
+}
+
+// Voxels along each axis for `extent` at side h, or an Error(resource_limit) when the grid
+// would exceed 4e8 voxels (checked in floating point, before any integer conversion).
+std::array<std::uint32_t, 3> grid_dims(const std::array<double, 3>& extent, double h, const std::string& what) {
+  std::array<std::uint32_t, 3> d{};
+  double total = 1;
+  for (int k = 0; k < 3; ++k) {
+    const double n = std::max(1.0, std::ceil(extent[k] / h));
+    total *= n;
+    if (!std::isfinite(n) || n > 4e8 || !(total <= 4e8))
+      throw Error(ErrorCategory::resource_limit, what + " would need more than 4e8 voxels",
+                  "use a smaller box or a coarser finest voxel");
+    d[k] = static_cast<std::uint32_t>(n);
+  }
+  return d;
+}
+
 }  // namespace
 
 OccupancyGrid rasterize_occupancy(const SurfaceMesh& mesh, const VoxelGrid& grid) {
@@ -167,10 +191,7 @@ ModelDatabase::ModelDatabase(std::vector<SurfaceMesh> models, std::vector<std::s
 }
 
 void ModelDatabase::rasterize_all(const std::vector<const SurfaceMesh*>& models) {
-  if (options_.levels < 1 || options_.levels > 6)
-    throw Error(ErrorCategory::invalid_argument, "model database: levels must be 1..6");
-  if (!(options_.finest_voxel >= 0) || !(options_.finest_divisions >= 1))
-    throw Error(ErrorCategory::invalid_argument, "model database: finest_voxel must be >= 0 and finest_divisions >= 1");
+  check_options(options_);
   MeshRequirements needs;
   needs.manifold = false;
   std::vector<std::array<double, 6>> boxes;
@@ -201,14 +222,9 @@ void ModelDatabase::rasterize_all(const std::vector<const SurfaceMesh*>& models)
       VoxelGrid g;
       g.origin = origin_[i];
       g.h = voxel_[l];
-      for (int k = 0; k < 3; ++k)
-        g.dims[k] = static_cast<std::uint32_t>(
-            std::max(1.0, std::ceil((boxes[i][k + 3] + voxel_[0] - origin_[i][k]) / voxel_[l])));
-      if (static_cast<double>(g.size()) > 4e8)
-        throw Error(ErrorCategory::resource_limit,
-                    "model database: model '" + names_[i] + "' would need " + std::to_string(g.size()) +
-                        " voxels at the finest level",
-                    "use a larger finest_voxel or fewer finest_divisions");
+      std::array<double, 3> extent{};
+      for (int k = 0; k < 3; ++k) extent[k] = boxes[i][k + 3] + voxel_[0] - origin_[i][k];
+      g.dims = grid_dims(extent, voxel_[l], "model database: model '" + names_[i] + "'");
       rasters_[i][l] = rasterize_occupancy(*models[i], g);
     }
   }
@@ -223,11 +239,13 @@ ModelDatabase ModelDatabase::open(const std::filesystem::path& folder, const Dat
                 "give the folder that holds the database's meshes");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(folder, ec)) {
-    if (!e.is_regular_file()) continue;
+    std::error_code fec;
+    if (!e.is_regular_file(fec)) continue;
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
     if (ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl") files.push_back(e.path());
   }
+  if (ec) throw Error(ErrorCategory::io, "model database: cannot list '" + folder.string() + "': " + ec.message());
   if (files.empty())
     throw Error(ErrorCategory::io, "model database: no mesh files (.off .obj .ply .stl) in '" + folder.string() + "'");
   std::sort(files.begin(), files.end());
@@ -237,6 +255,7 @@ ModelDatabase ModelDatabase::open(const std::filesystem::path& folder, const Dat
 ModelDatabase ModelDatabase::open_files(std::vector<std::filesystem::path> files, const DatabaseOptions& options,
                                         const std::filesystem::path& cache) {
   if (files.empty()) throw Error(ErrorCategory::invalid_argument, "model database: no files");
+  check_options(options);
   ModelDatabase db;
   db.options_ = options;
   db.files_ = files;
@@ -275,8 +294,14 @@ ModelDatabase ModelDatabase::open_files(std::vector<std::filesystem::path> files
              get(is, words);
         if (!ok) break;
         g.occupied = occupied;
-        g.words_per_row = (g.grid.dims[0] + 63) / 64;
-        ok = words == g.words_per_row * g.grid.dims[1] * g.grid.dims[2] && words < (std::uint64_t(1) << 32);
+        // A corrupt cache is a miss, never a crash: sizes as in rasterize_all, checked in
+        // floating point first.
+        const double voxels = double(g.grid.dims[0]) * g.grid.dims[1] * g.grid.dims[2];
+        const std::size_t l = static_cast<std::size_t>(&g - rasters.back().data());
+        ok = voxels >= 1 && voxels <= 4e8 && g.grid.h == voxel[l] && g.grid.origin == o && occupied <= voxels;
+        if (!ok) break;
+        g.words_per_row = (std::size_t(g.grid.dims[0]) + 63) / 64;
+        ok = words == g.words_per_row * g.grid.dims[1] * g.grid.dims[2];
         if (!ok) break;
         g.words.resize(words);
         ok = static_cast<bool>(is.read(reinterpret_cast<char*>(g.words.data()),
@@ -352,7 +377,13 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
                   "give x0,y0,z0,x1,y1,z1 with x0 < x1, y0 < y1, z0 < z1");
     shortest = std::min(shortest, query[k + 3] - query[k]);
   }
-  if (options.radius < 0) throw Error(ErrorCategory::invalid_argument, "database search: radius must be >= 0");
+  if (options.radius < 1 || options.radius > 16)
+    throw Error(ErrorCategory::invalid_argument, "database search: radius must be 1..16");
+  if (!(options.min_query_voxels > 0) || !std::isfinite(options.min_query_voxels))
+    throw Error(ErrorCategory::invalid_argument, "database search: min_query_voxels must be a positive number");
+  MeshRequirements needs;
+  needs.manifold = false;
+  require(inspect_mesh(input), needs, "the query mesh");
   const std::size_t finest = voxel_.size() - 1;
   std::size_t first = finest;
   if (options.coarse_to_fine) {
@@ -372,13 +403,14 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
     qg.h = voxel_[l];
     qg.origin = q0;
     Query q;
-    for (int k = 0; k < 3; ++k) {  // the voxels whose centres are in the box
+    std::array<double, 3> extent{};
+    for (int k = 0; k < 3; ++k) extent[k] = query[k + 3] - q0[k];
+    grid_dims(extent, qg.h, "database search: the query box");  // throws when too large
+    for (int k = 0; k < 3; ++k) {                               // the voxels whose centres are in the box
       q.lo[k] = static_cast<long>(std::ceil((query[k] - q0[k]) / qg.h - 0.5));
       q.hi[k] = std::max(q.lo[k], static_cast<long>(std::floor((query[k + 3] - q0[k]) / qg.h - 0.5)));
       qg.dims[k] = static_cast<std::uint32_t>(q.hi[k] + 1);
     }
-    if (static_cast<double>(qg.size()) > 4e8)
-      throw Error(ErrorCategory::resource_limit, "database search: the query box is too large for the finest voxel");
     q.occ = rasterize_occupancy(input, qg);
     q.xmask.assign(q.occ.words_per_row, 0);
     for (long x = q.lo[0]; x <= q.hi[0]; ++x) q.xmask[x / 64] |= std::uint64_t(1) << (x % 64);

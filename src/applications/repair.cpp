@@ -213,10 +213,12 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     }
     double far = 0;
     for (const auto& e : d) far = std::max(far, e.first);
-    const double threshold = std::min(opt.hole_distance * s, 0.8 * far);
+    // Farther than hole_distance; when nothing is, the farthest (80% of the largest and more).
+    const bool any_far = far > opt.hole_distance * s;
+    const double threshold = any_far ? opt.hole_distance * s : 0.8 * far;
     if (far > 0)
       for (const auto& [dist_f, f] : d)
-        if (dist_f >= threshold && dist_f > 0) keep_model.push_back(f);
+        if ((any_far ? dist_f > threshold : dist_f >= threshold) && dist_f > 0) keep_model.push_back(f);
   }
   std::sort(keep_model.begin(), keep_model.end());
   r.keep_input = keep_input.size();
@@ -289,6 +291,14 @@ ComposeResult RigidDeformer::apply(const Transform& move, const ComposeOptions& 
   if (move.reverses_orientation())
     throw Error(ErrorCategory::invalid_argument, "deform: the move mirrors the model",
                 "give a rotation and/or translation");
+  const auto& m = move.matrix();  // rigid: the 3x3 part orthonormal
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double dot = m[i] * m[j] + m[4 + i] * m[4 + j] + m[8 + i] * m[8 + j];
+      if (std::abs(dot - (i == j ? 1.0 : 0.0)) > 1e-9)
+        throw Error(ErrorCategory::invalid_argument, "deform: the move is not rigid (it scales or shears)",
+                    "give a rotation and/or translation");
+    }
   const SurfaceMesh clone = transformed_copy(mesh_, move);
   return compose(mesh_, fixed_, clone, moving_, options, out);
 }

@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -46,6 +47,12 @@ struct Fields {
     if (!has(key)) return fallback;
     if (!j[key].is_number()) fail(std::string("\"") + key + "\" must be a number");
     return j[key].get<double>();
+  }
+  long integer(const char* key, long fallback, long lo, long hi) const {
+    const double v = number(key, static_cast<double>(fallback));
+    if (!(v >= lo && v <= hi) || v != std::floor(v))
+      fail(std::string("\"") + key + "\" must be a whole number in " + std::to_string(lo) + ".." + std::to_string(hi));
+    return static_cast<long>(v);
   }
   bool flag(const char* key) const {
     if (!has(key)) return false;
@@ -91,9 +98,11 @@ struct Runner {
     std::vector<std::size_t> faces;
     for (const auto& text : texts) {
       Selection s = parse_selection(text);
-      if (auto* list = std::get_if<FaceListSelection>(&s))
+      if (auto* list = std::get_if<FaceListSelection>(&s)) {
         if (!list->source.empty() && fs::path(list->source).is_relative())
           list->source = (folder / list->source).string();
+        if (!list->source.empty()) read.push_back(list->source);
+      }
       const auto part = select_faces(m, s, {}, f.where + " \"" + key + "\"");
       faces.insert(faces.end(), part.begin(), part.end());
     }
@@ -147,7 +156,7 @@ struct Runner {
       const SurfaceMesh& b = mesh(f, "b");
       ComposeOptions opt;
       if (f.has("volume")) opt.volume = f.box("volume");
-      opt.resolution = static_cast<std::uint32_t>(f.number("resolution", 0));
+      opt.resolution = static_cast<std::uint32_t>(f.integer("resolution", 0, 0, 4096));
       SurfaceMesh out;
       const ComposeResult r = compose(a, selection(f, "keep_a", a), b, selection(f, "keep_b", b), opt, out);
       step.status = to_string(r.status);
@@ -156,7 +165,7 @@ struct Runner {
     } else if (step.op == "snap") {
       SnapOptions opt;
       opt.elasticity = f.number("elasticity", opt.elasticity);
-      opt.iterations = static_cast<int>(f.number("iterations", opt.iterations));
+      opt.iterations = static_cast<int>(f.integer("iterations", opt.iterations, 1, 1000));
       SurfaceMesh out_a, out_b, merged;
       const SnapResult r = snap(mesh(f, "a"), mesh(f, "b"), opt, out_a, out_b, &merged);
       step.status = to_string(r.status);
@@ -174,7 +183,7 @@ struct Runner {
           !j["as"][1].is_string())
         f.fail("needs \"as\": [name of part 1, name of part 2]");
       StrokeCutOptions opt;
-      opt.width = static_cast<int>(f.number("width", opt.width));
+      opt.width = static_cast<int>(f.integer("width", opt.width, 1, 1000));
       const StrokeCutter cutter(mesh(f, "mesh"));
       StrokeCutResult r = cutter.cut(stroke, opt);
       step.status = to_string(r.status);
@@ -195,6 +204,8 @@ struct Runner {
       const SurfaceMesh& m = mesh(f, "mesh");
       const fs::path dir = path(f, "database");
       const ModelDatabase db = ModelDatabase::open(dir, {}, dir / ".graft-database.cache");
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(dir, ec)) read.push_back(e.path());  // never saved over
       SurfaceMesh out;
       const RepairResult r = step.op == "fill" ? fill_hole(m, f.box("box"), db, RepairOptions(), out)
                                                : restore(m, f.box("box"), db, RepairOptions(), out);
@@ -218,8 +229,10 @@ struct Runner {
 
 }  // namespace
 
-SceneReport run_scene_text(const std::string& text, const std::filesystem::path& folder,
-                           const std::function<void(const SceneStep&)>& on_step) {
+namespace {
+SceneReport run_scene_impl(const std::string& text, const std::filesystem::path& folder,
+                           const std::function<void(const SceneStep&)>& on_step,
+                           const std::vector<std::filesystem::path>& protect) {
   const auto t0 = std::chrono::steady_clock::now();
   Json scene;
   try {
@@ -232,6 +245,7 @@ SceneReport run_scene_text(const std::string& text, const std::filesystem::path&
                 "write {\"steps\": [{\"op\": \"load\", ...}, ...]}");
   Runner runner;
   runner.folder = folder;
+  runner.read = protect;
   SceneReport report;
   for (std::size_t i = 0; i < scene["steps"].size(); ++i) {
     SceneStep step;
@@ -257,13 +271,20 @@ SceneReport run_scene_text(const std::string& text, const std::filesystem::path&
   report.ms = internal::ms_since(t0);
   return report;
 }
+}  // namespace
+
+SceneReport run_scene_text(const std::string& text, const std::filesystem::path& folder,
+                           const std::function<void(const SceneStep&)>& on_step) {
+  return run_scene_impl(text, folder, on_step, {});
+}
 
 SceneReport run_scene(const std::filesystem::path& scene_file, const std::function<void(const SceneStep&)>& on_step) {
   std::ifstream is(scene_file, std::ios::binary);
   if (!is) throw Error(ErrorCategory::io, "cannot read the scene '" + scene_file.string() + "'");
   std::ostringstream text;
   text << is.rdbuf();
-  return run_scene_text(text.str(), scene_file.has_parent_path() ? scene_file.parent_path() : fs::path("."), on_step);
+  return run_scene_impl(text.str(), scene_file.has_parent_path() ? scene_file.parent_path() : fs::path("."), on_step,
+                        {scene_file});
 }
 
 }  // namespace graft

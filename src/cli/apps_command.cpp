@@ -56,12 +56,17 @@ void add_repair(CLI::App& app, int& status, bool fill) {
   cmd->callback([x, fill, &status] {
     const std::array<double, 6> box = parse_box6(x->box, "--box");
     LoadedMesh m = load(x->mesh);
-    const std::vector<std::filesystem::path> inputs{m.path};
-    check_outputs({x->out, x->json}, inputs);
+    std::vector<std::filesystem::path> inputs{m.path};
     const std::filesystem::path dir = x->database;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))  // never written over
+      if (e.path().filename() != ".graft-database.cache") inputs.push_back(e.path());
     const std::filesystem::path cache = x->no_cache        ? std::filesystem::path()
                                         : x->cache.empty() ? dir / ".graft-database.cache"
                                                            : std::filesystem::path(x->cache);
+    check_outputs({x->out, x->json, cache.string()}, inputs);
+    if (!cache.empty() && (std::filesystem::path(x->out) == cache || std::filesystem::path(x->json) == cache))
+      throw Error(ErrorCategory::invalid_argument, "the cache is also an output", "choose another --cache");
     const ModelDatabase db = ModelDatabase::open(dir, {}, cache);
     RepairOptions opt;
     opt.compose.progress = terminal_progress();

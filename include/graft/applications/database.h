@@ -52,7 +52,7 @@ struct SearchOptions {
   /// around the last best site, keeping the better half of the models at each level);
   /// false: every site of every model at the finest level only (the benchmark's baseline).
   bool coarse_to_fine = true;
-  int radius = 2;  ///< sites searched around the previous best one, in voxels of the finer level
+  int radius = 2;  ///< 1..16: sites searched around the previous best one, in voxels of the finer level
   /// Levels whose voxel is coarser than the query box's shortest side divided by this are
   /// skipped (too few voxels across the query to compare shapes).
   double min_query_voxels = 3;

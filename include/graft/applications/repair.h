@@ -64,7 +64,7 @@ struct RepairResult {
 /// it is farthest from the input's surface, the input where it is near the box's sides, and
 /// the two are composed with the box as the transition volume.
 ///
-/// Requires a triangle mesh input with surface in the box, a non-empty database and a valid
+/// Requires a manifold triangle mesh input with surface in the box, a non-empty database and a valid
 /// box (Error otherwise, as search()). Guarantees with status repaired: `out` is the
 /// composition (see compose(): outside the box and away from the seam it is the input's own
 /// surface; closed and manifold when the input was closed but for the holes in the box and
@@ -93,8 +93,8 @@ class RigidDeformer {
   /// a joint, a translation), joined to the part `fixed` where the model and its clone are
   /// closest, by compose() (transition volume: both models' box unless options.volume).
   /// Guarantees as compose(): the fixed faces unchanged, the moving faces moved rigidly by
-  /// `move`; closed and manifold when the model is. `move` must keep orientation (no
-  /// mirror; Error(invalid_argument)). Expected failures (the parts do not meet) are
+  /// `move`; closed and manifold when the model is. `move` must be rigid (a rotation and/or
+  /// a translation: no mirror, scale or shear; Error(invalid_argument)). Expected failures (the parts do not meet) are
   /// compose's status, with `out` empty. Deterministic. Complexity: one composition.
   ComposeResult apply(const Transform& move, const ComposeOptions& options, SurfaceMesh& out) const;
 

@@ -56,7 +56,9 @@ struct SceneReport {
 /// A step that fails (bad fields, an unknown mesh name, a graft::Error, or an operation whose
 /// status is not success: no overlap, not snapped, ...) stops the scene: the report's last
 /// step says why, naming the step by number and op. Files written by earlier save steps stay
-/// (each is written atomically; a save never writes over a file the scene read). `on_step`,
+/// (each is written atomically; a save never writes over a file the scene read: the scene
+/// file, loaded meshes, face lists, database folders' files). A fill or restore step writes
+/// its database's cache (DIR/.graft-database.cache) when it is missing or stale. `on_step`,
 /// when set, is called after each step (for printing progress).
 /// Throws Error(io) when the file cannot be read and Error(invalid_argument) when it is not
 /// JSON or has no "steps" array: then nothing is run. Deterministic, as each operation is.
