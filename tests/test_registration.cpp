@@ -6,6 +6,7 @@
 #include <graft/core/transform_mesh.h>
 #include <graft/io/read_mesh.h>
 #include <graft/registration/align.h>
+#include <graft/registration/internal/plane_moments.h>
 #include <graft/registration/kd_tree.h>
 
 #include <CGAL/Polygon_mesh_processing/remesh.h>
@@ -342,4 +343,45 @@ TEST(Icp, WholeMeshFromANearbyStart) {
   opt.max_correspondence_distance = 0;
   test::expect_error([&] { icp_meshes(a, b, Transform(), opt); }, ErrorCategory::invalid_argument,
                      {"max_correspondence_distance"});
+}
+
+// The point-to-plane system from pair moments equals the sum of the pairs' rows, at any
+// rigid transform (the moments are made once, the transforms vary).
+TEST(Icp, PlaneMomentsGiveTheRowSums) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  struct Pair {
+    std::array<double, 3> s, n;
+    double qn, w;
+  };
+  std::vector<Pair> pairs(200);
+  internal::PairMoments m;
+  for (auto& p : pairs) {
+    p.s = {50 * u(rng), 50 * u(rng), 50 * u(rng)};
+    Eigen::Vector3d n(u(rng), u(rng), u(rng));
+    n.normalize();
+    p.n = {n[0], n[1], n[2]};
+    p.qn = 10 * u(rng);
+    p.w = 1 + u(rng) * 0.5;
+    m.add(p.w, p.s, p.n, p.qn);
+  }
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Matrix3d M =
+        Eigen::AngleAxisd(2 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    const Eigen::Vector3d t(10 * u(rng), 10 * u(rng), 10 * u(rng));
+    std::array<double, 35> direct{}, moments{};
+    for (const auto& p : pairs) {
+      const Eigen::Vector3d s(p.s[0], p.s[1], p.s[2]), n(p.n[0], p.n[1], p.n[2]);
+      const Eigen::Vector3d x = M * s + t, c = x.cross(n);
+      const double row[6] = {c[0], c[1], c[2], n[0], n[1], n[2]};
+      const double r = p.qn - x.dot(n);
+      int k = 0;
+      for (int i = 0; i < 6; ++i)
+        for (int j = i; j < 6; ++j) direct[k++] += p.w * row[i] * row[j];
+      for (int i = 0; i < 6; ++i) direct[28 + i] += p.w * r * row[i];
+    }
+    internal::plane_system(m, M, t, moments.data());
+    for (std::size_t i = 0; i < direct.size(); ++i)
+      EXPECT_NEAR(moments[i], direct[i], 1e-9 * (1 + std::abs(direct[i]))) << "entry " << i << ", trial " << trial;
+  }
 }

@@ -5,6 +5,7 @@
 
 #include <graft/core/internal/parallel.h>
 #include <graft/registration/icp.h>
+#include <graft/registration/internal/plane_moments.h>
 
 #include <Eigen/Dense>
 
@@ -281,6 +282,23 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
     for (int i = 0; i < D; ++i) ag[28 + i] += wr * row[i];
   };
   std::vector<Sums> block_sums(blocks);
+  // The 6-unknown system's pairs that kept their match since the last pass are summed as
+  // moments (per block, kept from pass to pass): in_moments[k] says point k is in them, with
+  // the match moment_match[k]. Points that needed a look-up this pass are summed as rows.
+  std::vector<internal::PairMoments> block_moments(dim == 6 ? blocks : 0);
+  std::vector<char> in_moments(dim == 6 ? n : 0, 0);
+  std::vector<std::uint32_t> moment_match(dim == 6 ? n : 0, KdTree::none);
+  std::array<double, 3> source_centre{0, 0, 0};
+  for (const auto& q : sp)
+    for (int d = 0; d < 3; ++d) source_centre[d] += q[d] / static_cast<double>(n);
+  auto moment_of = [&](std::size_t k, double sign) {  // adds (or takes out) pair k's moments
+    const auto& q = match_point[k];
+    const auto& nq = match_normal[k];
+    const double qn = (q[0] - centre[0]) * nq[0] + (q[1] - centre[1]) * nq[1] + (q[2] - centre[2]) * nq[2];
+    const std::array<double, 3> sc{sp[k][0] - source_centre[0], sp[k][1] - source_centre[1],
+                                   sp[k][2] - source_centre[2]};
+    block_moments[k / block].add(sign * weight(k), sc, nq, qn);
+  };
   // Pairs beyond this are left out of the sums at first (the last trimming cutoff: the next
   // one is near it), so that few pairs need adding or taking out once the cutoff is known.
   double expected_cutoff = max_d2;
@@ -317,6 +335,7 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       const Eigen::Vector3d p = moved_point(a, b, k);
       double d2 = 0;
       std::uint32_t j = match[k];
+      bool looked_up = false;
       if ((p - anchor[k]).squaredNorm() < slack2[k]) {
         // Moved less than half the gap to the second nearest since j was proven nearest.
         const auto& q = match_point[k];
@@ -331,6 +350,10 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
         const double gap = j == KdTree::none ? 0.0 : 0.5 * (second - std::sqrt(d2)) * (1.0 - 1e-9);
         anchor[k] = p;
         slack2[k] = gap > 0 ? gap * gap : 0.0;
+        looked_up = true;
+        if constexpr (D == 6) {  // a new match: the old one's moments go (read before they are replaced)
+          if (in_moments[k] && j != moment_match[k]) moment_of(k, -1.0), in_moments[k] = 0;
+        }
         if (j != KdTree::none) {
           match_point[k] = tc.points[j];
           if (!match_normal.empty()) match_normal[k] = tc.normals[j];
@@ -338,24 +361,35 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       }
       match[k] = j;  // kept as the next hint even when the pair is rejected
       dist2[k] = -1;
-      if (j == KdTree::none) continue;
-      previous = j;
-      if (d2 > max_d2) continue;
-      if (normals) {
+      bool valid = j != KdTree::none && d2 <= max_d2;
+      if (j != KdTree::none) previous = j;
+      if (valid && normals) {
         const Eigen::Vector3d m = apply(a, sn[k]);
         const auto& nt = match_normal[k];
-        if (normal_rejected(m[0] * nt[0] + m[1] * nt[1] + m[2] * nt[2], m.squaredNorm())) continue;
+        valid = !normal_rejected(m[0] * nt[0] + m[1] * nt[1] + m[2] * nt[2], m.squaredNorm());
       }
+      const bool summed = valid && d2 <= expected_cutoff;  // beyond: most likely trimmed, summed later if not
+      if constexpr (D == 6) {
+        if (in_moments[k] && !summed) moment_of(k, -1.0), in_moments[k] = 0;
+      }
+      if (!valid) continue;
       dist2[k] = d2;
       const std::size_t c = bin_of(d2);
       bin[k] = static_cast<std::uint16_t>(c);
       ++bs.hist[c];
-      if (d2 > expected_cutoff) {  // most likely trimmed: summed later if it is not
+      if (!summed) {
         bs.deferred.push_back(static_cast<std::uint32_t>(k));
         continue;
       }
       const double w = weight(k);
       bs.wd2 += w * d2, bs.w += w, bs.pairs += 1;
+      if constexpr (D == 6) {
+        if (in_moments[k]) continue;  // in the moments already
+        if (!looked_up) {             // a match that held: into the moments, for this pass and the next
+          moment_of(k, 1.0), in_moments[k] = 1, moment_match[k] = j;
+          continue;
+        }
+      }
       if constexpr (D > 0) {
         double row[7];
         const double r = plane_row(k, p, row);
@@ -430,6 +464,14 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
     for (const Sums& bs : block_sums) {
       all.wd2 += bs.wd2, all.w += bs.w, all.pairs += bs.pairs;
       for (std::size_t i = 0; i < all.ag.size(); ++i) all.ag[i] += bs.ag[i];
+    }
+    if (dim == 6) {  // the pairs kept as moments, at the current transform
+      internal::PairMoments total;
+      for (const auto& m : block_moments) total += m;
+      const Eigen::Matrix3d a = current.topLeftCorner<3, 3>();
+      const Eigen::Vector3d sc(source_centre[0], source_centre[1], source_centre[2]);
+      const Eigen::Vector3d t = a * sc + current.topRightCorner<3, 1>() - centre;
+      internal::plane_system(total, a, t, all.ag.data());
     }
     st.pairs = static_cast<std::size_t>(std::llround(all.pairs));
     st.rms = all.w > 0 ? std::sqrt(std::max(0.0, all.wd2) / all.w) : 0;
