@@ -161,6 +161,9 @@ struct Runner {
       const ComposeResult r = compose(a, selection(f, "keep_a", a), b, selection(f, "keep_b", b), opt, out);
       step.status = to_string(r.status);
       if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
+      step.details.push_back("seam_loops: " + std::to_string(r.seam_loops));
+      step.details.push_back("open_loops: " + std::to_string(r.open_loops));
+      step.details.push_back("new_self_intersections: " + std::to_string(r.new_self_intersections));
       store(f.text("as"), std::move(out));
     } else if (step.op == "snap") {
       SnapOptions opt;
