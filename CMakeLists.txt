@@ -89,6 +89,19 @@ add_executable(graft_cli src/cli/main.cpp src/cli/commands.cpp src/cli/cut_comma
   src/cli/apps_command.cpp)
 set_target_properties(graft_cli PROPERTIES OUTPUT_NAME graft RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(graft_cli PRIVATE graft_instances CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# graft's programs (the command, the examples, the benchmarks) use oneTBB's scalable malloc in
+# place of the C library's: the pipelines allocate and free many large temporary arrays, and
+# glibc hands those back to the kernel, so each call pays the page faults again (about 25% of
+# a snap on the 2-core VM of the README's figures). A library user chooses their own allocator.
+option(GRAFT_MALLOC_PROXY "Link graft's programs with TBB::tbbmalloc_proxy" ON)
+function(graft_use_malloc_proxy target)
+  if(GRAFT_MALLOC_PROXY AND GRAFT_HAVE_TBB AND TARGET TBB::tbbmalloc_proxy)
+    target_link_options(${target} PRIVATE -Wl,--no-as-needed)
+    target_link_libraries(${target} PRIVATE TBB::tbbmalloc_proxy)
+  endif()
+endfunction()
+graft_use_malloc_proxy(graft_cli)
 target_compile_options(graft_cli PRIVATE -Wall -Wextra)
 
 # --- CGAL's sample meshes, extracted into the build tree --------------------------------------

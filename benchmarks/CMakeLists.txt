@@ -7,3 +7,4 @@ target_compile_definitions(graft_benchmarks PRIVATE GRAFT_SAMPLE_DATA_DIR="${GRA
 target_include_directories(graft_benchmarks PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 set_target_properties(graft_benchmarks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_dependencies(graft_benchmarks graft_sample_data)
+graft_use_malloc_proxy(graft_benchmarks)

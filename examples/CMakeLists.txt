@@ -21,6 +21,12 @@ target_link_libraries(fill_hole PRIVATE graft_instances)
 target_include_directories(fill_hole PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 set_target_properties(fill_hole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+graft_use_malloc_proxy(select_part)
+graft_use_malloc_proxy(quickstart)
+graft_use_malloc_proxy(compose_models)
+graft_use_malloc_proxy(snap_puppet)
+graft_use_malloc_proxy(fill_hole)
+
 # The examples run as tests too, so that the README's code keeps working.
 if(GRAFT_BUILD_TESTS)
   add_test(NAME example_quickstart COMMAND quickstart ${GRAFT_SAMPLE_DATA_DIR}/camel.off ${CMAKE_CURRENT_BINARY_DIR})
