@@ -13,6 +13,7 @@
 #include <graft/io/write_mesh.h>
 
 #include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polyhedron_3.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <gtest/gtest.h>
@@ -169,6 +170,18 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
 
+TEST(HoleFilling, TakesAPolyhedron) {
+  const CowScene& s = cow_scene();
+  using Polyhedron = CGAL::Polyhedron_3<Kernel>;
+  Polyhedron input, out;
+  CGAL::copy_face_graph(scenes::with_hole(s.original, s.box, 0.5), input);
+  const RepairResult r = fill_hole(input, s.box, s.db, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.match.name, "cow_copy");
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_EQ(s.db.search(input, s.box).name, "cow_copy");
+}
+
 TEST(Restoration, ReplacesADentedPatch) {
   const CowScene& s = cow_scene();
   std::array<double, 3> centre{};
@@ -227,6 +240,13 @@ TEST(Deformation, BendsACapsuleAtItsMiddle) {
     EXPECT_EQ(lost_fixed, 0u);
     EXPECT_EQ(lost_moving, 0u);
   }
+  // The same for a Polyhedron_3.
+  CGAL::Polyhedron_3<Kernel> poly, bent;
+  CGAL::copy_face_graph(m, poly);
+  const RigidDeformer from_poly(poly, fixed, moving);
+  ASSERT_EQ(from_poly.apply(Transform::rotation(0, 0, 1, 45), ComposeOptions(), bent).status, ComposeStatus::composed);
+  EXPECT_TRUE(CGAL::is_closed(bent));
+  EXPECT_FALSE(PMP::does_self_intersect(bent));
   SurfaceMesh sink;
   test::expect_error([&] { deformer.apply(Transform::mirror(1, 0, 0), ComposeOptions(), sink); },
                      ErrorCategory::invalid_argument, {"mirrors"});

@@ -10,6 +10,8 @@
 #include <graft/core/transform.h>
 #include <graft/core/types.h>
 
+#include <CGAL/boost/graph/copy_face_graph.h>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -138,6 +140,14 @@ class ModelDatabase {
   /// with 4^(levels-1) times as many rows).
   SearchResult search(const SurfaceMesh& input, const std::array<double, 6>& query,
                       const SearchOptions& options = {}) const;
+  /// search() for any other CGAL FaceGraph (copied into a graft::SurfaceMesh first).
+  template <class FaceGraph>
+  SearchResult search(const FaceGraph& input, const std::array<double, 6>& query,
+                      const SearchOptions& options = {}) const {
+    SurfaceMesh m;
+    CGAL::copy_face_graph(input, m);
+    return search(m, query, options);
+  }
 
  private:
   void rasterize_all(const std::vector<const SurfaceMesh*>& models);

@@ -9,6 +9,8 @@
 #include <graft/composition/compose.h>
 #include <graft/registration/icp.h>
 
+#include <CGAL/boost/graph/copy_face_graph.h>
+
 #include <array>
 #include <cstddef>
 #include <string>
@@ -79,6 +81,37 @@ RepairResult fill_hole(const SurfaceMesh& input, const std::array<double, 6>& bo
 RepairResult restore(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
                      const RepairOptions& options, SurfaceMesh& out);
 
+namespace internal {
+// Runs `repair` (fill_hole or restore) on a graft::SurfaceMesh copy of `input`, the result
+// copied into `out`.
+template <class FaceGraph, class Repair>
+RepairResult repair_copy(const FaceGraph& input, FaceGraph& out, Repair&& repair) {
+  SurfaceMesh in, result;
+  CGAL::copy_face_graph(input, in);
+  const RepairResult r = repair(in, result);
+  clear(out);
+  CGAL::copy_face_graph(result, out);
+  return r;
+}
+}  // namespace internal
+
+/// fill_hole() and restore() for any other CGAL FaceGraph (Polyhedron_3, ...): the input is
+/// copied into a graft::SurfaceMesh (faces in order) and the result copied out.
+template <class FaceGraph>
+RepairResult fill_hole(const FaceGraph& input, const std::array<double, 6>& box, const ModelDatabase& database,
+                       const RepairOptions& options, FaceGraph& out) {
+  return internal::repair_copy(input, out, [&](const SurfaceMesh& in, SurfaceMesh& result) {
+    return fill_hole(in, box, database, options, result);
+  });
+}
+template <class FaceGraph>
+RepairResult restore(const FaceGraph& input, const std::array<double, 6>& box, const ModelDatabase& database,
+                     const RepairOptions& options, FaceGraph& out) {
+  return internal::repair_copy(input, out, [&](const SurfaceMesh& in, SurfaceMesh& result) {
+    return restore(in, box, database, options, result);
+  });
+}
+
 /// Piecewise-rigid deformation (§5.3): a model, a part that stays and a part that moves, made
 /// once; then any number of moves, each composing the model with a clone moved rigidly
 /// (a bent arm, a turned head).
@@ -88,6 +121,10 @@ class RigidDeformer {
   /// own coordinates. Requires a triangle mesh without non-manifold vertices and non-empty,
   /// in-range selections (Error otherwise). The mesh is copied.
   RigidDeformer(const SurfaceMesh& mesh, std::vector<std::size_t> fixed, std::vector<std::size_t> moving);
+  /// The same for any other CGAL FaceGraph (copied in, faces in order).
+  template <class FaceGraph>
+  RigidDeformer(const FaceGraph& mesh, std::vector<std::size_t> fixed, std::vector<std::size_t> moving)
+      : RigidDeformer(copied(mesh), std::move(fixed), std::move(moving)) {}
 
   /// The model with the part `moving` moved by `move` (applied to a clone: a rotation about
   /// a joint, a translation), joined to the part `fixed` where the model and its clone are
@@ -97,10 +134,25 @@ class RigidDeformer {
   /// a translation: no mirror, scale or shear; Error(invalid_argument)). Expected failures (the parts do not meet) are
   /// compose's status, with `out` empty. Deterministic. Complexity: one composition.
   ComposeResult apply(const Transform& move, const ComposeOptions& options, SurfaceMesh& out) const;
+  /// apply() into any other CGAL FaceGraph.
+  template <class FaceGraph>
+  ComposeResult apply(const Transform& move, const ComposeOptions& options, FaceGraph& out) const {
+    SurfaceMesh result;
+    const ComposeResult r = apply(move, options, result);
+    clear(out);
+    CGAL::copy_face_graph(result, out);
+    return r;
+  }
 
   const SurfaceMesh& mesh() const { return mesh_; }
 
  private:
+  template <class FaceGraph>
+  static SurfaceMesh copied(const FaceGraph& mesh) {
+    SurfaceMesh m;
+    CGAL::copy_face_graph(mesh, m);
+    return m;
+  }
   SurfaceMesh mesh_;
   std::vector<std::size_t> fixed_, moving_;
 };
