@@ -95,10 +95,12 @@ target_link_libraries(graft_cli PRIVATE graft_instances CLI11::CLI11 nlohmann_js
 # glibc hands those back to the kernel, so each call pays the page faults again (about 25% of
 # a snap on the 2-core VM of the README's figures). A library user chooses their own allocator.
 option(GRAFT_MALLOC_PROXY "Link graft's programs with TBB::tbbmalloc_proxy" ON)
+# Not with sanitizers or valgrind-style tools, which replace malloc themselves.
 function(graft_use_malloc_proxy target)
-  if(GRAFT_MALLOC_PROXY AND GRAFT_HAVE_TBB AND TARGET TBB::tbbmalloc_proxy)
-    target_link_options(${target} PRIVATE -Wl,--no-as-needed)
-    target_link_libraries(${target} PRIVATE TBB::tbbmalloc_proxy)
+  if(GRAFT_MALLOC_PROXY AND GRAFT_HAVE_TBB AND TARGET TBB::tbbmalloc_proxy
+     AND NOT "${CMAKE_CXX_FLAGS} ${CMAKE_EXE_LINKER_FLAGS}" MATCHES "-fsanitize")
+    # Linked although no symbol of it is referenced (it replaces malloc), and only it.
+    target_link_libraries(${target} PRIVATE "-Wl,--push-state,--no-as-needed" TBB::tbbmalloc_proxy "-Wl,--pop-state")
   endif()
 endfunction()
 graft_use_malloc_proxy(graft_cli)

@@ -548,3 +548,5 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
 }
 
 }  // namespace graft
+
+#undef GRAFT_INLINE
