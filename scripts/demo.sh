@@ -6,7 +6,8 @@
 # The main job: minimal-cut compositions of sample meshes: a cow's head onto a bull's body (the
 # example program, then the graft command, keeping the voxel labels and the transition
 # surface) and a centaur from the man and the cow; before that, the foundation's steps on the
-# camel (validate, select, move, draw).
+# camel (validate, select, move, draw); after it, the applications (hole filling, a turned
+# head, a scene).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -32,6 +33,24 @@ sort -n -u "$out/cow_hind.txt" "$out/cow_legs.txt" >"$out/cow_keep.txt"
 "$g" compose "$data/man.off" "$data/cow.off" --keep-a "box:-1,-1,0.1,1,1,1" --keep-b "faces:$out/cow_keep.txt" --move-a "rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0" --resolution 96 -o "$out/centaur.ply" --surface-out "$out/centaur_transition_surface.off" --json "$out/centaur.json"
 "$g" render "$out/centaur.ply" -o "$out/centaur.png" --view front --size 800
 "$g" render "$out/cow_head_on_bull.ply" -o "$out/cow_head_on_bull.png" --view front --size 800
+# The applications: a hole in the cow's back filled from a database of sample meshes, the
+# cow's head turned (piecewise-rigid deformation), and a scene turning it both ways.
+build/bin/fill_hole "$data" "$out/fill_hole"
+"$g" deform "$data/cow.off" --keep-fixed "box:-0.6,-0.4,-0.3,0.1,0.4,0.3" --keep-moved "sphere:0.42,0.17,0,0.12" --move "rotate:0,1,0,35,0.22,0.12,0" -o "$out/cow_head_turned.off" --json "$out/cow_head_turned.json"
+"$g" render "$out/cow_head_turned.off" -o "$out/cow_head_turned.png" --view top --size 800
+cow=$(cd "$data" && pwd)/cow.off
+cat >"$out/scene.json" <<JSON
+{"steps": [
+  {"op": "load", "file": "$cow", "as": "cow"},
+  {"op": "deform", "mesh": "cow", "keep_fixed": "box:-0.6,-0.4,-0.3,0.1,0.4,0.3", "keep_moved": "sphere:0.42,0.17,0,0.12",
+   "move": "rotate:0,1,0,-35,0.22,0.12,0", "as": "left"},
+  {"op": "save", "mesh": "left", "file": "cow_looks_left.off"},
+  {"op": "deform", "mesh": "cow", "keep_fixed": "box:-0.6,-0.4,-0.3,0.1,0.4,0.3", "keep_moved": "sphere:0.42,0.17,0,0.12",
+   "move": "rotate:0,1,0,35,0.22,0.12,0", "as": "right"},
+  {"op": "save", "mesh": "right", "file": "cow_looks_right.off"}
+]}
+JSON
+"$g" run "$out/scene.json" --json "$out/scene_report.json"
 set +x
 echo
-echo "demo: outputs are in $(pwd)/$out (open centaur.png, cow_head_on_bull.png and demo.png; the .ply files open in MeshLab or Blender)"
+echo "demo: outputs are in $(pwd)/$out (open centaur.png, cow_head_on_bull.png, cow_head_turned.png, fill_hole/filled.png and demo.png; the .ply files open in MeshLab or Blender)"
