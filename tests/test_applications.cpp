@@ -170,6 +170,19 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
 
+TEST(HoleFilling, NoModelLikeTheBoxIsAStatus) {
+  const CowScene& s = cow_scene();
+  auto d = scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, s.original, "cow", 5);
+  d.models.pop_back();  // without the copy of the cow
+  d.names.pop_back();
+  const ModelDatabase others(std::move(d.models), std::move(d.names));
+  SurfaceMesh out;
+  const RepairResult r = fill_hole(scenes::with_hole(s.original, s.box, 0.5), s.box, others, RepairOptions(), out);
+  EXPECT_EQ(r.status, RepairStatus::no_match);
+  EXPECT_NE(r.message.find("max_score"), std::string::npos) << r.message;
+  EXPECT_EQ(out.number_of_faces(), 0u);
+}
+
 TEST(HoleFilling, TakesAPolyhedron) {
   const CowScene& s = cow_scene();
   using Polyhedron = CGAL::Polyhedron_3<Kernel>;

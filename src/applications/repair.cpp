@@ -131,12 +131,23 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   out.clear();
   MeshRequirements needs;
   require(inspect_mesh(input), needs, "the input mesh");
-  if (!(opt.side_band > 0 && opt.side_band < 0.5) || !(opt.centre_radius >= 0) || !(opt.hole_distance >= 0))
+  if (!(opt.side_band > 0 && opt.side_band < 0.5) || !(opt.centre_radius >= 0) || !(opt.hole_distance >= 0) ||
+      !(opt.max_score >= 0))
     throw Error(ErrorCategory::invalid_argument,
-                "repair: side_band must be in (0, 0.5), centre_radius and hole_distance >= 0");
+                "repair: side_band must be in (0, 0.5), centre_radius, hole_distance and max_score >= 0");
   RepairResult r;
   r.match = db.search(input, box, opt.search);  // checks the box and the database
   r.ms_search = r.match.ms;
+  const double score = r.match.levels.back().scores.front().score;
+  if (score > opt.max_score) {
+    r.status = RepairStatus::no_match;
+    r.message = "the best model, '" + r.match.name + "', matches the box with score " + std::to_string(score) +
+                " (above max_score " + std::to_string(opt.max_score) +
+                "): add a model of this shape to the database, check the box, or raise max_score";
+    r.placement = r.match.placement;
+    r.ms_total = internal::ms_since(t0);
+    return r;
+  }
   const double s = shortest_side(box);
 
   // Place the model, then refine on the two surfaces in the box.
@@ -254,6 +265,8 @@ const char* to_string(RepairStatus s) noexcept {
   switch (s) {
     case RepairStatus::repaired:
       return "repaired";
+    case RepairStatus::no_match:
+      return "no_match";
     case RepairStatus::no_constraint:
       return "no_constraint";
     case RepairStatus::not_composed:

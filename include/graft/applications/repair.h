@@ -21,6 +21,10 @@ namespace graft {
 /// How fill_hole() and restore() choose, place and join the database model.
 struct RepairOptions {
   SearchOptions search;
+  /// The best model's score at the finest level must be at most this (0: identical
+  /// occupancies, 1: nothing alike); a worse match is the status no_match and nothing is
+  /// composed. The re-meshed, perturbed copies of the tests score about 0.1.
+  double max_score = 0.3;
   /// Refine the search's translation by ICP of the model's surface in the box onto the
   /// input's (the fine stage of part-in-whole alignment, the query and the match as parts).
   bool refine = true;
@@ -44,6 +48,7 @@ struct RepairOptions {
 
 enum class RepairStatus {
   repaired,       ///< `out` holds the input with the box's content replaced
+  no_match,       ///< no model of the database matches the box well enough (see max_score)
   no_constraint,  ///< the chosen model has no face to keep in the box (message says why)
   not_composed,   ///< the composition failed (compose.status says how)
 };
