@@ -345,8 +345,13 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
         const KdTree::Point pq{p[0], p[1], p[2]};
         const std::uint32_t hint = j != KdTree::none ? j : previous;
         std::uint32_t reached = hint;
-        j = target.tree().nearest_certified(pq, hint, d2, second, 8, &reached);
-        if (j == KdTree::none) j = target.tree().nearest_two(pq, max_d2, d2, second, reached);
+        if (j == KdTree::none) {  // the first look-up: the point will move, its runner-up is not needed
+          j = target.tree().nearest(pq, max_d2, d2, hint);
+          second = j == KdTree::none ? 0.0 : std::sqrt(d2);
+        } else {
+          j = target.tree().nearest_certified(pq, hint, d2, second, 8, &reached);
+          if (j == KdTree::none) j = target.tree().nearest_two(pq, max_d2, d2, second, reached);
+        }
         const double gap = j == KdTree::none ? 0.0 : 0.5 * (second - std::sqrt(d2)) * (1.0 - 1e-9);
         anchor[k] = p;
         slack2[k] = gap > 0 ? gap * gap : 0.0;
