@@ -175,7 +175,20 @@ void add_run(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand(
       "run",
       "Run a scene: a JSON file of steps (load, move, align, compose, snap, cut, deform, fill, restore, save) whose "
-      "meshes feed later steps. See include/graft/applications/scene.h for the format");
+      "meshes feed later steps (the format is below)");
+  cmd->footer(
+      "Scene format: {\"steps\": [ {\"op\": ..., fields}, ... ]}; meshes are named by \"as\", paths are\n"
+      "relative to the scene file, a keep selection may be a list (their union):\n"
+      "  load    file, as\n"
+      "  move    mesh, transform [, as]\n"
+      "  align   mesh, to, part, part_to [, scale] [, as]\n"
+      "  compose a, b, keep_a, keep_b [, volume: [x0,y0,z0,x1,y1,z1]] [, resolution], as\n"
+      "  snap    a, b [, elasticity] [, iterations], as\n"
+      "  cut     mesh, stroke: [[x,y,z], ...] [, width], as: [part1, part2]\n"
+      "  deform  mesh, keep_fixed, keep_moved, move, as\n"
+      "  fill | restore   mesh, box: [x0,y0,z0,x1,y1,z1], database: FOLDER, as\n"
+      "  save    mesh, file\n"
+      "The first failing step stops the scene (exit status 3); files saved before it stay.");
   struct Args {
     std::string scene, json;
   };
