@@ -141,7 +141,13 @@ TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
   ASSERT_EQ(b.size(), 3u);
   EXPECT_EQ(b.name(1), "cow");
   for (std::size_t i = 0; i < 3; ++i)
-    for (std::size_t l = 0; l < 3; ++l) EXPECT_EQ(a.occupancy(i, l).words, b.occupancy(i, l).words);
+    for (std::size_t l = 0; l < 3; ++l) {
+      EXPECT_EQ(a.occupancy(i, l).words, b.occupancy(i, l).words);
+      // The coarser levels, made from the finest, are what rasterizing the mesh gives.
+      const OccupancyGrid direct = rasterize_occupancy(a.mesh(i), a.occupancy(i, l).grid);
+      EXPECT_EQ(a.occupancy(i, l).words, direct.words) << "model " << i << ", level " << l;
+      EXPECT_EQ(a.occupancy(i, l).occupied, direct.occupied);
+    }
   const SearchResult ra = a.search(s.original, s.box), rb = b.search(s.original, s.box);
   EXPECT_EQ(ra.name, "cow");
   EXPECT_EQ(ra.levels.back().scores.front().score, 0.0);  // the model itself, in place

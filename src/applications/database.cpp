@@ -25,15 +25,6 @@ inline int popcount(std::uint64_t x) {  // portable (no -mpopcnt): a few shifts 
   return static_cast<int>((x * 0x0101010101010101ull) >> 56);
 }
 
-std::array<double, 6> bounding_box(const SurfaceMesh& m) {
-  std::array<double, 6> b{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
-  for (auto v : m.vertices()) {
-    const auto& p = m.point(v);
-    for (int k = 0; k < 3; ++k) b[k] = std::min(b[k], p[k]), b[k + 3] = std::max(b[k + 3], p[k]);
-  }
-  return b;
-}
-
 // The 64 bits of a row starting at bit `start` (may be negative or past the end: zeros there).
 inline std::uint64_t row_bits(const std::uint64_t* row, long words, long start) {
   const long w = start >= 0 ? start / 64 : -((63 - start) / 64);
@@ -155,6 +146,29 @@ std::array<std::uint32_t, 3> grid_dims(const std::array<double, 3>& extent, doub
   return d;
 }
 
+// `fine` with each 2x2x2 block of voxels or-ed into one voxel of `coarse` (same origin, twice
+// the side; fine voxels beyond the coarse grid are dropped).
+OccupancyGrid coarsened(const OccupancyGrid& fine, const VoxelGrid& coarse) {
+  OccupancyGrid c;
+  c.grid = coarse;
+  c.words_per_row = (std::size_t(coarse.dims[0]) + 63) / 64;
+  c.words.assign(c.words_per_row * coarse.dims[1] * coarse.dims[2], 0);
+  const auto& fd = fine.grid.dims;
+  for (std::uint32_t z = 0; z < fd[2]; ++z)
+    for (std::uint32_t y = 0; y < fd[1]; ++y) {
+      if (z / 2 >= coarse.dims[2] || y / 2 >= coarse.dims[1]) continue;
+      const std::uint64_t* row = &fine.words[(y + std::size_t(fd[1]) * z) * fine.words_per_row];
+      std::uint64_t* out = &c.words[(y / 2 + std::size_t(coarse.dims[1]) * (z / 2)) * c.words_per_row];
+      for (std::size_t w = 0; w < fine.words_per_row; ++w)
+        for (std::uint64_t bits = row[w]; bits; bits &= bits - 1) {
+          const std::size_t x = (64 * w + static_cast<std::size_t>(__builtin_ctzll(bits))) / 2;
+          if (x < coarse.dims[0]) out[x / 64] |= std::uint64_t(1) << (x % 64);
+        }
+    }
+  for (auto w : c.words) c.occupied += popcount(w);
+  return c;
+}
+
 }  // namespace
 
 OccupancyGrid rasterize_occupancy(const SurfaceMesh& mesh, const VoxelGrid& grid) {
@@ -197,11 +211,11 @@ void ModelDatabase::rasterize_all(const std::vector<const SurfaceMesh*>& models)
   std::vector<std::array<double, 6>> boxes;
   std::vector<double> diagonals;
   for (std::size_t i = 0; i < models.size(); ++i) {
-    require(inspect_mesh(*models[i]), needs, "database model '" + names_[i] + "'");
-    boxes.push_back(bounding_box(*models[i]));
-    const auto& b = boxes.back();
-    diagonals.push_back(
-        std::sqrt((b[3] - b[0]) * (b[3] - b[0]) + (b[4] - b[1]) * (b[4] - b[1]) + (b[5] - b[2]) * (b[5] - b[2])));
+    const MeshReport rep = inspect_mesh(*models[i]);
+    require(rep, needs, "database model '" + names_[i] + "'");
+    boxes.push_back(
+        {rep.bbox_min[0], rep.bbox_min[1], rep.bbox_min[2], rep.bbox_max[0], rep.bbox_max[1], rep.bbox_max[2]});
+    diagonals.push_back(rep.bbox_diagonal);
   }
   std::vector<double> sorted = diagonals;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
@@ -218,14 +232,17 @@ void ModelDatabase::rasterize_all(const std::vector<const SurfaceMesh*>& models)
   rasters_.assign(models.size(), std::vector<OccupancyGrid>(voxel_.size()));
   for (std::size_t i = 0; i < models.size(); ++i) {
     for (int k = 0; k < 3; ++k) origin_[i][k] = (std::floor(boxes[i][k] / voxel_[0]) - 1) * voxel_[0];
-    for (std::size_t l = 0; l < voxel_.size(); ++l) {
+    // The finest level is rasterized; each coarser one is the one below with every 2x2x2
+    // block or-ed into a voxel (a face meets a closed voxel exactly when it meets one of its
+    // eight halves, and the model lies well inside the finest grid).
+    std::array<double, 3> extent{};
+    for (int k = 0; k < 3; ++k) extent[k] = boxes[i][k + 3] + voxel_[0] - origin_[i][k];
+    for (std::size_t l = voxel_.size(); l-- > 0;) {
       VoxelGrid g;
       g.origin = origin_[i];
       g.h = voxel_[l];
-      std::array<double, 3> extent{};
-      for (int k = 0; k < 3; ++k) extent[k] = boxes[i][k + 3] + voxel_[0] - origin_[i][k];
       g.dims = grid_dims(extent, voxel_[l], "model database: model '" + names_[i] + "'");
-      rasters_[i][l] = rasterize_occupancy(*models[i], g);
+      rasters_[i][l] = l + 1 == voxel_.size() ? rasterize_occupancy(*models[i], g) : coarsened(rasters_[i][l + 1], g);
     }
   }
 }
