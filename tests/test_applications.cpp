@@ -348,6 +348,22 @@ TEST(Scene, AFailingStepStopsTheSceneAndKeepsWhatWasWritten) {
       R"({"steps": [{"op": "load", "file": "arm.off"}, {"op": "save", "mesh": "arm", "file": "arm.off"}]})", dir);
   EXPECT_FALSE(over.ok);
   EXPECT_NE(over.message.find("step 2 (save)"), std::string::npos) << over.message;
+  // A face list is read from the scene's folder, and the scene never saves over it.
+  SurfaceMesh arm;
+  read_mesh(dir / "arm.off", arm);
+  std::string list;
+  for (auto f : select_faces(arm, BoxSelection{{-9, -9, -9}, {0, 9, 9}})) list += std::to_string(f) + " ";
+  test::write_text(dir / "left.txt", list);
+  const SceneReport faces = run_scene_text(
+      R"({"steps": [{"op": "load", "file": "arm.off"},
+                    {"op": "deform", "mesh": "arm", "keep_fixed": "faces:left.txt", "keep_moved": "box:1,-9,-9,9,9,9",
+                     "move": "rotate:0,0,1,45", "as": "bent"},
+                    {"op": "save", "mesh": "bent", "file": "left.txt"}]})",
+      dir);
+  ASSERT_EQ(faces.steps.size(), 3u) << faces.message;
+  EXPECT_TRUE(faces.steps[1].ok) << faces.steps[1].message;
+  EXPECT_FALSE(faces.steps[2].ok);
+  EXPECT_EQ(test::read_text(dir / "left.txt"), list);
   const SceneReport unknown = run_scene_text(R"({"steps": [{"op": "explode"}]})", dir);
   EXPECT_NE(unknown.message.find("unknown op 'explode'"), std::string::npos) << unknown.message;
 }

@@ -96,13 +96,16 @@ struct Runner {
       texts.push_back(f.text(key));
     }
     std::vector<std::size_t> faces;
-    for (const auto& text : texts) {
-      Selection s = parse_selection(text);
-      if (auto* list = std::get_if<FaceListSelection>(&s)) {
-        if (!list->source.empty() && fs::path(list->source).is_relative())
-          list->source = (folder / list->source).string();
-        if (!list->source.empty()) read.push_back(list->source);
+    for (std::string text : texts) {
+      // A face list file is read while parsing: make its path relative to the scene first.
+      const std::size_t start = text.find_first_not_of(" \t");
+      if (start != std::string::npos && text.compare(start, 6, "faces:") == 0) {
+        fs::path file = text.substr(start + 6);
+        if (file.is_relative()) file = folder / file;
+        read.push_back(file);
+        text = "faces:" + file.string();
       }
+      const Selection s = parse_selection(text);
       const auto part = select_faces(m, s, {}, f.where + " \"" + key + "\"");
       faces.insert(faces.end(), part.begin(), part.end());
     }
