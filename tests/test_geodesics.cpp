@@ -111,6 +111,20 @@ TEST(MeshGraph, EdgesAreSymmetricAndMeasured) {
                   g.targets.begin() + g.offsets[w + 1]);
     }
   }
+  // The triangle overload builds the same graph.
+  const internal::Mesh_arrays arrays = internal::to_arrays(test::to_mesh(test::cube_soup()));
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  for (const auto& f : arrays.faces) tris.push_back({f[0], f[1], f[2]});
+  const MeshGraph t = mesh_graph(arrays.points, tris);
+  EXPECT_EQ(t.points, g.points);
+  EXPECT_EQ(t.offsets, g.offsets);
+  EXPECT_EQ(t.targets, g.targets);
+  EXPECT_EQ(t.lengths, g.lengths);
+  EXPECT_EQ(t.areas, g.areas);
+  EXPECT_EQ(t.triangles, g.triangles);
+  EXPECT_EQ(t.vertex_triangles, g.vertex_triangles);
+  test::expect_error([&] { mesh_graph({}, {}); }, ErrorCategory::invalid_mesh, {"no vertices"});
+  test::expect_error([&] { mesh_graph({{0, 0, 0}}, {{0, 1, 2}}); }, ErrorCategory::invalid_mesh, {"does not exist"});
   internal::Mesh_arrays bad;
   test::expect_error([&] { mesh_graph(bad); }, ErrorCategory::invalid_mesh, {"no vertices"});
   bad.points = {{0, 0, 0}, {1, 0, std::nan("")}, {0, 1, 0}};

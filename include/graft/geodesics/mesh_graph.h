@@ -58,6 +58,11 @@ struct MeshGraph {
 /// an out-of-range vertex. O(n log n) for n vertices.
 MeshGraph mesh_graph(const internal::Mesh_arrays& mesh);
 
+/// The graph of a triangle mesh given as points and triangles (vertex ids into `points`), the
+/// same as above without a polygon per face. Same contract.
+MeshGraph mesh_graph(std::vector<std::array<double, 3>> points,
+                     const std::vector<std::array<std::uint32_t, 3>>& triangles);
+
 /// The graph of any CGAL FaceGraph (Surface_mesh, Polyhedron_3, ...), through its vertex
 /// point map. Same contract as above.
 template <class FaceGraph>

@@ -13,17 +13,21 @@
 
 namespace graft {
 
-MeshGraph mesh_graph(const internal::Mesh_arrays& mesh) {
-  const std::size_t n = mesh.points.size();
+namespace internal {
+
+// The graph of points and faces (a range of polygons: vectors or arrays of vertex ids).
+template <class Faces>
+MeshGraph mesh_graph_of(std::vector<std::array<double, 3>> points, const Faces& faces) {
+  const std::size_t n = points.size();
   if (n == 0) throw Error(ErrorCategory::invalid_mesh, "mesh graph: the mesh has no vertices", "give a non-empty mesh");
   if (n >= std::numeric_limits<std::uint32_t>::max())
     throw Error(ErrorCategory::resource_limit, "mesh graph: more than 2^32 - 1 vertices");
-  for (const auto& p : mesh.points)
+  for (const auto& p : points)
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       throw Error(ErrorCategory::invalid_mesh, "mesh graph: a vertex has a NaN or infinite coordinate",
                   "repair the mesh (graft info reports such vertices)");
   MeshGraph g;
-  g.points = mesh.points;
+  g.points = std::move(points);
   g.normals.assign(n, {0.0, 0.0, 0.0});
   g.areas.assign(n, 0.0);
   auto sub = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
@@ -33,7 +37,12 @@ MeshGraph mesh_graph(const internal::Mesh_arrays& mesh) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
   };
   std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> arcs;  // (from, to, length)
-  for (const auto& f : mesh.faces) {
+  {
+    std::size_t corners = 0;
+    for (const auto& f : faces) corners += f.size();
+    arcs.reserve(2 * corners);
+  }
+  for (const auto& f : faces) {
     for (auto v : f)
       if (v >= n) throw Error(ErrorCategory::invalid_mesh, "mesh graph: a face refers to a vertex that does not exist");
     if (f.size() < 2) continue;
@@ -60,7 +69,7 @@ MeshGraph mesh_graph(const internal::Mesh_arrays& mesh) {
       arcs.emplace_back(b, a, len);
     }
   }
-  for (const auto& f : mesh.faces)
+  for (const auto& f : faces)
     if (f.size() == 3 && f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) g.triangles.push_back({f[0], f[1], f[2]});
   g.triangle_offsets.assign(n + 1, 0);
   for (const auto& t : g.triangles)
@@ -101,6 +110,15 @@ MeshGraph mesh_graph(const internal::Mesh_arrays& mesh) {
   }
   for (std::size_t i = 0; i < n; ++i) g.offsets[i + 1] += g.offsets[i];
   return g;
+}
+
+}  // namespace internal
+
+MeshGraph mesh_graph(const internal::Mesh_arrays& mesh) { return internal::mesh_graph_of(mesh.points, mesh.faces); }
+
+MeshGraph mesh_graph(std::vector<std::array<double, 3>> points,
+                     const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+  return internal::mesh_graph_of(std::move(points), triangles);
 }
 
 BoundedDijkstra::BoundedDijkstra(const MeshGraph& graph, bool unfold)
