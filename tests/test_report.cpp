@@ -26,6 +26,22 @@ TEST(Report, SampleMeshes) {
   EXPECT_GT(*c.volume, 0.0);
   EXPECT_FALSE(c.self_intersections);  // not asked for
 
+  // Without the measures: the same counts, borders and manifoldness; no components, area or volume.
+  InspectOptions basic;
+  basic.measures = false;
+  const MeshReport cb = inspect_mesh(camel, basic);
+  EXPECT_EQ(cb.vertices, c.vertices);
+  EXPECT_EQ(cb.faces, c.faces);
+  EXPECT_EQ(cb.edges, c.edges);
+  EXPECT_EQ(cb.border_edges, c.border_edges);
+  EXPECT_EQ(cb.non_manifold_vertices, c.non_manifold_vertices);
+  EXPECT_EQ(cb.triangle_mesh, c.triangle_mesh);
+  EXPECT_EQ(cb.bbox_diagonal, c.bbox_diagonal);
+  EXPECT_EQ(cb.components, 0u);
+  EXPECT_EQ(cb.area, 0.0);
+  EXPECT_FALSE(cb.volume);
+  EXPECT_FALSE(cb.genus);
+
   read_mesh(test::sample("head.off"), head);
   const MeshReport h = inspect_mesh(head);
   EXPECT_FALSE(h.closed);

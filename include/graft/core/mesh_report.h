@@ -51,6 +51,11 @@ struct InspectOptions {
   /// Count pairs of self-intersecting faces (PMP::self_intersections, parallel with TBB when
   /// available). O(n log n) typically, but may take seconds on large meshes.
   bool self_intersections = false;
+  /// Connected components (and so the genus), degenerate faces, area and volume. false:
+  /// only what operations require of their inputs (counts, bounding box, finiteness,
+  /// triangles, borders, manifoldness), in about a third of the time; those fields stay 0
+  /// (genus and volume empty).
+  bool measures = true;
 };
 
 /// Inspects `mesh`. Never modifies it, never throws for a mesh that is merely broken (that

@@ -101,6 +101,7 @@ MeshReport inspect_mesh(const FaceGraph& mesh, const InspectOptions& options) {
   internal::Counting_output nmv{&r.non_manifold_vertices};
   PMP::non_manifold_vertices(mesh, nmv);
 
+  if (!options.measures) return r;
   if (r.faces > 0) {
     const internal::Dense_index<FaceGraph, typename GT::face_descriptor> fid(mesh, faces(mesh));
     std::vector<std::size_t> component(fid.size(), 0);
