@@ -2,8 +2,12 @@
 // Snap/hand_camel: SnapPaste's puppet (Table 1: hand + camel, about 96k faces there), snap and
 // merge, with hand.off and camel.off refined by two Loop subdivisions; beside
 // Snap_baseline/hand_camel, the same snap with every point's transform summed over its whole
-// neighbourhood vertex by vertex (no GeoTree aggregation). Snap/1M: the same scene with parts
-// refined to about 1M faces (the snapping region is the same surface, with more points).
+// neighbourhood vertex by vertex (no GeoTree aggregation).
+// Snap/1M: the same scene and snapping region, the parts refined to about 1.2M faces beyond
+// 4.75 loop radii of their open ends (each such face split into 16): the time should follow
+// the snapping region, not the mesh. Snap/1M+merge: the same, merged.
+// Snap/1M_uniform: both parts Loop-subdivided twice more (906k faces): the snapping regions
+// are the same surface with 12 times the points.
 #include "support/snap_scenes.h"
 
 #include <graft/snapping/snap.h>
@@ -26,8 +30,18 @@ const graft::scenes::Puppet& puppet(int hand_loops, int camel_loops) {
   return it->second;
 }
 
+const graft::scenes::Puppet& refined_puppet() {
+  static const graft::scenes::Puppet p = graft::scenes::puppet_refined_beyond(GRAFT_SAMPLE_DATA_DIR, 2, 2, 4.75, 2);
+  return p;
+}
+
+void run_on(benchmark::State& state, const graft::scenes::Puppet& p, bool aggregate, bool merge);
+
 void run(benchmark::State& state, int hand_loops, int camel_loops, bool aggregate, bool merge) {
-  const auto& p = puppet(hand_loops, camel_loops);
+  run_on(state, puppet(hand_loops, camel_loops), aggregate, merge);
+}
+
+void run_on(benchmark::State& state, const graft::scenes::Puppet& p, bool aggregate, bool merge) {
   graft::SnapOptions opt;
   opt.aggregate = aggregate;
   opt.merge = merge;
@@ -49,12 +63,14 @@ void run(benchmark::State& state, int hand_loops, int camel_loops, bool aggregat
 
 void Snap_hand_camel(benchmark::State& s) { run(s, 2, 2, true, true); }
 void Snap_baseline_hand_camel(benchmark::State& s) { run(s, 2, 2, false, true); }
-void Snap_1M(benchmark::State& s) { run(s, 4, 3, true, false); }
-void Snap_1M_merge(benchmark::State& s) { run(s, 4, 3, true, true); }
+void Snap_1M(benchmark::State& s) { run_on(s, refined_puppet(), true, false); }
+void Snap_1M_merge(benchmark::State& s) { run_on(s, refined_puppet(), true, true); }
+void Snap_1M_uniform(benchmark::State& s) { run(s, 4, 3, true, false); }
 
 }  // namespace
 
 BENCHMARK(Snap_hand_camel)->Name("Snap/hand_camel")->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(Snap_baseline_hand_camel)->Name("Snap_baseline/hand_camel")->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(Snap_1M)->Name("Snap/1M")->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(Snap_1M_merge)->Name("Snap/1M+merge")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(Snap_1M)->Name("Snap/1M")->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(Snap_1M_merge)->Name("Snap/1M+merge")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(Snap_1M_uniform)->Name("Snap/1M_uniform")->Unit(benchmark::kMillisecond)->Iterations(1);

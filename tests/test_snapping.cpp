@@ -395,5 +395,32 @@ TEST(Snap, PuppetHandAndCamel) {
   EXPECT_GE(r.unfold_rounds, 1);
 }
 
+// §9: refining the parts far from their loops leaves the snapping regions as they were, and
+// the snap lands the parts' vertices about where it did (the cost follows the regions:
+// Snap/1M). The mean edge length, a tolerance of the snap, is the part's, so it is not exact.
+TEST(Snap, RefiningFarAwayKeepsTheRegionsAndTheSnap) {
+  const scenes::Puppet p = scenes::puppet(GRAFT_SAMPLE_DATA_DIR, 0, 0);
+  const scenes::Puppet q = scenes::puppet_refined_beyond(GRAFT_SAMPLE_DATA_DIR, 0, 0, 4.75, 1);
+  ASSERT_GT(q.head.number_of_faces(), 2 * p.head.number_of_faces());
+  SurfaceMesh pa, pb, qa, qb;
+  const SnapResult rp = snap(p.hand, p.head, SnapOptions(), pa, pb);
+  const SnapResult rq = snap(q.hand, q.head, SnapOptions(), qa, qb);
+  ASSERT_EQ(rp.status, SnapStatus::snapped) << rp.message;
+  ASSERT_EQ(rq.status, SnapStatus::snapped) << rq.message;
+  ASSERT_EQ(rq.pairs.size(), 1u);
+  EXPECT_EQ(rq.pairs[0].region_vertices_a, rp.pairs[0].region_vertices_a);
+  EXPECT_EQ(rq.pairs[0].region_vertices_b, rp.pairs[0].region_vertices_b);
+  EXPECT_NEAR(rq.pairs[0].region_b, rp.pairs[0].region_b, 1e-9);
+  EXPECT_NEAR(rq.mean_after, rp.mean_after, 0.05 * rp.mean_after);
+  // The original vertices (they keep their numbers) land near where they did.
+  double worst = 0;
+  for (int part = 0; part < 2; ++part) {
+    const SurfaceMesh& x = part ? pb : pa;
+    const SurfaceMesh& y = part ? qb : qa;
+    for (auto v : x.vertices()) worst = std::max(worst, std::sqrt(CGAL::squared_distance(x.point(v), y.point(v))));
+  }
+  EXPECT_LT(worst, 0.1 * rp.pairs[0].region_b);
+}
+
 }  // namespace
 }  // namespace graft::test

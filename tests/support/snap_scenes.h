@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,85 @@ inline Puppet puppet(const std::string& dir, int hand_loops, int camel_loops) {
     mat[4 * r + 3] = t[r];
   }
   move(p.head, Transform::from_matrix(mat));
+  return p;
+}
+
+// `m` with every face whose corners are all farther than `radius` from `centre` split into
+// four at its edges' midpoints, `rounds` times; a face beside split edges is cut into a fan
+// from the first midpoint on its border, so the mesh stays closed where it was. Faces nearer
+// keep their vertices (the surface near `centre` is the same, the rest is denser).
+inline SurfaceMesh refined_beyond(const SurfaceMesh& m, const Eigen::Vector3d& centre, double radius, int rounds) {
+  std::vector<Point_3> pts(m.points().begin(), m.points().end());
+  std::vector<std::array<std::size_t, 3>> tris;
+  for (auto f : m.faces()) {
+    std::array<std::size_t, 3> t;
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) t[k++] = v.idx();
+    tris.push_back(t);
+  }
+  auto far = [&](std::size_t v) {
+    return (Eigen::Vector3d(pts[v].x(), pts[v].y(), pts[v].z()) - centre).norm() > radius;
+  };
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<char> split(tris.size(), 0);
+    std::map<std::pair<std::size_t, std::size_t>, std::size_t> mid;
+    auto key = [](std::size_t a, std::size_t b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+    for (std::size_t t = 0; t < tris.size(); ++t) split[t] = far(tris[t][0]) && far(tris[t][1]) && far(tris[t][2]);
+    for (bool changed = true; changed;) {  // a face with three split edges is split too
+      changed = false;
+      for (std::size_t t = 0; t < tris.size(); ++t)
+        if (split[t])
+          for (int k = 0; k < 3; ++k) mid.emplace(key(tris[t][k], tris[t][(k + 1) % 3]), 0);
+      for (std::size_t t = 0; t < tris.size(); ++t) {
+        if (split[t]) continue;
+        int n = 0;
+        for (int k = 0; k < 3; ++k) n += mid.count(key(tris[t][k], tris[t][(k + 1) % 3])) > 0;
+        if (n == 3) split[t] = 1, changed = true;
+      }
+    }
+    for (auto& [e, id] : mid) id = pts.size(), pts.push_back(CGAL::midpoint(pts[e.first], pts[e.second]));
+    std::vector<std::array<std::size_t, 3>> next;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      const auto& v = tris[t];
+      std::vector<std::size_t> poly;  // corners and midpoints, in the face's order
+      int first_mid = -1;
+      for (int k = 0; k < 3; ++k) {
+        poly.push_back(v[k]);
+        const auto it = mid.find(key(v[k], v[(k + 1) % 3]));
+        if (it == mid.end()) continue;
+        if (first_mid < 0) first_mid = static_cast<int>(poly.size());
+        poly.push_back(it->second);
+      }
+      if (split[t]) {
+        const std::size_t ab = poly[1], bc = poly[3], ca = poly[5];
+        next.push_back({v[0], ab, ca});
+        next.push_back({ab, v[1], bc});
+        next.push_back({ca, bc, v[2]});
+        next.push_back({ab, bc, ca});
+      } else if (first_mid < 0) {
+        next.push_back(v);
+      } else {
+        const std::size_t n = poly.size(), s = static_cast<std::size_t>(first_mid);
+        for (std::size_t i = 1; i + 1 < n; ++i) next.push_back({poly[s], poly[(s + i) % n], poly[(s + i + 1) % n]});
+      }
+    }
+    tris.swap(next);
+  }
+  SurfaceMesh out;
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, tris, out);
+  return out;
+}
+
+// puppet(dir, hand_loops, camel_loops) with each part's faces farther than `radius` loop radii
+// from its open end refined `rounds` times: the snapping regions are the same. The parts'
+// vertices keep their numbers (the new ones come after them).
+inline Puppet puppet_refined_beyond(const std::string& dir, int hand_loops, int camel_loops, double radius,
+                                    int rounds) {
+  Puppet p = puppet(dir, hand_loops, camel_loops);
+  for (SurfaceMesh* m : {&p.hand, &p.head}) {
+    const OpenEnd e = open_end(*m);
+    *m = refined_beyond(*m, e.centre, radius * e.radius, rounds);
+  }
   return p;
 }
 

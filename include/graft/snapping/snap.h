@@ -47,7 +47,8 @@ struct SnapOptions {
   /// many times the loop's radius, or when a snapping region is under two edges wide.
   double max_gap = 0.5;
   /// Where the other loop's closest points are looked for: within this many loop radii (the
-  /// largest loop of the pairs) of the part's own loops, along the mesh's edges.
+  /// largest loop of the pairs) of the part's own loops, along the mesh's edges. The search
+  /// starts at one radius and doubles until the closest points found lie within half of it.
   double search_distance = 4.0;
   /// Points farther than (1 + rigid_distance) R from their loop (R the snapping region's size)
   /// move with one transform per part, computed from all its correspondences (§9): rigid, or

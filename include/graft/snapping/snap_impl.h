@@ -77,6 +77,9 @@ struct Part {
 inline Part make_part(const SurfaceMesh& m) {
   Part p;
   std::vector<std::uint32_t> number(m.num_vertices() + m.number_of_removed_vertices(), none);
+  double len = 0;
+  std::size_t edges = 0;
+  p.rest.reserve(m.number_of_vertices());
   for (auto v : m.vertices()) {
     number[v.idx()] = static_cast<std::uint32_t>(p.rest.size());
     const auto& q = m.point(v);
@@ -85,20 +88,16 @@ inline Part make_part(const SurfaceMesh& m) {
   p.pos = p.rest;
   const std::size_t n = p.rest.size();
   p.tris.reserve(m.number_of_faces());
-  double len = 0;
-  std::size_t edges = 0;
   for (auto f : m.faces()) {
-    std::array<std::uint32_t, 3> t{};
-    int k = 0;
-    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
-      if (k == 3)
-        throw Error(ErrorCategory::invalid_mesh, "snap: a face is not a triangle",
-                    "triangulate the part first (graft reads polygon files as triangles)");
-      t[k++] = number[v.idx()];
-    }
-    if (k != 3) throw Error(ErrorCategory::invalid_mesh, "snap: a face has fewer than three corners");
+    const auto h0 = m.halfedge(f), h1 = m.next(h0), h2 = m.next(h1);
+    if (m.next(h2) != h0)
+      throw Error(ErrorCategory::invalid_mesh, "snap: a face is not a triangle",
+                  "triangulate the part first (graft reads polygon files as triangles)");
+    const std::array<std::uint32_t, 3> t{number[m.target(h0).idx()], number[m.target(h1).idx()],
+                                         number[m.target(h2).idx()]};  // as vertices_around_face
     p.tris.push_back(t);
-    for (int e = 0; e < 3; ++e) len += dist(p.rest[t[e]], p.rest[t[(e + 1) % 3]]), ++edges;
+    len += dist(p.rest[t[0]], p.rest[t[1]]) + dist(p.rest[t[1]], p.rest[t[2]]) + dist(p.rest[t[2]], p.rest[t[0]]);
+    edges += 3;
   }
   p.mean_edge = edges ? len / static_cast<double>(edges) : 0;
   p.vt_off.assign(n + 1, 0);

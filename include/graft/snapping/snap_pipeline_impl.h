@@ -50,6 +50,8 @@ inline Plan pair_loops(const Part& a, const Part& b, const SnapOptions& opt) {
 struct Probe {
   std::vector<std::vector<std::uint32_t>> closest;  // per pair: part vertices
   std::vector<double> R_plain, gap;
+  Growth growth;  // the edge-distance growth from the loops, up to `bound`
+  double bound = 0;
 };
 
 inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, const std::vector<int>& ly,
@@ -61,16 +63,26 @@ inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, con
     for (auto v : x.loops[lx[k]]) sources.push_back({v, static_cast<int>(k)});
     radius = std::max({radius, x.loop_radius[lx[k]], y.loop_radius[ly[k]]});
   }
-  Growth g;
-  grow(x, sources, opt.search_distance * radius + 2 * x.mean_edge, g);
-  for (std::size_t k = 0; k < lx.size(); ++k) {
-    double gap;
-    pr.closest.push_back(
-        closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]], opt.max_gap * y.loop_radius[ly[k]], gap));
-    double R = 0;
-    for (auto v : pr.closest.back()) R = std::max(R, g.dist[v]);
-    pr.R_plain.push_back(R);
-    pr.gap.push_back(gap);
+  // The search grows in doubling steps from one loop radius up to search_distance radii, and
+  // stops once every pair's closest points lie within half of what it reached (so that its
+  // cost follows the overlap, not the part).
+  const double limit = opt.search_distance * radius + 2 * x.mean_edge;
+  Growth& g = pr.growth;
+  for (pr.bound = std::min(radius + 2 * x.mean_edge, limit);; pr.bound = std::min(2 * pr.bound, limit)) {
+    grow(x, sources, pr.bound, g);
+    pr.closest.clear(), pr.R_plain.clear(), pr.gap.clear();
+    bool inside = true;
+    for (std::size_t k = 0; k < lx.size(); ++k) {
+      double gap;
+      pr.closest.push_back(
+          closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]], opt.max_gap * y.loop_radius[ly[k]], gap));
+      double R = 0;
+      for (auto v : pr.closest.back()) R = std::max(R, g.dist[v]);
+      pr.R_plain.push_back(R);
+      pr.gap.push_back(gap);
+      inside = inside && !pr.closest.back().empty() && R <= 0.5 * pr.bound;
+    }
+    if (inside || pr.bound >= limit) break;
   }
   return pr;
 }
@@ -82,10 +94,16 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
     for (auto v : x.loops[lx[k]]) sources.push_back({v, static_cast<int>(k)});
   double Rmax = 0;
   for (double R : pr.R_plain) Rmax = std::max(Rmax, R);
-  Growth g;
-  grow(x, sources, 1.3 * Rmax * (1.5 + opt.rigid_distance) + 2 * x.mean_edge, g);
+  // The zone: within `bound` along the edges. The probe's growth holds it when it reached as
+  // far (a bounded Dijkstra settles the same vertices, with the same distances and labels, in
+  // the same order, as the prefix of a longer one).
+  const double bound = 1.3 * Rmax * (1.5 + opt.rigid_distance) + 2 * x.mean_edge;
+  Growth own;
+  if (bound > pr.bound) grow(x, sources, bound, own);
+  const Growth& g = bound > pr.bound ? own : pr.growth;
   z = Zone();
-  z.vertex = g.order;
+  z.vertex.assign(g.order.begin(), std::upper_bound(g.order.begin(), g.order.end(), bound,
+                                                    [&](double b, std::uint32_t v) { return b < g.dist[v]; }));
   std::sort(z.vertex.begin(), z.vertex.end());
   z.local.assign(x.size(), none);
   for (std::uint32_t i = 0; i < z.vertex.size(); ++i) z.local[z.vertex[i]] = i;
@@ -101,16 +119,27 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
     if (g.dist[z.vertex[i]] <= inner_bound)
       inner_of[i] = static_cast<std::uint32_t>(inner_zone.size()), inner_zone.push_back(i);
   {
-    Mesh_arrays arr;
-    arr.points.reserve(inner_zone.size());
-    for (auto i : inner_zone) arr.points.push_back(x.rest[z.vertex[i]]);
-    for (const auto& t : x.tris) {
-      std::array<std::uint32_t, 3> q{none, none, none};
-      for (int k = 0; k < 3; ++k)
-        if (z.local[t[k]] != none) q[k] = inner_of[z.local[t[k]]];
-      if (q[0] != none && q[1] != none && q[2] != none) arr.faces.push_back({q[0], q[1], q[2]});
+    std::vector<V3> points;
+    std::vector<std::array<std::uint32_t, 3>> faces;
+    points.reserve(inner_zone.size());
+    for (auto i : inner_zone) points.push_back(x.rest[z.vertex[i]]);
+    // The triangles with three corners in the inner zone, each from its first corner in the
+    // zone's order (a pass over the zone, not over the part).
+    for (auto i : inner_zone) {
+      const std::uint32_t v = z.vertex[i];
+      for (std::uint32_t e = x.vt_off[v]; e < x.vt_off[v + 1]; ++e) {
+        const auto& t = x.tris[x.vt[e]];
+        std::array<std::uint32_t, 3> q{none, none, none};
+        bool first = true;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t j = z.local[t[k]];
+          if (j != none) q[k] = inner_of[j];
+          first = first && (t[k] == v || (q[k] != none && q[k] > inner_of[i]));
+        }
+        if (first && q[0] != none && q[1] != none && q[2] != none) faces.push_back(q);
+      }
     }
-    z.graph = mesh_graph(arr);
+    z.graph = mesh_graph(std::move(points), faces);
   }
   BoundedDijkstra bd(z.graph, true);
   std::vector<std::pair<std::uint32_t, double>> src;
@@ -189,14 +218,16 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
   // The region's own graph and GeoTree.
   MeshGraph rg;
   {
-    Mesh_arrays arr;
-    for (auto i : z.region) arr.points.push_back(x.rest[z.vertex[i]]);
+    std::vector<V3> points;
+    std::vector<std::array<std::uint32_t, 3>> faces;
+    points.reserve(z.region.size());
+    for (auto i : z.region) points.push_back(x.rest[z.vertex[i]]);
     for (const auto& t : z.graph.triangles) {
       const auto a = z.region_of[inner_zone[t[0]]], b = z.region_of[inner_zone[t[1]]],
                  c = z.region_of[inner_zone[t[2]]];
-      if (a != none && b != none && c != none) arr.faces.push_back({a, b, c});
+      if (a != none && b != none && c != none) faces.push_back({a, b, c});
     }
-    rg = mesh_graph(arr);
+    rg = mesh_graph(std::move(points), faces);
   }
   z.area = rg.areas;
   {
@@ -494,10 +525,11 @@ inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, c
 // rest, and writes the whole mesh to `out`. The band is copied into a mesh of its own (so that
 // the cost follows the band, not the mesh) and re-meshed to edge length h with its border
 // constrained: border vertices stay, border edges are not collapsed but may be split at their
-// midpoints; a triangle outside the band that held a split edge is then split into a fan at
-// the new points, so that the band fits back without cracks.
-// `mark` labels input triangles; `marked` receives the label per face of `out` (band faces and
-// the triangles that took a split border edge: 1).
+// midpoints; moved vertices are not projected back onto the band (the band is a few edges
+// wide and relaxation moves them in their tangent planes: the error is second order in the
+// move, and projection cost as much as the rest of the re-meshing); a triangle outside the band that held a split edge
+// is then split into a fan at the new points, so that the band fits back without cracks. `mark` labels input triangles;
+// `marked` receives the label per face of `out` (band faces and the triangles that took a split border edge: 1).
 inline void remesh_band(const std::vector<V3>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
                         const std::vector<std::uint32_t>& off, const std::vector<std::uint32_t>& around,
                         const std::vector<char>& in, double h, int iterations, const std::vector<char>& mark,
@@ -524,9 +556,10 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
       return;
     }
   }
-  PMP::isotropic_remeshing(
-      sub.faces(), h, sub,
-      CGAL::parameters::number_of_iterations(static_cast<unsigned>(iterations)).collapse_constraints(false));
+  PMP::isotropic_remeshing(sub.faces(), h, sub,
+                           CGAL::parameters::number_of_iterations(static_cast<unsigned>(iterations))
+                               .collapse_constraints(false)
+                               .do_project(false));
   sub.collect_garbage();
   // Points: the input's, then the band's new ones.
   std::vector<V3> pts(points);
@@ -621,6 +654,48 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
     }
   soup_to_mesh(used, res, out);
   if (out.number_of_faces() != res.size()) marked.assign(out.number_of_faces(), 1);  // rebuilt: check all
+}
+
+// The pairs of crossing faces among `faces` of `m` (CGAL's self_intersections), each pair once
+// as (smaller, larger), sorted. Large sets are split in two halves along their box's longest
+// side, searched at the same time: a face goes into each half its box reaches, so two faces
+// that cross meet in the half that holds a point they share.
+inline void crossing_faces(const SurfaceMesh& m, const std::vector<SurfaceMesh::Face_index>& faces,
+                           std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>>& out) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  using FacePair = std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>;
+  out.clear();
+  std::vector<FacePair> lo, hi;
+  if (faces.size() < 4096) {
+    PMP::self_intersections(faces, m, std::back_inserter(out));
+  } else {
+    std::vector<CGAL::Bbox_3> box(faces.size());
+    CGAL::Bbox_3 all;
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      for (auto v : CGAL::vertices_around_face(m.halfedge(faces[i]), m)) box[i] += m.point(v).bbox();
+      all += box[i];
+    }
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (all.max(k) - all.min(k) > all.max(axis) - all.min(axis)) axis = k;
+    std::vector<double> centre(faces.size());
+    for (std::size_t i = 0; i < faces.size(); ++i) centre[i] = 0.5 * (box[i].min(axis) + box[i].max(axis));
+    std::nth_element(centre.begin(), centre.begin() + centre.size() / 2, centre.end());
+    const double split = centre[centre.size() / 2];
+    std::vector<SurfaceMesh::Face_index> low, high;
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      if (box[i].min(axis) <= split) low.push_back(faces[i]);
+      if (box[i].max(axis) >= split) high.push_back(faces[i]);
+    }
+    both([&] { PMP::self_intersections(low, m, std::back_inserter(lo)); },
+         [&] { PMP::self_intersections(high, m, std::back_inserter(hi)); });
+    out = std::move(lo);
+    out.insert(out.end(), hi.begin(), hi.end());
+  }
+  for (auto& [f, g] : out)
+    if (g < f) std::swap(f, g);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
 // Merge (§6): A keeps the side of its overlap away from its loop, B the side away from its own,
@@ -760,11 +835,12 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
       in = in || CGAL::do_overlap(box, out.point(v).bbox());
     if (in) near.push_back(f);
   }
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  using FacePair = std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>;
+  std::vector<FacePair> pairs;
   auto find_new = [&](const std::vector<SurfaceMesh::Face_index>& faces) {
     pairs.clear();
-    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
-    PMP::self_intersections(faces, out, std::back_inserter(all));
+    std::vector<FacePair> all;
+    crossing_faces(out, faces, all);
     for (const auto& [f, g] : all)
       if (mark_of(f) == 1 || mark_of(g) == 1 || mark_of(f) != mark_of(g)) pairs.push_back({f, g});
   };
@@ -864,8 +940,12 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   const auto t0 = std::chrono::steady_clock::now();
   check_snap_options(opt);
   MeshRequirements needs;
-  require(inspect_mesh(a), needs, "part A");
-  require(inspect_mesh(b), needs, "part B");
+  InspectOptions basic;
+  basic.measures = false;
+  MeshReport report_a, report_b;
+  both([&] { report_a = inspect_mesh(a, basic); }, [&] { report_b = inspect_mesh(b, basic); });
+  require(report_a, needs, "part A");
+  require(report_b, needs, "part B");
   SnapResult r;
   out_a.clear();
   out_b.clear();
@@ -877,7 +957,8 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     return r;
   };
   auto t = std::chrono::steady_clock::now();
-  Part pa = make_part(a), pb = make_part(b);
+  Part pa, pb;
+  both([&] { pa = make_part(a); }, [&] { pb = make_part(b); });
   if (pa.loops.empty() || pb.loops.empty()) {
     r.status = SnapStatus::no_boundary_loop;
     r.message = std::string("part ") + (pa.loops.empty() ? "A" : "B") +
@@ -891,13 +972,14 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     return r;
   }
   Plan plan = pair_loops(pa, pb, opt);
+
   Probe qa, qb;
   std::string why;
   // Probe, drop the pairs that do not overlap, and probe again until every pair left passes
   // (dropping a loop changes which points the others reach, so the probe is redone).
   while (!plan.loop_a.empty()) {
-    qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt);
-    qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
+    both([&] { qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt); },
+         [&] { qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt); });
     Plan kept;
     for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
       const int i = plan.loop_a[k], j = plan.loop_b[k];
@@ -1010,14 +1092,15 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   r.rigid_b = to_transform(zb.global);
   // The deformed parts are written while the merge runs (it reads the parts, not the outputs).
   t = std::chrono::steady_clock::now();
-  both(
-      [&] {
-        to_mesh(a, pa, out_a);
-        to_mesh(b, pb, out_b);
-      },
-      [&] {
-        if (opt.merge && merged) merge(pa, za, pb, zb, opt, *merged, r);
-      });
+  if (opt.merge && merged)
+    both(
+        [&] {
+          to_mesh(a, pa, out_a);
+          to_mesh(b, pb, out_b);
+        },
+        [&] { merge(pa, za, pb, zb, opt, *merged, r); });
+  else
+    both([&] { to_mesh(a, pa, out_a); }, [&] { to_mesh(b, pb, out_b); });
   if (opt.merge && merged) {
     r.ms_merge = ms_since(t);
     progress.report("merge", 1);
