@@ -6,8 +6,8 @@
 // Snap/1M: the same scene and snapping region, the parts refined to about 1.2M faces beyond
 // 4.75 loop radii of their open ends (each such face split into 16): the time should follow
 // the snapping region, not the mesh. Snap/1M+merge: the same, merged.
-// Snap/1M_uniform: both parts Loop-subdivided twice more (906k faces): the snapping regions
-// are the same surface with 12 times the points.
+// Snap/1M_uniform: the hand Loop-subdivided twice more and the camel once more (906k faces):
+// the snapping regions are the same surface with 12 times the points.
 #include "support/snap_scenes.h"
 
 #include <graft/snapping/snap.h>

@@ -37,6 +37,7 @@ TEST(Report, SampleMeshes) {
   EXPECT_EQ(cb.non_manifold_vertices, c.non_manifold_vertices);
   EXPECT_EQ(cb.triangle_mesh, c.triangle_mesh);
   EXPECT_EQ(cb.bbox_diagonal, c.bbox_diagonal);
+  EXPECT_EQ(cb.euler_characteristic, c.euler_characteristic);
   EXPECT_EQ(cb.components, 0u);
   EXPECT_EQ(cb.area, 0.0);
   EXPECT_FALSE(cb.volume);
@@ -141,6 +142,10 @@ TEST(Report, NonManifoldDegenerateAndSelfIntersecting) {
   const MeshReport s = inspect_mesh(test::to_mesh(two), si);
   ASSERT_TRUE(s.self_intersections);
   EXPECT_GT(*s.self_intersections, 0u);
+  si.measures = false;  // the crossing test does not need the measures
+  const MeshReport s2 = inspect_mesh(test::to_mesh(two), si);
+  ASSERT_TRUE(s2.self_intersections);
+  EXPECT_EQ(*s2.self_intersections, *s.self_intersections);
   const MeshReport clean = inspect_mesh(test::to_mesh(test::cube_soup()), si);
   EXPECT_EQ(*clean.self_intersections, 0u);
 

@@ -395,6 +395,37 @@ TEST(Snap, PuppetHandAndCamel) {
   EXPECT_GE(r.unfold_rounds, 1);
 }
 
+// Fewer samples than leaves of leaf_size would give (what a dense region gets): larger leaves,
+// fewer transforms, the same snap within a little.
+TEST(Snap, FewerSamplesSnapAlike) {
+  const scenes::Puppet p = scenes::puppet(GRAFT_SAMPLE_DATA_DIR, 1, 1);
+  SurfaceMesh a1, b1, a2, b2, merged;
+  const SnapResult fine = snap(p.hand, p.head, SnapOptions(), a1, b1);
+  SnapOptions few;
+  few.max_samples = 16;
+  const SnapResult coarse = snap(p.hand, p.head, few, a2, b2, &merged);
+  ASSERT_EQ(coarse.status, SnapStatus::snapped) << coarse.message;
+  EXPECT_LT(coarse.mean_after, 0.3 * coarse.mean_before);
+  EXPECT_NE(coarse.mean_after, fine.mean_after);  // the leaves did grow
+  EXPECT_LT(coarse.mean_after, 1.5 * fine.mean_after);
+  EXPECT_EQ(coarse.open_loops, 0u);
+  EXPECT_EQ(coarse.new_self_intersections, 0u);
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  test::expect_error(
+      [&] {
+        SnapOptions bad;
+        bad.max_samples = 3;
+        snap(p.hand, p.head, bad, a2, b2);
+      },
+      ErrorCategory::invalid_argument, {"max_samples"});
+  test::expect_error([&] { snap(p.hand, p.head, SnapOptions(), a2, a2); }, ErrorCategory::invalid_argument,
+                     {"distinct"});
+  SurfaceMesh hand = p.hand;
+  test::expect_error([&] { snap(hand, p.head, SnapOptions(), hand, b2); }, ErrorCategory::invalid_argument,
+                     {"distinct"});
+  EXPECT_EQ(hand.number_of_faces(), p.hand.number_of_faces());  // left as it was
+}
+
 // §9: refining the parts far from their loops leaves the snapping regions as they were, and
 // the snap lands the parts' vertices about where it did (the cost follows the regions:
 // Snap/1M). The mean edge length, a tolerance of the snap, is the part's, so it is not exact.

@@ -115,8 +115,9 @@ inline Puppet puppet(const std::string& dir, int hand_loops, int camel_loops) {
 
 // `m` with every face whose corners are all farther than `radius` from `centre` split into
 // four at its edges' midpoints, `rounds` times; a face beside split edges is cut into a fan
-// from the first midpoint on its border, so the mesh stays closed where it was. Faces nearer
-// keep their vertices (the surface near `centre` is the same, the rest is denser).
+// from the first midpoint on its border, so the mesh stays closed where it was. Faces with
+// no corner that far keep their vertices and edges (the surface near `centre` is the same,
+// the rest is denser).
 inline SurfaceMesh refined_beyond(const SurfaceMesh& m, const Eigen::Vector3d& centre, double radius, int rounds) {
   std::vector<Point_3> pts(m.points().begin(), m.points().end());
   std::vector<std::array<std::size_t, 3>> tris;

@@ -52,9 +52,9 @@ struct InspectOptions {
   /// available). O(n log n) typically, but may take seconds on large meshes.
   bool self_intersections = false;
   /// Connected components (and so the genus), degenerate faces, area and volume. false:
-  /// only what operations require of their inputs (counts, bounding box, finiteness,
-  /// triangles, borders, manifoldness), in about a third of the time; those fields stay 0
-  /// (genus and volume empty).
+  /// only what operations require of their inputs (counts, Euler characteristic, bounding
+  /// box, finiteness, triangles, borders, manifoldness; self-intersections when asked), in
+  /// about a third of the time; those fields stay 0 (genus and volume empty).
   bool measures = true;
 };
 

@@ -101,21 +101,23 @@ MeshReport inspect_mesh(const FaceGraph& mesh, const InspectOptions& options) {
   internal::Counting_output nmv{&r.non_manifold_vertices};
   PMP::non_manifold_vertices(mesh, nmv);
 
-  if (!options.measures) return r;
-  if (r.faces > 0) {
+  if (options.measures && r.faces > 0) {
     const internal::Dense_index<FaceGraph, typename GT::face_descriptor> fid(mesh, faces(mesh));
     std::vector<std::size_t> component(fid.size(), 0);
     r.components = PMP::connected_components(mesh, boost::make_iterator_property_map(component.begin(), fid.map()),
                                              CGAL::parameters::face_index_map(fid.map()));
   }
   r.euler_characteristic = static_cast<long>(r.vertices) - static_cast<long>(r.edges) + static_cast<long>(r.faces);
-  if (r.closed && r.manifold()) r.genus = (2 * static_cast<long>(r.components) - r.euler_characteristic) / 2;
+  if (options.measures && r.closed && r.manifold())
+    r.genus = (2 * static_cast<long>(r.components) - r.euler_characteristic) / 2;
 
   if (r.triangle_mesh && r.non_finite_points == 0) {
-    internal::Counting_output deg{&r.degenerate_faces};
-    PMP::degenerate_faces(mesh, deg);
-    r.area = CGAL::to_double(PMP::area(mesh));
-    if (r.closed && r.manifold()) r.volume = CGAL::to_double(PMP::volume(mesh));
+    if (options.measures) {
+      internal::Counting_output deg{&r.degenerate_faces};
+      PMP::degenerate_faces(mesh, deg);
+      r.area = CGAL::to_double(PMP::area(mesh));
+      if (r.closed && r.manifold()) r.volume = CGAL::to_double(PMP::volume(mesh));
+    }
     if (options.self_intersections) {
       std::size_t pairs = 0;
       internal::Counting_output si{&pairs};

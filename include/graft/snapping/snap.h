@@ -60,6 +60,10 @@ struct SnapOptions {
   /// blended over the leaves around each vertex.
   bool aggregate = true;
   int leaf_size = 24;  ///< GeoTree leaf size over the snapping regions
+  /// Transforms are computed at the GeoTree leaves' centres: a region of more than
+  /// leaf_size * max_samples points gets larger leaves, so that the snap's cost follows the
+  /// region's extent rather than its point count (a denser mesh is not snapped more finely).
+  int max_samples = 1024;
   /// Stop before t_max when the mean correspondence distance is below this many mean edge
   /// lengths.
   double tolerance = 0.02;
@@ -129,7 +133,8 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// (1 + rigid_distance) R, into one rigid transform per part.
 ///
 /// Requires triangle meshes without non-manifold vertices and finite coordinates
-/// (Error(invalid_mesh)), options in range (Error(invalid_argument)). Inputs are not modified.
+/// (Error(invalid_mesh)), options in range and outputs that are distinct objects, none of them
+/// an input (Error(invalid_argument)). Inputs are not modified.
 /// With status snapped, `out_a` and `out_b` are the deformed parts (same connectivity, faces
 /// and vertices in the input order); with merge, `merged` (when not null) is one mesh: the parts
 /// cut in the middle of their overlap, the borders zipped and the band around the seam

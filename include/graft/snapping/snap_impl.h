@@ -274,17 +274,19 @@ struct Zone {
 
 // The part's vertices nearest to the other part's loop `other` (at most 512 of its vertices),
 // among the vertices reached by `g` with label `pair`, for the loop vertices within max_gap of
-// them; the median distance of all.
+// them; the median distance of all; the largest growth distance of the nearest vertices of all.
 inline std::vector<std::uint32_t> closest_to_loop(const Part& p, const Growth& g, int pair, const Part& q,
                                                   const std::vector<std::uint32_t>& other, double max_gap,
-                                                  double& median_gap) {
+                                                  double& median_gap, double& farthest) {
   std::vector<std::uint32_t> ids;
   std::vector<KdTree::Point> pts;
   for (auto v : g.order)
     if (g.label[v] == pair) ids.push_back(v), pts.push_back(p.pos[v]);
   std::vector<std::uint32_t> out;
   median_gap = inf;
+  farthest = inf;
   if (pts.empty()) return out;
+  farthest = 0;
   const KdTree tree(pts, false);
   std::vector<double> gaps;
   const std::size_t step = std::max<std::size_t>(1, other.size() / 512);
@@ -293,6 +295,7 @@ inline std::vector<std::uint32_t> closest_to_loop(const Part& p, const Growth& g
     const auto k = tree.nearest(q.pos[other[i]], inf, d2);
     if (k == KdTree::none) continue;
     gaps.push_back(std::sqrt(d2));
+    farthest = std::max(farthest, g.dist[ids[k]]);
     // A stretch of the other loop that sticks out of this part (shapes that differ) lies over
     // none of it: its nearest points say nothing about the overlap.
     if (std::sqrt(d2) <= max_gap) out.push_back(ids[k]);

@@ -64,8 +64,9 @@ inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, con
     radius = std::max({radius, x.loop_radius[lx[k]], y.loop_radius[ly[k]]});
   }
   // The search grows in doubling steps from one loop radius up to search_distance radii, and
-  // stops once every pair's closest points lie within half of what it reached (so that its
-  // cost follows the overlap, not the part).
+  // stops once, for every pair, the nearest points of all the other loop's vertices (matched
+  // or not) lie within half of what it reached, so that growing further would only reach
+  // points farther along the surface: its cost follows the overlap, not the part.
   const double limit = opt.search_distance * radius + 2 * x.mean_edge;
   Growth& g = pr.growth;
   for (pr.bound = std::min(radius + 2 * x.mean_edge, limit);; pr.bound = std::min(2 * pr.bound, limit)) {
@@ -73,14 +74,14 @@ inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, con
     pr.closest.clear(), pr.R_plain.clear(), pr.gap.clear();
     bool inside = true;
     for (std::size_t k = 0; k < lx.size(); ++k) {
-      double gap;
-      pr.closest.push_back(
-          closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]], opt.max_gap * y.loop_radius[ly[k]], gap));
+      double gap, farthest;
+      pr.closest.push_back(closest_to_loop(x, g, static_cast<int>(k), y, y.loops[ly[k]],
+                                           opt.max_gap * y.loop_radius[ly[k]], gap, farthest));
       double R = 0;
       for (auto v : pr.closest.back()) R = std::max(R, g.dist[v]);
       pr.R_plain.push_back(R);
       pr.gap.push_back(gap);
-      inside = inside && !pr.closest.back().empty() && R <= 0.5 * pr.bound;
+      inside = inside && !pr.closest.back().empty() && farthest <= 0.5 * pr.bound;
     }
     if (inside || pr.bound >= limit) break;
   }
@@ -244,7 +245,7 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
     }
   }
   GeoTreeOptions go;
-  go.leaf_size = opt.leaf_size;
+  go.leaf_size = std::max(opt.leaf_size, static_cast<int>((z.region.size() + opt.max_samples - 1) / opt.max_samples));
   z.tree = GeoTree(std::move(rg), go);
   const int leaf = z.tree.levels() - 1;
   // Leaf spacing: the mean distance from a leaf's centre to the nearest other leaf's.
@@ -527,7 +528,7 @@ inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, c
 // constrained: border vertices stay, border edges are not collapsed but may be split at their
 // midpoints; moved vertices are not projected back onto the band (the band is a few edges
 // wide and relaxation moves them in their tangent planes: the error is second order in the
-// move, and projection cost as much as the rest of the re-meshing); a triangle outside the band that held a split edge
+// move, and projection costs as much as the rest of the re-meshing); a triangle outside the band that held a split edge
 // is then split into a fan at the new points, so that the band fits back without cracks. `mark` labels input triangles;
 // `marked` receives the label per face of `out` (band faces and the triangles that took a split border edge: 1).
 inline void remesh_band(const std::vector<V3>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
@@ -928,6 +929,7 @@ inline void check_snap_options(const SnapOptions& o) {
   if (!(o.rigid_distance >= 0.25) || !std::isfinite(o.rigid_distance))
     bad("rigid_distance must be finite and >= 0.25", "it is in units of the snapping region's size");
   if (o.leaf_size < 4 || o.leaf_size > 4096) bad("leaf_size must be in [4, 4096]", "the default is 24");
+  if (o.max_samples < 16) bad("max_samples must be >= 16", "the default is 1024");
   if (!(o.tolerance >= 0)) bad("tolerance must be >= 0", "0 runs every iteration");
   if (o.remesh_rings < 0 || o.remesh_iterations < 0 || o.unfold_rounds < 0)
     bad("remesh_rings, remesh_iterations and unfold_rounds must be >= 0", "");
@@ -939,6 +941,16 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   using namespace snapping;
   const auto t0 = std::chrono::steady_clock::now();
   check_snap_options(opt);
+  {
+    const void* outs[3] = {&out_a, &out_b, merged};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (outs[i] && (outs[i] == static_cast<const void*>(&a) || outs[i] == static_cast<const void*>(&b) ||
+                        (j > i && outs[i] == outs[j])))
+          throw Error(ErrorCategory::invalid_argument,
+                      "snap: an output is an input or another output (they are written at the same time)",
+                      "give distinct meshes for out_a, out_b and merged");
+  }
   MeshRequirements needs;
   InspectOptions basic;
   basic.measures = false;
