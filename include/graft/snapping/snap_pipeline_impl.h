@@ -755,6 +755,11 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   for (std::size_t t = 0; t < s.triangles.size(); ++t) seam[t] = s.origin[t] == FaceOrigin::seam;
   std::size_t far_b_start = 0;  // the first far triangle of B
   std::vector<char> far_bent;   // per far triangle, in order
+  {
+    const std::size_t total = s.triangles.size() + a.tris.size() + b.tris.size();
+    s.triangles.reserve(total), seam.reserve(total), far_bent.reserve(a.tris.size() + b.tris.size());
+    s.points.reserve(s.points.size() + a.size() + b.size());
+  }
   for (const auto* side : {&a, &b}) {
     const bool is_a = side == &a;
     if (!is_a) far_b_start = s.triangles.size();
