@@ -142,6 +142,14 @@ TEST(Report, NonManifoldDegenerateAndSelfIntersecting) {
   const MeshReport s = inspect_mesh(test::to_mesh(two), si);
   ASSERT_TRUE(s.self_intersections);
   EXPECT_GT(*s.self_intersections, 0u);
+  // require_mesh inspects what the requirements need: the measures for components.
+  EXPECT_FALSE(inspection_for(MeshRequirements{}).measures);
+  MeshRequirements one;
+  one.single_component = true;
+  EXPECT_TRUE(inspection_for(one).measures);
+  expect_error([&] { require_mesh(test::to_mesh(two), one, "the pair"); }, ErrorCategory::invalid_mesh,
+               {"2 connected components"});
+  require_mesh(test::to_mesh(test::cube_soup()), one, "the cube");
   si.measures = false;  // the crossing test does not need the measures
   const MeshReport s2 = inspect_mesh(test::to_mesh(two), si);
   ASSERT_TRUE(s2.self_intersections);

@@ -400,7 +400,7 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
     throw Error(ErrorCategory::invalid_argument, "database search: min_query_voxels must be a positive number");
   MeshRequirements needs;
   needs.manifold = false;
-  require(inspect_mesh(input), needs, "the query mesh");
+  require_mesh(input, needs, "the query mesh");
   const std::size_t finest = voxel_.size() - 1;
   std::size_t first = finest;
   if (options.coarse_to_fine) {

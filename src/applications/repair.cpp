@@ -130,7 +130,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   const auto t0 = std::chrono::steady_clock::now();
   out.clear();
   MeshRequirements needs;
-  require(inspect_mesh(input), needs, "the input mesh");
+  require_mesh(input, needs, "the input mesh");
   if (!(opt.side_band > 0 && opt.side_band < 0.5) || !(opt.centre_radius >= 0) || !(opt.hole_distance >= 0) ||
       !(opt.max_score >= 0))
     throw Error(ErrorCategory::invalid_argument,
@@ -287,7 +287,7 @@ RepairResult restore(const SurfaceMesh& input, const std::array<double, 6>& box,
 
 RigidDeformer::RigidDeformer(const SurfaceMesh& mesh, std::vector<std::size_t> fixed, std::vector<std::size_t> moving)
     : mesh_(mesh), fixed_(std::move(fixed)), moving_(std::move(moving)) {
-  require(inspect_mesh(mesh_), MeshRequirements{}, "the mesh to deform");
+  require_mesh(mesh_, MeshRequirements{}, "the mesh to deform");
   for (const auto* sel : {&fixed_, &moving_}) {
     if (sel->empty())
       throw Error(ErrorCategory::empty_selection,

@@ -182,8 +182,8 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   if (!opt.stitch && !out_b)
     throw Error(ErrorCategory::invalid_argument, "compose: without stitching, a second output mesh is needed for B");
   MeshRequirements needs;
-  require(inspect_mesh(a), needs, "mesh A");
-  require(inspect_mesh(b), needs, "mesh B");
+  require_mesh(a, needs, "mesh A");
+  require_mesh(b, needs, "mesh B");
   for (const auto* k : {&keep_a, &keep_b}) {
     const bool is_a = k == &keep_a;
     const std::size_t nf = is_a ? a.number_of_faces() : b.number_of_faces();

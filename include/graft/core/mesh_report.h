@@ -107,6 +107,21 @@ inline void require(const MeshReport& report, const MeshRequirements& needs, std
          "keep one (CGAL::Polygon_mesh_processing::keep_largest_connected_components)");
 }
 
+/// The inspection `needs` asks for: the measures (InspectOptions::measures) only when it
+/// checks degenerate faces or components, so that checking an input costs about a third of a
+/// full inspect_mesh otherwise.
+inline InspectOptions inspection_for(const MeshRequirements& needs) {
+  InspectOptions o;
+  o.measures = needs.no_degenerate_faces || needs.single_component;
+  return o;
+}
+
+/// require(inspect_mesh(mesh, inspection_for(needs)), needs, what).
+template <class FaceGraph>
+void require_mesh(const FaceGraph& mesh, const MeshRequirements& needs, std::string_view what) {
+  require(inspect_mesh(mesh, inspection_for(needs)), needs, what);
+}
+
 #if GRAFT_EXTERN_TEMPLATES
 extern template MeshReport inspect_mesh<SurfaceMesh>(const SurfaceMesh&, const InspectOptions&);
 #endif

@@ -127,8 +127,8 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
   auto seconds = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   MeshRequirements needs;
   needs.manifold = false;
-  require(inspect_mesh(a), needs, "mesh A");
-  require(inspect_mesh(b), needs, "mesh B");
+  require_mesh(a, needs, "mesh A");
+  require_mesh(b, needs, "mesh B");
   Progress progress(options.progress);
   AlignResult result;
 

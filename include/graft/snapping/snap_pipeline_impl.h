@@ -957,10 +957,9 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
                       "give distinct meshes for out_a, out_b and merged");
   }
   MeshRequirements needs;
-  InspectOptions basic;
-  basic.measures = false;
   MeshReport report_a, report_b;
-  both([&] { report_a = inspect_mesh(a, basic); }, [&] { report_b = inspect_mesh(b, basic); });
+  both([&] { report_a = inspect_mesh(a, inspection_for(needs)); },
+       [&] { report_b = inspect_mesh(b, inspection_for(needs)); });
   require(report_a, needs, "part A");
   require(report_b, needs, "part B");
   SnapResult r;
