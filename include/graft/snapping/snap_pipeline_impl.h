@@ -657,6 +657,17 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
   if (out.number_of_faces() != res.size()) marked.assign(out.number_of_faces(), 1);  // rebuilt: check all
 }
 
+// The corners of triangle f of m (a direct walk: CGAL's face circulator is several times
+// slower over whole meshes).
+inline std::array<SurfaceMesh::Vertex_index, 3> corners(const SurfaceMesh& m, SurfaceMesh::Face_index f) {
+  const auto h = m.halfedge(f);
+  return {m.target(h), m.target(m.next(h)), m.source(h)};
+}
+inline CGAL::Bbox_3 face_box(const SurfaceMesh& m, SurfaceMesh::Face_index f) {
+  const auto c = corners(m, f);
+  return m.point(c[0]).bbox() + m.point(c[1]).bbox() + m.point(c[2]).bbox();
+}
+
 // The pairs of crossing faces among `faces` of `m` (CGAL's self_intersections), each pair once
 // as (smaller, larger), sorted. Large sets are split in two halves along their box's longest
 // side, searched at the same time: a face goes into each half its box reaches, so two faces
@@ -672,10 +683,7 @@ inline void crossing_faces(const SurfaceMesh& m, const std::vector<SurfaceMesh::
   } else {
     std::vector<CGAL::Bbox_3> box(faces.size());
     CGAL::Bbox_3 all;
-    for (std::size_t i = 0; i < faces.size(); ++i) {
-      for (auto v : CGAL::vertices_around_face(m.halfedge(faces[i]), m)) box[i] += m.point(v).bbox();
-      all += box[i];
-    }
+    for (std::size_t i = 0; i < faces.size(); ++i) box[i] = face_box(m, faces[i]), all += box[i];
     int axis = 0;
     for (int k = 1; k < 3; ++k)
       if (all.max(k) - all.min(k) > all.max(axis) - all.min(axis)) axis = k;
@@ -832,13 +840,11 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   auto mark_of = [&](SurfaceMesh::Face_index f) { return f.idx() < marked.size() ? marked[f.idx()] : char(1); };
   CGAL::Bbox_3 box;
   for (auto f : out.faces())
-    if (mark_of(f) == 1)
-      for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) box += out.point(v).bbox();
+    if (mark_of(f) == 1) box += face_box(out, f);
   std::vector<SurfaceMesh::Face_index> near;
   for (auto f : out.faces()) {
     bool in = mark_of(f) == 1;
-    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out))
-      in = in || CGAL::do_overlap(box, out.point(v).bbox());
+    for (auto v : corners(out, f)) in = in || CGAL::do_overlap(box, out.point(v).bbox());
     if (in) near.push_back(f);
   }
   using FacePair = std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>;
@@ -889,11 +895,8 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
     CGAL::Bbox_3 moved_box;
     for (auto v : todo) moved_box += out.point(v).bbox();
     std::vector<SurfaceMesh::Face_index> again;
-    for (auto f : near) {
-      CGAL::Bbox_3 fb;
-      for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) fb += out.point(v).bbox();
-      if (CGAL::do_overlap(fb, moved_box)) again.push_back(f);
-    }
+    for (auto f : near)
+      if (CGAL::do_overlap(face_box(out, f), moved_box)) again.push_back(f);
     find_new(again);
   }
   r.new_self_intersections = pairs.size();
