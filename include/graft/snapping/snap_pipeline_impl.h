@@ -526,11 +526,13 @@ inline double interpolate_at(const Part& p, const Zone& z, const KdTree& tree, c
 // rest, and writes the whole mesh to `out`. The band is copied into a mesh of its own (so that
 // the cost follows the band, not the mesh) and re-meshed to edge length h with its border
 // constrained: border vertices stay, border edges are not collapsed but may be split at their
-// midpoints; moved vertices are not projected back onto the band (the band is a few edges
-// wide and relaxation moves them in their tangent planes: the error is second order in the
-// move, and projection costs as much as the rest of the re-meshing); a triangle outside the band that held a split edge
-// is then split into a fan at the new points, so that the band fits back without cracks. `mark` labels input triangles;
-// `marked` receives the label per face of `out` (band faces and the triangles that took a split border edge: 1).
+// midpoints. Moved vertices are not projected back onto the band: the band is a few edges
+// wide and relaxation moves them in their tangent planes, so the error is second order in the
+// move, and projection costs as much as the rest of the re-meshing. A triangle outside the
+// band that held a split edge is then split into a fan at the new points, so that the band
+// fits back without cracks.
+// `mark` labels input triangles; `marked` receives the label per face of `out` (band faces and
+// the triangles that took a split border edge: 1).
 inline void remesh_band(const std::vector<V3>& points, const std::vector<std::array<std::uint32_t, 3>>& tris,
                         const std::vector<std::uint32_t>& off, const std::vector<std::uint32_t>& around,
                         const std::vector<char>& in, double h, int iterations, const std::vector<char>& mark,
