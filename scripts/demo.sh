@@ -7,7 +7,7 @@
 # example program, then the graft command, keeping the voxel labels and the transition
 # surface) and a centaur from the man and the cow; before that, the foundation's steps on the
 # camel (validate, select, move, draw); after it, the applications (hole filling, a turned
-# head, a scene).
+# head, a scene), and SnapPaste's snapping of the puppet.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -51,6 +51,10 @@ cat >"$out/scene.json" <<JSON
 ]}
 JSON
 "$g" run "$out/scene.json" --json "$out/scene_report.json"
+# SnapPaste: the puppet (a camel's head and neck pushed loosely into a hand's open wrist)
+# snapped and merged by the example program, then the parts it writes by the graft command.
+build/bin/snap_puppet "$data" "$out/snap"
+"$g" snap "$out/snap/hand_part.off" "$out/snap/head_part.off" -o "$out/snap/puppet_by_command.ply" --json "$out/snap/snap.json"
 set +x
 echo
-echo "demo: outputs are in $(pwd)/$out (open centaur.png, cow_head_on_bull.png, cow_head_turned.png, fill_hole/filled.png and demo.png; the .ply files open in MeshLab or Blender)"
+echo "demo: outputs are in $(pwd)/$out (open centaur.png, cow_head_on_bull.png, cow_head_turned.png, fill_hole/filled.png, snap/puppet.png and demo.png; the .ply files open in MeshLab or Blender)"
