@@ -39,3 +39,8 @@ add_test(NAME consumer_package COMMAND ${CMAKE_COMMAND}
   -DGENERATOR=${CMAKE_GENERATOR}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
+
+# The papers' figures as a gallery (docs/gallery.md): every scene run, its figures asserted.
+add_test(NAME gallery COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gallery_test.sh $<TARGET_FILE:graft_cli>
+  ${GRAFT_SAMPLE_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/gallery_tmp)
+set_tests_properties(gallery PROPERTIES TIMEOUT 300)
