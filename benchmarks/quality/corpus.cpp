@@ -509,7 +509,8 @@ void compose_cases(Corpus& corpus, std::vector<Case>& cases) {
     }
   }
 
-  // Hand-placed pairs of animals (the main job's two, from its boxes and moves).
+  // Hand-placed pairs of animals: the main job's two (from its boxes and moves), a bull's head
+  // on the cow, and the camel's head and neck on the cow.
   struct Pair {
     std::string name, a, b, keep_a, move_a, move_b;
     std::vector<Box> keep_b;  // a union of boxes on B, as a face list
@@ -525,6 +526,15 @@ void compose_cases(Corpus& corpus, std::vector<Case>& cases) {
        "",
        {{-0.6, -0.4, -0.3, 0.1, 0.4, 0.3}, {-0.6, -0.4, -0.3, 0.6, -0.15, 0.3}},
        96},
+      {"bull_head_on_cow", "bull", "cow", "box:-1,-1,-1,-0.3,1,1", "mirror:1,0,0", "", {{-1, -1, -1, 0, 1, 1}}, 64},
+      {"camel_head_on_cow",
+       "camel",
+       "cow",
+       "box:-1,-1,0.3,1,1,1",
+       "rotate:0,1,0,90;scale:0.8;translate:0.05,-0.1,0",
+       "",
+       {{-1, -1, -1, 0, 1, 1}},
+       64},
   };
   for (const auto& p : pairs) {
     const Model* a = &corpus.model(p.a);
@@ -926,7 +936,7 @@ std::vector<ThinPart> thin_parts(const Model& model) {
   std::vector<char> mark(m.number_of_faces() + m.number_of_removed_faces(), 0);
   Rng rng(seed_of("cut/" + model.name));
   std::vector<ThinPart> found;
-  for (int trial = 0; trial < 48; ++trial) {
+  for (int trial = 0; trial < 64; ++trial) {
     const auto [point0, face] = surface_point(m, rng);
     const Vec3 point = centroid(m, face);  // the plane through a face's centroid crosses it
     (void)point0;
@@ -957,9 +967,9 @@ std::vector<ThinPart> thin_parts(const Model& model) {
   for (auto& t : found) {
     bool apart = true;
     for (const auto& c : chosen)
-      apart = apart && norm(sub(loop_centre(t.loop), loop_centre(c.loop))) > 2 * std::max(t.loop.length, c.loop.length);
+      apart = apart && norm(sub(loop_centre(t.loop), loop_centre(c.loop))) > 1.5 * std::max(t.loop.length, c.loop.length);
     if (apart) chosen.push_back(std::move(t));
-    if (chosen.size() == 2) break;
+    if (chosen.size() == 3) break;
   }
   return chosen;
 }
@@ -1032,20 +1042,26 @@ void cut_cases(Corpus& corpus, std::vector<Case>& cases) {
           Shape h1, h2;
           if (!read_output(dir / "out_1.off", s1, h1, o) || !read_output(dir / "out_2.off", s2, h2, o)) return;
           o.figures.erase("closed");
-          const double ratio = h1.border_length / std::max(1e-300, reference->length);
+          // The new border of each part (not the mesh's own border, for open meshes).
+          const Shape input = measure(read_soup(dir / "mesh.off"), false);
+          const NewBorder n1 = new_border(h1, input), n2 = new_border(h2, input);
+          const std::size_t loops1 = n1.loops, loops2 = n2.loops;
+          const double length1 = n1.length;
+          o.markers = reference->points;
+          const double ratio = length1 / std::max(1e-300, reference->length);
           Vec3 c{0, 0, 0};
           for (const auto& p : reference->points) c = add(c, mul(p, 1.0 / reference->points.size()));
           double far = 0;
-          for (const auto& p : h1.border_points) far = std::max(far, norm(sub(p, c)));
+          for (const auto& p : n1.points) far = std::max(far, norm(sub(p, c)));
           o.figures["length_ratio"] = ratio;
           o.figures["distance_from_reference"] = far / std::max(1e-300, reference->length);
-          o.figures["border_loops_1"] = static_cast<double>(h1.border_loops);
-          o.figures["border_loops_2"] = static_cast<double>(h2.border_loops);
+          o.figures["new_loops_1"] = static_cast<double>(loops1);
+          o.figures["new_loops_2"] = static_cast<double>(loops2);
           Verdict v{o};
           v.need(h1.faces > 0 && h2.faces > 0, "an empty part");
           v.need(h1.manifold && h2.manifold, "a part is not manifold");
-          v.need(h1.border_loops == 1 && h2.border_loops == 1,
-                 std::to_string(h1.border_loops) + " and " + std::to_string(h2.border_loops) + " border loops");
+          v.need(loops1 == 1 && loops2 == 1,
+                 std::to_string(loops1) + " and " + std::to_string(loops2) + " new border loops");
           v.need(ratio <= 1.3, "cut " + std::to_string(ratio) + " times the reference loop");
           v.need(far <= 0.5 * reference->length, "cut away from the reference loop");
           o.success = v.ok;

@@ -167,9 +167,31 @@ void picture(const Case& c, const Outcome& o, const fs::path& path) {
     const Shape sh = measure(outs[i]);
     add_soup(outs[i], shift, out_colors[i % 2], &sh);
   }
+  // Markers (a reference loop, a stroke) as small octahedra, on both sides.
+  if (!o.markers.empty()) {
+    render::RenderMesh rm;
+    rm.color = {255, 170, 0};
+    const double h = 0.008 * diagonal_of(bi);
+    for (double at : {0.0, shift})
+      for (const auto& p : o.markers) {
+        const auto base = static_cast<std::uint32_t>(rm.points.size());
+        const Vec3 c{p[0] + at * r, p[1], p[2] - at * r};
+        for (int k = 0; k < 3; ++k)
+          for (double sgn : {-1.0, 1.0}) {
+            Vec3 q = c;
+            q[k] += sgn * h;
+            rm.points.push_back(q);
+          }
+        // corners: 0,1 = -x,+x; 2,3 = -y,+y; 4,5 = -z,+z
+        for (std::uint32_t x : {0u, 1u})
+          for (std::uint32_t y : {2u, 3u})
+            for (std::uint32_t z : {4u, 5u}) rm.triangles.push_back({base + x, base + y, base + z});
+      }
+    meshes.push_back(std::move(rm));
+  }
   if (meshes.empty()) return;
   render::RenderOptions ro;
-  ro.size = 480;
+  ro.size = 640;
   fs::create_directories(path.parent_path());
   render::render_png(meshes, ro, path);
   (void)c;
@@ -192,8 +214,14 @@ double median(std::vector<double> v) {
 // The failure's kind, without its numbers (for the report's summary).
 std::string kind_of(const std::string& failure) {
   std::string k;
-  bool digits = false;
+  bool digits = false, quoted = false;
   for (char ch : failure) {
+    if (ch == '\'') {  // names in quotes (a model, a file) are dropped too
+      if (!quoted) k += "'...'";
+      quoted = !quoted;
+      continue;
+    }
+    if (quoted) continue;
     const bool d = std::isdigit(static_cast<unsigned char>(ch)) || ch == '.';
     if (d && !digits) k += 'N';
     if (!d) k += ch;

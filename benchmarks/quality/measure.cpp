@@ -14,7 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
+#include <set>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -102,6 +104,7 @@ Shape measure(const Soup& soup, bool self_intersections) {
     loops.join(a, b);
     on_border[a] = on_border[b] = 1;
     r.border_length += dist(soup.points[a], soup.points[b]);
+    r.border_segments.emplace_back(std::min(soup.points[a], soup.points[b]), std::max(soup.points[a], soup.points[b]));
   }
   std::vector<char> root(soup.points.size(), 0);
   for (std::size_t v = 0; v < soup.points.size(); ++v) {
@@ -193,6 +196,27 @@ std::size_t new_crossings(const Soup& out, const Shape& out_shape,
     if (!old) ++fresh;
   }
   return fresh;
+}
+
+NewBorder new_border(const Shape& part, const Shape& input) {
+  std::set<std::pair<Vec3, Vec3>> old(input.border_segments.begin(), input.border_segments.end());
+  std::map<Vec3, std::size_t> index;
+  std::vector<std::pair<std::size_t, std::size_t>> edges;
+  double length = 0;
+  for (const auto& [a, b] : part.border_segments) {
+    if (old.count({a, b})) continue;
+    const std::size_t ia = index.emplace(a, index.size()).first->second;
+    const std::size_t ib = index.emplace(b, index.size()).first->second;
+    edges.emplace_back(ia, ib);
+    length += dist(a, b);
+  }
+  UnionFind uf(index.size());
+  for (const auto& [a, b] : edges) uf.join(a, b);
+  NewBorder r;
+  r.length = length;
+  for (std::size_t v = 0; v < index.size(); ++v) r.loops += uf.find(v) == v;
+  for (const auto& [p, i] : index) r.points.push_back(p);
+  return r;
 }
 
 std::vector<std::size_t> crossing_faces(const Shape& shape) {

@@ -67,6 +67,7 @@ struct Shape {
   std::size_t border_loops = 0;
   double border_length = 0;
   std::vector<Vec3> border_points;  // the border vertices
+  std::vector<std::pair<Vec3, Vec3>> border_segments;  // the border edges
   Box box{};
   double diagonal = 0;
   // Self-intersecting face pairs (PMP::self_intersections on the soup made a mesh; pinched
@@ -83,6 +84,14 @@ Shape measure(const Soup& soup, bool self_intersections = true);
 std::size_t new_crossings(const Soup& out, const Shape& out_shape,
                           const std::vector<std::pair<const Soup*, const Shape*>>& inputs, double diagonal);
 std::vector<std::size_t> crossing_faces(const Shape& shape);
+// The border of `part` that is not border of `input` (matched by exact coordinates): its loops
+// (connected components), its length and its points.
+struct NewBorder {
+  std::size_t loops = 0;
+  double length = 0;
+  std::vector<Vec3> points;
+};
+NewBorder new_border(const Shape& part, const Shape& input);
 
 // Distances from points to a triangle soup (an AABB tree).
 class Distance {
@@ -132,6 +141,7 @@ struct Outcome {
   std::map<std::string, double> figures;  // named figures for report.json (sorted names)
   // For the picture of a failing case: what went in, what came out, which output faces to mark.
   std::vector<fs::path> inputs, outputs;
+  std::vector<Vec3> markers;  // points to show (a reference loop, a stroke)
 };
 
 struct Case {
