@@ -31,6 +31,7 @@ Json compose_json(const ComposeResult& r) {
   j["seam_loops"] = r.seam_loops;
   j["open_loops"] = r.open_loops;
   j["new_self_intersections"] = r.new_self_intersections;
+  j["pieces"] = r.pieces;
   j["ms_total"] = r.ms_total;
   return j;
 }
@@ -126,6 +127,9 @@ void add_deform(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("deform",
                                  "Piecewise-rigid deformation: move a clone of the mesh and join the kept part of the "
                                  "original to the kept part of the clone (a bent arm, a turned head)");
+  cmd->footer(
+      "Exit status: 0 for a clean result; 4 when a result was written but is not closed, not in one piece or\n"
+      "has new crossing faces (the status says which); 3 when no result was made; 1 for bad input.");
   struct Args {
     std::string mesh, fixed, moved, move, out, json;
   };
@@ -152,7 +156,7 @@ void add_deform(CLI::App& app, int& status) {
     const ComposeResult r = d.apply(move, opt, out);
     std::printf("status: %s\n", to_string(r.status));
     if (!r.message.empty()) std::printf("reason: %s\n", r.message.c_str());
-    if (r.status == ComposeStatus::composed) {
+    if (r.status == ComposeStatus::composed || is_flawed(r.status)) {
       WriteOptions wo;
       wo.inputs = inputs;
       write_mesh(x->out, out, wo);
@@ -167,7 +171,7 @@ void add_deform(CLI::App& app, int& status) {
       j["move"] = move.matrix4();
       write_json(x->json, j, inputs);
     }
-    status = r.status == ComposeStatus::composed ? 0 : 3;
+    status = r.status == ComposeStatus::composed ? 0 : is_flawed(r.status) ? 4 : 3;
   });
 }
 

@@ -400,6 +400,11 @@ void add_compose(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("compose",
                                  "Compose two placed meshes: keep the selected parts, join them where the "
                                  "models are closest (minimal cut in a voxel grid), stitch one mesh");
+  cmd->footer(
+      "Exit status: 0 for a clean result (closed when both models are, one piece when both are, no new crossing\n"
+      "faces); 4 when a result was written but breaks that (status open_seam, self_intersecting or\n"
+      "several_pieces, with the counts); 3 when no result was made (no_overlap, no_keep_a, no_keep_b,\n"
+      "conflict); 1 for bad input.");
   struct Args {
     std::string a, b, keep_a, keep_b, move_a, move_b, volume, out, labels_out, surface_out, json, format = "off";
     std::uint32_t resolution = 0;
@@ -460,7 +465,7 @@ void add_compose(CLI::App& app, int& status) {
     std::printf("grid: %ux%ux%u (voxel %.6g)\n", r.grid.dims[0], r.grid.dims[1], r.grid.dims[2], r.grid.h);
     std::printf("voxels: %zu empty, %zu boundary, %zu intersection\ncut_cost: %.9g\n", r.voxel_kinds[0],
                 r.voxel_kinds[1], r.voxel_kinds[2], r.cut_cost);
-    if (r.status == ComposeStatus::composed) {
+    if (r.status == ComposeStatus::composed || is_flawed(r.status)) {
       WriteOptions wo;
       wo.inputs = inputs;
       if (x->no_stitch) {
@@ -513,6 +518,7 @@ void add_compose(CLI::App& app, int& status) {
       j["filled_loops"] = r.filled_loops;
       j["dropped_pieces"] = r.dropped_pieces;
       j["new_self_intersections"] = r.new_self_intersections;
+      j["pieces"] = r.pieces;
       j["ms_rasterize"] = r.ms_rasterize;
       j["ms_cut"] = r.ms_cut;
       j["ms_clip"] = r.ms_clip;
@@ -521,7 +527,8 @@ void add_compose(CLI::App& app, int& status) {
       j["seconds"] = seconds_since(t0);
       write_json(x->json, j, inputs);
     }
-    status = r.status == ComposeStatus::composed ? 0 : 3;
+    // 0: a clean result; 4: a result written that breaks the guarantee; 3: none made.
+    status = r.status == ComposeStatus::composed ? 0 : is_flawed(r.status) ? 4 : 3;
   });
 }
 

@@ -54,7 +54,16 @@ enum class ComposeStatus {
   no_keep_b,   ///< no constrained face of B lies in the transition volume
   conflict,    ///< constrained faces of A and B share a voxel (message says where)
   cancelled,   ///< the progress callback asked to stop
+  // A result was made and is in `out`, but it breaks the guarantee below:
+  open_seam,          ///< border loops left open (open_loops) although A and B are closed
+  several_pieces,     ///< more than one piece (pieces) although A and B are one each
+  self_intersecting,  ///< faces cross that did not in the inputs (new_self_intersections)
 };
+/// True for the statuses whose result is in `out` but breaks the guarantee (open_seam,
+/// several_pieces, self_intersecting; when several hold, the first of these is given).
+inline bool is_flawed(ComposeStatus s) noexcept {
+  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting || s == ComposeStatus::several_pieces;
+}
 const char* to_string(ComposeStatus s) noexcept;
 
 struct ComposeResult {
@@ -68,9 +77,12 @@ struct ComposeResult {
   std::size_t open_loops = 0;      ///< border loops of the output (0 when A and B are closed and all paired)
   std::size_t filled_loops = 0;    ///< pin-holes (under 8 voxel sides around) closed by a fan
   std::size_t dropped_pieces = 0;  ///< slivers the cut made that hold no constrained face, removed
-  /// Pairs of faces near the seam that intersect and did not in the inputs (a seam face, or A
-  /// against B), after smoothing; 0 unless even extra smoothing could not unfold the seam.
+  /// Pairs of faces of the output that intersect and are not a pair of unchanged faces of one
+  /// input (a face made or moved by the composition, or A against B), after smoothing: the
+  /// count an independent check with CGAL's self_intersections on the written file gives
+  /// beyond the inputs' own pairs.
   std::size_t new_self_intersections = 0;
+  std::size_t pieces = 0;            ///< connected components of the output
   int extra_smoothing = 0;           ///< smoothing passes added to unfold the seam
   std::vector<std::uint8_t> labels;  ///< with keep_labels: 0 = A, 1 = B, per voxel
   SurfaceMesh transition_surface;    ///< with keep_surface
@@ -84,12 +96,15 @@ struct ComposeResult {
 ///
 /// Requires triangle meshes without non-manifold vertices, non-empty keep lists with indices
 /// in range (Error(invalid_mesh) / Error(invalid_argument) otherwise, naming the problem).
-/// Guarantees with status composed: `out` is consistently oriented; it is closed and
-/// manifold when A and B are closed and every clipped border found its partner
-/// (open_loops == 0); constrained faces are unchanged; vertices farther than
+/// Guarantees with status composed: `out` is consistently oriented and manifold; it is closed
+/// when A and B are closed, in one piece when A and B are each in one, and no two of its faces
+/// cross unless they are unchanged faces of one input that crossed there already; constrained
+/// faces are unchanged; vertices farther than
 /// smooth_distance from the seam are A's and B's own (clipped edges end on voxel sides; the
 /// seam's neighbourhood is smoothed, so it can move by more than a voxel there). Without stitching, `out` is clipped A
-/// and `out_b` (required then) clipped B. Expected failures come back as a status with `out` left empty. Complexity:
+/// and `out_b` (required then) clipped B. Expected failures come back as a status with `out` left empty, except
+/// the flawed results (open_seam, self_intersecting, several_pieces: is_flawed()), which are
+/// left in `out` for inspection, with the counts. Complexity:
 /// rasterization O(F + voxels), the cut near-linear in the voxels in practice. Deterministic, with or without TBB.
 template <class FaceGraph>
 ComposeResult compose(const FaceGraph& a, const std::vector<std::size_t>& keep_a, const FaceGraph& b,

@@ -8,6 +8,7 @@
 #include <graft/composition/rasterize.h>
 #include <graft/composition/transition_surface.h>
 #include <graft/core/error.h>
+#include <graft/core/internal/new_crossings.h>
 #include <graft/core/internal/soup_mesh.h>
 #include <graft/core/internal/timing.h>
 #include <graft/core/mesh_report.h>
@@ -17,6 +18,7 @@
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
+#include <CGAL/boost/graph/helpers.h>
 
 #include <chrono>
 #include <numeric>
@@ -157,22 +159,38 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
 
 // Pairs of intersecting faces near the seam that the inputs cannot have had: one of them is a
 // seam face, or one is of A and the other of B. Faces keep the stitched order in `m`.
-inline std::size_t seam_self_intersections(const SurfaceMesh& m, const StitchedMesh& s, bool numbered) {
-  std::vector<SurfaceMesh::Face_index> near;
-  for (auto f : m.faces()) {
-    bool touches = !numbered;  // without the soup's numbering, check every face
-    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
-      touches = touches || (v.idx() < s.smoothable.size() && s.smoothable[v.idx()]);
-    if (touches || s.origin[f.idx()] == FaceOrigin::seam) near.push_back(f);
+// The crossing pairs of the output that the inputs did not have (core/internal/new_crossings.h:
+// a pair is old only when both faces are unchanged faces of the same input).
+struct SeamJudge {
+  FaceCorners a, b;
+  SeamJudge(const SurfaceMesh& ma, const SurfaceMesh& mb) : a(ma), b(mb) {}
+  std::size_t new_crossings(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin) const {
+    std::vector<std::uint8_t> source(m.number_of_faces(), kUnknownSource);
+    std::vector<char> unchanged(m.number_of_faces(), 0);
+    for (auto f : m.faces()) {
+      const FaceOrigin o = f.idx() < origin.size() ? origin[f.idx()] : FaceOrigin::seam;
+      if (o == FaceOrigin::seam) continue;
+      source[f.idx()] = static_cast<std::uint8_t>(o);
+      unchanged[f.idx()] = (o == FaceOrigin::a ? a : b).contains(m, f);
+    }
+    return count_new_crossings(m, source, unchanged);
   }
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
-  CGAL::Polygon_mesh_processing::self_intersections(near, m, std::back_inserter(pairs));
-  std::size_t fresh = 0;
-  for (const auto& [f, g] : pairs) {
-    const FaceOrigin a = s.origin[f.idx()], b = s.origin[g.idx()];
-    fresh += a == FaceOrigin::seam || b == FaceOrigin::seam || a != b;
-  }
-  return fresh;
+};
+
+// Connected components of a mesh (faces joined through shared vertices).
+inline std::size_t piece_count(const SurfaceMesh& m) {
+  std::vector<std::size_t> parent(m.number_of_vertices() + m.number_of_removed_vertices());
+  std::iota(parent.begin(), parent.end(), std::size_t(0));
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (auto e : m.edges())
+    parent[find(m.source(m.halfedge(e)).idx())] = find(m.target(m.halfedge(e)).idx());
+  std::size_t n = 0;
+  for (auto v : m.vertices())
+    if (!m.is_isolated(v) && find(v.idx()) == v.idx()) ++n;
+  return n;
 }
 
 ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,
@@ -295,10 +313,9 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     r.filled_loops = s.filled_loops;
     soup_to_mesh(s.points, s.triangles, out);
     // Zipping two loops that are not alike can fold the seam into a neighbouring face; more
-    // smoothing unfolds it. Check the faces near the seam and smooth again while any of them
-    // meets another face that it did not meet in the inputs (up to a few rounds).
-    // When the mesh's vertices are the soup's points in order (no pinch was split), a round
-    // only moves points; otherwise the mesh is rebuilt and every face is checked.
+    // smoothing unfolds it. Count the new crossings and smooth again while there are any
+    // (up to a few rounds). When the mesh's vertices are the soup's points in order (no pinch
+    // was split), a round only moves points; otherwise the mesh is rebuilt.
     auto same_numbering = [&] {
       if (out.number_of_vertices() != s.points.size()) return false;
       for (auto v : out.vertices())
@@ -306,7 +323,8 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       return true;
     };
     bool numbered = same_numbering();
-    r.new_self_intersections = seam_self_intersections(out, s, numbered);
+    const SeamJudge judge(a, b);
+    r.new_self_intersections = judge.new_crossings(out, s.origin);
     for (int round = 0; round < 6 && r.new_self_intersections > 0 && opt.smooth_weight > 0; ++round) {
       smooth_seam(s, 3, opt.smooth_weight);
       r.extra_smoothing += 3;
@@ -317,11 +335,32 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
         soup_to_mesh(s.points, s.triangles, out);
         numbered = same_numbering();
       }
-      r.new_self_intersections = seam_self_intersections(out, s, numbered);
+      r.new_self_intersections = judge.new_crossings(out, s.origin);
     }
     r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
     // Loops left open in the output (a loop without a partner may have gone with a sliver).
     r.open_loops = border_loop_count(out);
+    r.pieces = piece_count(out);
+    // What the guarantee promises, checked: closed when both inputs are, one piece when both
+    // are, no new crossings. Otherwise `out` keeps the result and the status says what is wrong.
+    const bool closed_inputs = CGAL::is_closed(a) && CGAL::is_closed(b);
+    const bool whole_inputs = piece_count(a) == 1 && piece_count(b) == 1;
+    if (closed_inputs && r.open_loops > 0) {
+      r.status = ComposeStatus::open_seam;
+      r.message = std::to_string(r.open_loops) +
+                  " border loops are left open although both models are closed (a clipped border found no partner: "
+                  "the cut crosses a part where only one model has surface); try other keep selections or another "
+                  "resolution";
+    } else if (whole_inputs && r.pieces > 1) {
+      r.status = ComposeStatus::several_pieces;
+      r.message = "the result is in " + std::to_string(r.pieces) +
+                  " pieces although both models are in one: the cut left a part of one model unjoined";
+    } else if (r.new_self_intersections > 0) {
+      r.status = ComposeStatus::self_intersecting;
+      r.message = std::to_string(r.new_self_intersections) +
+                  " pairs of faces cross that did not in the inputs (the seam folds where the two surfaces meet at a "
+                  "shallow angle); try another resolution";
+    }
   }
   r.ms_stitch = ms_since(t);
   if (opt.keep_labels) r.labels = std::move(cut.labels);
@@ -345,6 +384,12 @@ const char* to_string(ComposeStatus s) noexcept {
       return "conflict";
     case ComposeStatus::cancelled:
       return "cancelled";
+    case ComposeStatus::open_seam:
+      return "open_seam";
+    case ComposeStatus::self_intersecting:
+      return "self_intersecting";
+    case ComposeStatus::several_pieces:
+      return "several_pieces";
   }
   return "unknown";
 }
