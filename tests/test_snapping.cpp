@@ -20,6 +20,7 @@
 #include <CGAL/boost/graph/helpers.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace graft::test {
@@ -338,7 +339,32 @@ TEST(Snap, AGivenLoopPairIsTheOnlyOne) {
   EXPECT_EQ(r.pairs[0].loop_b, partner);
 }
 
-// Any FaceGraph: Polyhedron_3 parts give the same snap as Surface_mesh ones.
+// Centroid of each face, in the order of faces(m).
+template <class Mesh>
+std::vector<Point_3> face_centroids(const Mesh& m) {
+  std::vector<Point_3> c;
+  for (auto f : faces(m)) {
+    double x = 0, y = 0, z = 0, n = 0;
+    for (auto v : CGAL::vertices_around_face(halfedge(f, m), m)) {
+      const auto& p = get(CGAL::vertex_point, m, v);
+      x += p.x(), y += p.y(), z += p.z(), n += 1;
+    }
+    c.emplace_back(x / n, y / n, z / n);
+  }
+  return c;
+}
+
+// The largest distance between same-numbered face centroids (infinity when the counts differ).
+double largest_gap(const std::vector<Point_3>& x, const std::vector<Point_3>& y) {
+  if (x.size() != y.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::sqrt(CGAL::squared_distance(x[i], y[i])));
+  return worst;
+}
+
+// Any FaceGraph: Polyhedron_3 parts give the same snap as Surface_mesh ones. copy_face_graph
+// numbers the vertices by edges, so they are compared through the faces, which keep their
+// order: every face of each snapped part lands where the Surface_mesh run put it.
 TEST(Snap, WorksOnPolyhedra) {
   const Split s = split("cow.off", 0, 0.5, 0.06);
   SurfaceMesh moved = s.upper;
@@ -349,28 +375,53 @@ TEST(Snap, WorksOnPolyhedra) {
   CGAL::copy_face_graph(moved, pb);
   const SnapResult r = snap(pa, pb, SnapOptions(), oa, ob, &pm);
   ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  // copy_face_graph numbers the vertices its own way, and the snap breaks ties by vertex
-  // number: the same result up to such ties.
   SurfaceMesh sa, sb, sm;
   const SnapResult q = snap(s.lower, moved, SnapOptions(), sa, sb, &sm);
-  EXPECT_EQ(num_vertices(oa), num_vertices(sa));
-  EXPECT_EQ(num_faces(ob), num_faces(sb));
-  EXPECT_NEAR(double(num_faces(pm)), double(num_faces(sm)), 0.01 * num_faces(sm));
+  ASSERT_EQ(q.status, SnapStatus::snapped) << q.message;
+  // The snap did move B's faces (so agreeing below is not agreeing on doing nothing) ...
+  const double motion = largest_gap(face_centroids(moved), face_centroids(sb));
+  EXPECT_GT(motion, 0.005 * s.diag);
+  // ... and the polyhedra's faces went where the Surface_mesh run put them.
+  // (within a tenth of the motion: ties between equally close matches are broken by vertex
+  // number, which copy_face_graph changes; measured 4% of it)
+  EXPECT_LT(largest_gap(face_centroids(oa), face_centroids(sa)), 0.1 * motion);
+  EXPECT_LT(largest_gap(face_centroids(ob), face_centroids(sb)), 0.1 * motion);
+  EXPECT_LT(r.mean_after, 0.2 * r.mean_before);
+  EXPECT_NEAR(r.mean_after, q.mean_after, 0.2 * q.mean_after);
+  // The merged polyhedron: closed, valid, and the same surface as the Surface_mesh merge.
   EXPECT_TRUE(CGAL::is_closed(pm));
   EXPECT_TRUE(CGAL::is_valid_polygon_mesh(pm));
-  EXPECT_NEAR(r.mean_after, q.mean_after, 0.2 * q.mean_after);
+  EXPECT_NEAR(double(num_faces(pm)), double(num_faces(sm)), 0.01 * num_faces(sm));
+  SurfaceMesh pm_copy;
+  CGAL::copy_face_graph(pm, pm_copy);
+  EXPECT_LT(hausdorff(pm_copy, sm), 0.002 * s.diag);
 }
 
+// Two runs of the same snap give the same meshes, bit for bit; the snap must have succeeded
+// and moved the part (two failed snaps would give two equal empty meshes).
 TEST(Snap, SameInputSameOutput) {
   const Split s = split("cow.off", 0, 0.5, 0.06);
   SurfaceMesh moved = s.upper;
   move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)));
   SurfaceMesh oa1, ob1, m1, oa2, ob2, m2;
-  snap(s.lower, moved, SnapOptions(), oa1, ob1, &m1);
-  snap(s.lower, moved, SnapOptions(), oa2, ob2, &m2);
-  ASSERT_EQ(m1.number_of_vertices(), m2.number_of_vertices());
-  auto it = m2.vertices().begin();
-  for (auto v : m1.vertices()) ASSERT_EQ(m1.point(v), m2.point(*it++));
+  const SnapResult r1 = snap(s.lower, moved, SnapOptions(), oa1, ob1, &m1);
+  const SnapResult r2 = snap(s.lower, moved, SnapOptions(), oa2, ob2, &m2);
+  ASSERT_EQ(r1.status, SnapStatus::snapped) << r1.message;
+  ASSERT_EQ(r2.status, SnapStatus::snapped) << r2.message;
+  EXPECT_LT(r1.mean_after, 0.2 * r1.mean_before);
+  EXPECT_GT(m1.number_of_faces(), s.lower.number_of_faces());
+  EXPECT_GT(largest_gap(face_centroids(moved), face_centroids(ob1)), 0.005 * s.diag);
+  const std::pair<const SurfaceMesh*, const SurfaceMesh*> runs[] = {{&oa1, &oa2}, {&ob1, &ob2}, {&m1, &m2}};
+  for (const auto& run : runs) {
+    const SurfaceMesh &x = *run.first, &y = *run.second;
+    ASSERT_EQ(x.number_of_vertices(), y.number_of_vertices());
+    ASSERT_EQ(x.number_of_faces(), y.number_of_faces());
+    auto it = y.vertices().begin();
+    for (auto v : x.vertices()) ASSERT_EQ(x.point(v), y.point(*it++));
+    EXPECT_EQ(face_centroids(x), face_centroids(y));
+  }
+  EXPECT_EQ(r1.mean_after, r2.mean_after);
+  EXPECT_EQ(r1.rigid_b.matrix(), r2.rigid_b.matrix());
 }
 
 // The puppet of Table 1 at the sample meshes' own size: a camel's head and neck dragged into a
