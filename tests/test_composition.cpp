@@ -30,9 +30,6 @@
 #include <cmath>
 #include <set>
 
-#if defined(CGAL_LINKED_WITH_TBB)
-#include <tbb/global_control.h>
-#endif
 
 using namespace graft;
 
@@ -509,7 +506,8 @@ namespace {
 // closed inputs that pair up: one closed, manifold, outward piece, nothing left open, no
 // self-intersections the inputs did not have. Returns the output's report.
 MeshReport expect_one_closed_piece(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,
-                                   const std::vector<std::size_t>& keep_b, std::uint32_t res) {
+                                   const std::vector<std::size_t>& keep_b, std::uint32_t res,
+                                   SurfaceMesh* composed = nullptr, ComposeResult* result = nullptr) {
   ComposeOptions opt;
   opt.resolution = res;
   SurfaceMesh out;
@@ -523,7 +521,28 @@ MeshReport expect_one_closed_piece(const SurfaceMesh& a, const std::vector<std::
   EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out)) << res;
   EXPECT_EQ(new_self_intersections(out, r), 0u) << res;
   EXPECT_EQ(r.new_self_intersections, 0u) << res;
+  if (composed) *composed = out;
+  if (result) *result = r;
   return rep;
+}
+
+// A face's corners, rotated to start at the smallest: equal for the same triangle, same orientation.
+std::vector<Point_3> corners_of(const SurfaceMesh& m, SurfaceMesh::Face_index f) {
+  std::vector<Point_3> c;
+  for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(m.point(v));
+  std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+  return c;
+}
+
+// How many of the faces `keep` of `model` are in `out`, corners bit for bit, tagged `origin`.
+std::size_t kept_faces_found(const SurfaceMesh& out, const ComposeResult& r, const SurfaceMesh& model,
+                             const std::vector<std::size_t>& keep, FaceOrigin origin) {
+  std::set<std::vector<Point_3>> have;
+  for (auto f : out.faces())
+    if (r.face_origin[f.idx()] == origin) have.insert(corners_of(out, f));
+  std::size_t found = 0;
+  for (auto f : keep) found += have.count(corners_of(model, SurfaceMesh::Face_index(static_cast<SurfaceMesh::size_type>(f))));
+  return found;
 }
 }  // namespace
 
@@ -653,38 +672,39 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
   body.erase(std::unique(body.begin(), body.end()), body.end());
   // Stand him up (+y), facing +x like the cow, waist in the cow's back.
   transform_mesh(man, parse_transform("rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0"));
-  for (std::uint32_t res : {64u, 96u}) expect_one_closed_piece(man, torso, cow, body, res);
+  const MeshReport rm = inspect_mesh(man), rc = inspect_mesh(cow);
+  ASSERT_GT(rm.bbox_max[1], rc.bbox_max[1] - 0.2);  // his head is about as high as the cow's
+  for (std::uint32_t res : {64u, 96u}) {
+    SCOPED_TRACE(res);
+    SurfaceMesh out;
+    ComposeResult r;
+    const MeshReport rep = expect_one_closed_piece(man, torso, cow, body, res, &out, &r);
+    ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+    // Both models contribute: every kept face of each is in the result, unchanged and tagged
+    // with its model, and the seam joins them.
+    std::size_t from_a = 0, from_b = 0, seam = 0;
+    for (auto o : r.face_origin) from_a += o == FaceOrigin::a, from_b += o == FaceOrigin::b, seam += o == FaceOrigin::seam;
+    EXPECT_GE(from_a, torso.size());
+    EXPECT_GE(from_b, body.size());
+    EXPECT_GT(seam, 0u);
+    EXPECT_EQ(from_a + from_b + seam, out.number_of_faces());
+    EXPECT_EQ(kept_faces_found(out, r, man, torso, FaceOrigin::a), torso.size());
+    EXPECT_EQ(kept_faces_found(out, r, cow, body, FaceOrigin::b), body.size());
+    // The top of the man's head is there, and so are the cow's tail and hooves; nothing of
+    // the man is below the cow's back (his legs, inside the cow, are cut away).
+    double man_top = -1e300, man_bottom = 1e300;
+    for (auto f : out.faces())
+      if (r.face_origin[f.idx()] == FaceOrigin::a)
+        for (auto v : CGAL::vertices_around_face(out.halfedge(f), out))
+          man_top = std::max(man_top, out.point(v).y()), man_bottom = std::min(man_bottom, out.point(v).y());
+    EXPECT_EQ(man_top, rm.bbox_max[1]);
+    EXPECT_GT(man_bottom, rm.bbox_min[1] + 0.2);  // feet at -0.19; he meets the cow's back at about 0.1
+    EXPECT_NEAR(rep.bbox_min[0], rc.bbox_min[0], 1e-9);
+    EXPECT_NEAR(rep.bbox_min[1], rc.bbox_min[1], 1e-9);
+  }
 }
 
-TEST(Compose, SameInputSameOutputWithAnyThreadCount) {
-  SurfaceMesh cow, bull;
-  read_mesh(test::sample("cow.off"), cow);
-  read_mesh(test::sample("bull.off"), bull);
-  const auto head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
-  const auto body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));
-  transform_mesh(bull, parse_transform("mirror:1,0,0"));
-  ComposeOptions opt;
-  opt.resolution = 64;
-  auto run = [&] {
-    SurfaceMesh out;
-    const ComposeResult r = compose(cow, head, bull, body, opt, out);
-    EXPECT_EQ(r.status, ComposeStatus::composed);
-    std::vector<double> coords;
-    for (auto v : out.vertices())
-      for (int k = 0; k < 3; ++k) coords.push_back(out.point(v)[k]);
-    for (auto f : out.faces())
-      for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) coords.push_back(v.idx());
-    return coords;
-  };
-  const auto first = run();
-  EXPECT_EQ(run(), first);
-#if defined(CGAL_LINKED_WITH_TBB)
-  {
-    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    EXPECT_EQ(run(), first);  // bit for bit, on one thread
-  }
-#endif
-}
+// Same input, same output with 1, 2 and 4 threads: Threads.ComposeGivesTheSameMesh (test_pipelines.cpp).
 
 TEST(Compose, KeepIndicesFollowFacesOrderEvenWithRemovedElements) {
   const Tori t;
