@@ -227,9 +227,41 @@ TEST(StrokeCut, AScreenStrokeProjectedThroughACamera) {
   for (int i = 0; i <= 20; ++i) screen.push_back({380.0 + i, 400.0 + 0.3 * i});  // short, nearly horizontal
   const auto stroke = project_screen_stroke(cutter, cam, screen);
   ASSERT_GE(stroke.size(), 10u);
-  for (const auto& p : stroke) EXPECT_GT(p[0], leg[0]);  // on the side facing the camera
+  // On the side facing the camera, where the rays through those pixels go: the screen's
+  // centre row is the eye's height, and at the leg's distance (1.4) a pixel of the 20-degree
+  // field spans 1.4 tan(10 deg) / 400 = 0.0006, so the 20 pixels reach 0.012 from the axis.
+  for (const auto& p : stroke) {
+    EXPECT_GT(p[0], leg[0]);
+    EXPECT_NEAR(p[1], leg[1], 0.01);
+    EXPECT_NEAR(p[2], leg[2], 0.02);
+  }
   const StrokeCutResult r = cutter.cut(stroke);
   expect_clean_parts(r, m.number_of_faces());
+  // The cut is where the stroke is: the smaller part is the leg below it, and the new border
+  // passes by every stroke point and stays at the stroke's height on the leg.
+  const int small = r.parts[0].number_of_faces() < r.parts[1].number_of_faces() ? 0 : 1;
+  const SurfaceMesh& foot = r.parts[small];
+  EXPECT_LT(foot.number_of_faces(), m.number_of_faces() / 10);
+  for (auto v : foot.vertices()) EXPECT_LT(foot.point(v).y(), -0.1);
+  std::vector<Point_3> border;
+  for (auto h : foot.halfedges())
+    if (foot.is_border(h)) border.push_back(foot.point(foot.target(h)));
+  ASSERT_FALSE(border.empty());
+  double stroke_y = 0;
+  for (const auto& p : stroke) {
+    stroke_y += p[1] / stroke.size();
+    double nearest = 1e300;
+    for (const auto& b : border) nearest = std::min(nearest, CGAL::squared_distance(b, Point_3(p[0], p[1], p[2])));
+    EXPECT_LT(std::sqrt(nearest), 0.03) << "stroke point " << p[0] << "," << p[1] << "," << p[2];
+  }
+  for (const auto& b : border) EXPECT_NEAR(b.y(), stroke_y, 0.05);
+  // Round the leg: the border surrounds the leg's axis (it spans it in x and z).
+  double x0 = 1e300, x1 = -1e300, z0 = 1e300, z1 = -1e300;
+  for (const auto& b : border) x0 = std::min(x0, b.x()), x1 = std::max(x1, b.x()), z0 = std::min(z0, b.z()), z1 = std::max(z1, b.z());
+  EXPECT_LT(x0, leg[0]);
+  EXPECT_GT(x1, leg[0]);
+  EXPECT_LT(z0, leg[2]);
+  EXPECT_GT(z1, leg[2]);
 }
 
 TEST(StrokeCut, BadStrokesGiveAStatus) {
