@@ -307,16 +307,42 @@ TEST(Align, DegeneratePartsAndMirrors) {
   EXPECT_LT(std::abs(c[0]) + std::abs(c[1]) + std::abs(c[2]), 1e-3);
   EXPECT_LT(rb.rms, 0.01);
 
-  // A mirrored copy is only matched when mirrors are allowed.
+  // A mirrored copy is only matched when mirrors are allowed. The reference is the known
+  // transform: with mirrors, every vertex of the copy goes back onto its own original.
   const SurfaceMesh camel = load("camel.off");
-  const SurfaceMesh mirrored = transformed_copy(camel, parse_transform("mirror:0,0,1;rotate:1,0,0,20"));
+  const MeshReport rc = inspect_mesh(camel);
+  const Transform mirror = parse_transform("mirror:0,0,1;rotate:1,0,0,20");
+  const SurfaceMesh mirrored = transformed_copy(camel, mirror);
+  auto largest_vertex_gap = [&](const Transform& back) {
+    double worst = 0;
+    auto it = mirrored.vertices().begin();
+    for (auto v : camel.vertices()) {
+      const auto& p = camel.point(v);
+      const auto& q = mirrored.point(*it++);
+      const auto b = back.apply({q.x(), q.y(), q.z()});
+      worst = std::max(worst, std::sqrt(CGAL::square(b[0] - p.x()) + CGAL::square(b[1] - p.y()) + CGAL::square(b[2] - p.z())));
+    }
+    return worst;
+  };
+  ASSERT_GT(largest_vertex_gap(Transform()), 0.3 * rc.bbox_diagonal);  // the copy is elsewhere
   AlignOptions mo;
   mo.allow_mirror = true;
   const AlignResult rm = align_parts(camel, {}, mirrored, {}, mo);
   EXPECT_EQ(rm.hypotheses, 48);
   EXPECT_TRUE(rm.mirrored);
-  const MeshReport rc = inspect_mesh(camel);
+  EXPECT_LT(rm.transform.determinant(), 0);
   EXPECT_LT(rm.rms, 0.002 * rc.bbox_diagonal);
+  EXPECT_LT(largest_vertex_gap(rm.transform), 0.002 * rc.bbox_diagonal);
+  // Without mirrors: only rotations are tried and returned, so the copy cannot go back vertex
+  // for vertex (the camel is nearly symmetric left to right, so a turn can still lay it close
+  // to the original, but with its left and right swapped).
+  const AlignResult rr = align_parts(camel, {}, mirrored, {});
+  EXPECT_EQ(rr.hypotheses, 24);
+  EXPECT_FALSE(rr.mirrored);
+  EXPECT_GT(rr.transform.determinant(), 0);
+  EXPECT_NEAR(rr.scale, 1.0, 1e-12);
+  EXPECT_GT(largest_vertex_gap(rr.transform), 0.05 * rc.bbox_diagonal);
+  EXPECT_GT(rr.rms, 2 * rm.rms);
 
   test::expect_error([&] { align_parts(camel, {999999}, camel, {}); }, ErrorCategory::invalid_argument,
                      {"out of range"});
