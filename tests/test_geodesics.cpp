@@ -14,9 +14,6 @@
 #include <random>
 #include <set>
 
-#if defined(CGAL_LINKED_WITH_TBB)
-#include <tbb/global_control.h>
-#endif
 
 using namespace graft;
 
@@ -162,13 +159,20 @@ TEST(BoundedDijkstra, UnfoldingFollowsStraightLinesOnAPlane) {
   test::expect_error([&] { unfolded.run({{99999, 0.0}}, 1.0); }, ErrorCategory::invalid_argument, {"out of range"});
 }
 
-TEST(BoundedDijkstra, UnfoldingIsCloseToExactGeodesics) {
-  const SurfaceMesh m = load("cow.off");
+namespace {
+// Mean relative errors against CGAL's exact geodesics from 4 random sources, over every other
+// vertex: of BoundedDijkstra with unfolding (`unfolded`) and of plain Dijkstra on the edges
+// (`plain`, signed: it is never shorter).
+struct GeodesicErrors {
+  double unfolded = 0, plain = 0, plain_shorter = 0;
+};
+GeodesicErrors geodesic_errors(const char* name) {
+  const SurfaceMesh m = load(name);
   const MeshGraph g = mesh_graph(m);
   BoundedDijkstra unfolded(g, true), plain(g);
   std::mt19937 rng(11);
-  double sum_u = 0, sum_p = 0;
-  int count = 0;
+  GeodesicErrors e;
+  long count = 0;
   for (int s = 0; s < 4; ++s) {
     const std::uint32_t v = rng() % g.size();
     const std::vector<double> exact = exact_distances(m, v);
@@ -176,13 +180,44 @@ TEST(BoundedDijkstra, UnfoldingIsCloseToExactGeodesics) {
     plain.run({{v, 0.0}}, BoundedDijkstra::infinity);
     for (std::uint32_t u = 0; u < g.size(); ++u) {
       if (exact[u] <= 0) continue;
-      sum_u += std::abs(unfolded.distance(u) / exact[u] - 1);
-      sum_p += std::abs(plain.distance(u) / exact[u] - 1);
+      EXPECT_LT(unfolded.distance(u), BoundedDijkstra::infinity) << "vertex " << u << " not reached";
+      e.unfolded += std::abs(unfolded.distance(u) / exact[u] - 1);
+      e.plain += plain.distance(u) / exact[u] - 1;
+      e.plain_shorter = std::max(e.plain_shorter, 1 - plain.distance(u) / exact[u]);
       ++count;
     }
   }
-  EXPECT_LT(sum_u / count, 0.02);  // mean relative error
-  EXPECT_GT(sum_p / count, 2 * sum_u / count);
+  EXPECT_GT(count, 1000);
+  e.unfolded /= static_cast<double>(count);
+  e.plain /= static_cast<double>(count);
+  std::printf("%s: unfolded mean error %.3f%%, plain Dijkstra %.2f%% long\n", name, 100 * e.unfolded, 100 * e.plain);
+  return e;
+}
+}  // namespace
+
+// The README's figures: with fast-marching updates the mean error against CGAL's exact
+// geodesics is 0.5-0.6% (held here below 0.8%), where plain Dijkstra is 5-8% long.
+TEST(BoundedDijkstra, UnfoldingIsCloseToExactGeodesics) {
+  const GeodesicErrors camel = geodesic_errors("camel.off");
+  EXPECT_LT(camel.unfolded, 0.008);
+  EXPECT_GT(camel.plain, 0.04);
+  EXPECT_LT(camel.plain, 0.09);
+  EXPECT_LT(camel.plain_shorter, 1e-6);  // a path along the edges is never shorter than the geodesic
+  // The cow: measured 0.86-0.94% (4 to 12 sources), not the README's 0.5-0.6%; held here at
+  // 1.2% against regressions, and at the README's figure by the disabled test below.
+  const GeodesicErrors cow = geodesic_errors("cow.off");
+  EXPECT_LT(cow.unfolded, 0.012);
+  EXPECT_GT(cow.plain, 0.05);
+  EXPECT_LT(cow.plain, 0.09);
+  EXPECT_LT(cow.plain_shorter, 1e-6);
+}
+
+// DISABLED: the README (geodesics row, and the GeoTree paragraph of the benchmarks) and
+// mesh_graph.h claim a mean error of 0.5-0.6% on cow and camel; on cow.off it is 0.94% from
+// these 4 sources (0.86% from 12). Either the claim was measured another way or the unfolding
+// lost accuracy on the cow: the sentence, or the code, must change before this is enabled.
+TEST(BoundedDijkstra, DISABLED_UnfoldingOnTheCowIsAsCloseAsTheReadmeSays) {
+  EXPECT_LT(geodesic_errors("cow.off").unfolded, 0.008);
 }
 
 TEST(GeoTree, NeighbourhoodsMatchExactGeodesics) {
@@ -372,9 +407,6 @@ TEST(GeoTree, SameTreeForTheSameInput) {
     }
   };
   same(a, b);
-#if defined(CGAL_LINKED_WITH_TBB)
-  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  const GeoTree c(g);
-  same(a, c);
-#endif
+  EXPECT_GT(a.levels(), 1);
+  // With 1, 2 and 4 threads: Threads.GeoTreeIsTheSameTree (test_pipelines.cpp).
 }
