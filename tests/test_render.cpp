@@ -19,6 +19,16 @@
 
 #include <unistd.h>
 
+// An independent PNG decoder, to read back what write_png wrote (graft encodes with
+// stb_image_write; stb_image's inflate and filters are separate code).
+#define STBI_ONLY_PNG
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#include <stb/stb_image.h>
+#pragma GCC diagnostic pop
+
 namespace {
 
 using graft::Error;
@@ -384,6 +394,40 @@ TEST(Render, WritePng) {
   const std::string bytes = read_all(p);
   ASSERT_GE(bytes.size(), 8u);
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  // Decoded by another decoder: an 8-bit RGB image of the same size and the same pixels.
+  auto decode = [](const std::string& file, int& w, int& h, int& channels) {
+    unsigned char* px = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(file.data()),
+                                              static_cast<int>(file.size()), &w, &h, &channels, 0);
+    std::vector<std::uint8_t> out;
+    if (px) out.assign(px, px + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * channels);
+    stbi_image_free(px);
+    return out;
+  };
+  int w = 0, h = 0, channels = 0;
+  const std::vector<std::uint8_t> decoded = decode(bytes, w, h, channels);
+  ASSERT_FALSE(decoded.empty()) << stbi_failure_reason();
+  EXPECT_EQ(w, 64);
+  EXPECT_EQ(h, 64);
+  EXPECT_EQ(channels, 3);
+  EXPECT_EQ(decoded, im.rgb);
+  // Not a blank picture: the cube covers a good part of it (an iso cube's hexagon, about half).
+  std::size_t covered = 0;
+  for (std::size_t i = 0; i + 2 < decoded.size(); i += 3)
+    covered += !(decoded[i] == 255 && decoded[i + 1] == 255 && decoded[i + 2] == 255);
+  EXPECT_GT(covered, 64u * 64u / 4);
+  EXPECT_LT(covered, 64u * 64u * 3 / 4);
+  // A picture that is not square in content and has colours: a red cube beside a green one,
+  // rendered at another size, decodes to what render() gave, pixel for pixel.
+  const std::vector<RenderMesh> two = {colored_cube({0, 0, 0}, {255, 0, 0}), colored_cube({3, 0, 0}, {0, 255, 0})};
+  const Image im2 = render(two, opts(View::front, 97, 3));
+  write_png(im2, dir / "two.png");
+  const std::vector<std::uint8_t> decoded2 = decode(read_all(dir / "two.png"), w, h, channels);
+  ASSERT_EQ(w, 97);
+  ASSERT_EQ(h, 97);
+  ASSERT_EQ(channels, 3);
+  EXPECT_EQ(decoded2, im2.rgb);
+  EXPECT_GT(measure(im2, reddish).count, 100);
+  EXPECT_GT(measure(im2, greenish).count, 100);
 
   // render_png gives the same file.
   const fs::path q = dir / "cube2.png";
