@@ -23,6 +23,10 @@ run() {
 has() {  # has NAME STREAM TEXT
   if grep -qF -- "$3" "$tmp/$1.$2"; then ok; else ko "$1: '$3' not in its std$2:"; sed 's/^/  /' "$tmp/$1.$2" | head -20; fi
 }
+# field NAME KEY [N]: the Nth value (default 1) of the line "KEY: v1 v2 ..." of $tmp/NAME.out
+field() { awk -v k="$2:" -v n="${3:-1}" '$1 == k { print $(n + 1); exit }' "$tmp/$1.out"; }
+# check CONDITION MESSAGE: an awk condition on nothing but numbers, e.g. check "1 < 2" "..."
+check() { if awk "BEGIN { exit !($1) }"; then ok; else ko "$2 ($1)"; fi; }
 # A failure must be one line on stderr, naming what was wrong, and no crash.
 fails_cleanly() {  # fails_cleanly NAME TEXT ARGS...
   local name=$1 text=$2; shift 2
@@ -46,7 +50,21 @@ if run info_head 0 info "$data/head.off"; then
   has info_head out "border_loops: 3"
   has info_head out "closed: false"
 fi
-if run info_si 0 info "$data/elephant.off" --self-intersections; then has info_si out "self_intersections: "; fi
+# Self-intersections of a known count: three pairs of triangles, each pair crossing once (a
+# triangle in z = 0 pierced by a thin upright one), the pairs 10 apart (the capsule below has none).
+awk 'BEGIN { printf "OFF\n18 6 0\n"
+  for (k = 0; k < 3; k++) { x = 10 * k
+    printf "%g 0 0\n%g 0 0\n%g 2 0\n", x, x + 2, x
+    printf "%g 0.5 -1\n%g 0.5 1\n%g 0.6 1\n", x + 0.5, x + 0.6, x + 0.5 }
+  for (k = 0; k < 6; k++) printf "3 %d %d %d\n", 3 * k, 3 * k + 1, 3 * k + 2 }' >"$tmp/crossing.off"
+if run info_si 0 info "$tmp/crossing.off" --self-intersections --json "$tmp/si.json"; then
+  has info_si out "self_intersections: 3"
+  has info_si out "components: 6"
+  if grep -q '"self_intersections": 3' "$tmp/si.json"; then ok; else ko "info: JSON self_intersections is not 3"; fi
+fi
+if run info_no_si 0 info "$tmp/crossing.off"; then
+  if grep -q "self_intersections" "$tmp/info_no_si.out"; then ko "info: self_intersections counted unasked"; else ok; fi
+fi
 
 # --- bad files: exit 1 and one clear line naming the file ---
 printf '' >"$tmp/empty.off"
@@ -113,9 +131,21 @@ if run align_prep 0 transform "$data/camel.off" -t "rotate:1,2,3,140;translate:0
   if run align 0 align "$tmp/camel_ref.off" "$tmp/camel_moved.off" --part-a "faces:$tmp/head_faces.txt" \
        --part-b "faces:$tmp/head_faces.txt" -o "$tmp/camel_back.off" --json "$tmp/align.json"; then
     has align out "converged: true"
+    # The transform did move the copy far away, and the alignment brought it back, vertex for vertex.
+    gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_moved.off")
+    check "$gap > 0.3" "align: the moved copy is only $gap from the original"
     gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_back.off")
     if awk -v g="$gap" 'BEGIN { exit !(g < 0.002) }'; then ok; else ko "align: aligned copy is $gap away from the original"; fi
     if grep -q '"matrix"' "$tmp/align.json" && grep -q '"converged": true' "$tmp/align.json"; then ok; else ko "align json lacks matrix/converged"; fi
+    # The printed matrix is that transform: it takes the moved copy's vertices onto the original's.
+    matrix=$(tr -d ' \n' <"$tmp/align.json" | sed 's/.*"matrix":\[\([^]]*\)\].*/\1/' | tr ',' ' ')
+    gap=$(awk -v m="$matrix" 'BEGIN { split(m, M, " ") }
+      FNR == 1 { file++; next } FNR == 2 { n = $1; next }
+      FNR <= n + 2 { if (file == 1) { for (i = 1; i <= 3; i++) v[FNR, i] = $i; next }
+        for (r = 0; r < 3; r++) { y = M[4 * r + 1] * $1 + M[4 * r + 2] * $2 + M[4 * r + 3] * $3 + M[4 * r + 4]
+          d = y - v[FNR, r + 1]; if (d < 0) d = -d; if (d > g) g = d } }
+      END { printf "%.9f\n", g + 0 }' "$tmp/camel_ref.off" "$tmp/camel_moved.off")
+    check "$gap < 0.002" "align: the JSON matrix leaves the copy $gap from the original"
   fi
   if run align_whole 0 align "$tmp/camel_ref.off" "$tmp/camel_moved.off" -o "$tmp/camel_back2.off"; then
     gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_back2.off")
@@ -130,6 +160,19 @@ if run cut_leg 0 cut "$data/cow.off" --stroke "0.128,-0.2,0.061 0.128,-0.2,0.075
   has cut_leg out "status: cut"
   has cut_leg out "border_loops_1: 1"
   has cut_leg out "border_loops_2: 1"
+  # The smaller part is the leg: under the stroke (y = -0.2), below the body, and small.
+  f1=$(field cut_leg faces_1) f2=$(field cut_leg faces_2)
+  small=1; [ "$f2" -lt "$f1" ] && small=2
+  check "$f1 + $f2 == 5804" "cut: the parts have $f1 + $f2 faces, the cow 5804"
+  check "($f1 < $f2 ? $f1 : $f2) < 580" "cut: the smaller part has more than a tenth of the faces"
+  if run info_leg 0 info "$tmp/leg_$small.ply" && run info_body_part 0 info "$tmp/leg_$((3 - small)).ply"; then
+    check "$(field info_leg bbox_max 2) < -0.1" "cut: the small part reaches above the leg (y max $(field info_leg bbox_max 2))"
+    # the front leg on the +z side (at x = 0.1, z = 0.075), not another leg
+    check "$(field info_leg bbox_min 1) > 0.05 && $(field info_leg bbox_max 1) < 0.2" "cut: the small part is not at the front leg's x"
+    check "$(field info_leg bbox_min 3) > 0 && $(field info_leg bbox_max 3) < 0.15" "cut: the small part is not at the front leg's z"
+    check "$(field info_body_part bbox_max 2) > 0.2" "cut: the large part lost the body's top"
+    has info_leg out "border_loops: 1"
+  fi
   if [ -s "$tmp/leg_1.ply" ] && [ -s "$tmp/leg_2.ply" ]; then ok; else ko "cut: the parts were not written"; fi
   if grep -q '"ms_cut"' "$tmp/cut.json" && grep -q '"faces_1"' "$tmp/cut.json"; then ok; else ko "cut: JSON fields missing"; fi
 fi
@@ -180,62 +223,174 @@ fi
 if run snap_closed 3 snap "$tmp/leg_1.ply" "$data/cow.off" -o "$tmp/snapped.off"; then
   has snap_closed out "part B has no boundary loop"
 fi
+# The cow in two halves that share a band across its middle: they snap and merge into one closed mesh.
+split_cow() {  # split_cow lower|upper : the cow's faces whose centroid is below x = 0.06 / above x = -0.06
+  awk -v side="$1" 'NR == 1 { next } NR == 2 { nv = $1; next } NF == 0 { next }
+    seen < nv { X[seen] = $1; L[seen++] = $0; next }
+    { c = (X[$2] + X[$3] + X[$4]) / 3; if ((side == "lower" && c < 0.06) || (side == "upper" && c > -0.06)) F[k++] = $0 }
+    END { printf "OFF\n%d %d 0\n", nv, k; for (i = 0; i < nv; i++) print L[i]; for (i = 0; i < k; i++) print F[i] }' "$data/cow.off"
+}
+split_cow lower >"$tmp/cow_lower.off"
+split_cow upper >"$tmp/cow_upper.off"
+if run snap_cow 0 snap "$tmp/cow_lower.off" "$tmp/cow_upper.off" -o "$tmp/cow_snapped.off" --json "$tmp/snap_cow.json"; then
+  has snap_cow out "status: snapped"
+  if run info_snapped 0 info "$tmp/cow_snapped.off"; then
+    has info_snapped out "closed: true"
+    has info_snapped out "components: 1"
+  fi
+  if grep -q '"status": "snapped"' "$tmp/snap_cow.json"; then ok; else ko "snap: JSON status missing"; fi
+fi
 fails_cleanly snap_bad_weights "three numbers" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --weights 1,2 -o "$tmp/x.off"
 fails_cleanly snap_bad_k "elasticity" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --elasticity 20 -o "$tmp/x.off"
 
 # --- deform, fill-hole, restore, run ---
-cat >"$tmp/capsule.py" <<'PY'
-import math, sys
-R, L, rings, cyl, seg = float(sys.argv[1]), float(sys.argv[2]), 8, 24, 32
-prof = [(-L - R * math.cos(0.5 * math.pi * i / rings), R * math.sin(0.5 * math.pi * i / rings)) for i in range(1, rings + 1)]
-prof += [(-L + 2 * L * i / cyl, R) for i in range(1, cyl)]
-prof += [(L + R * math.sin(0.5 * math.pi * i / rings), R * math.cos(0.5 * math.pi * i / rings)) for i in range(rings)]
-V = [(-L - R, 0, 0)] + [(x, r * math.cos(2 * math.pi * s / seg), r * math.sin(2 * math.pi * s / seg)) for x, r in prof for s in range(seg)] + [(L + R, 0, 0)]
-idx = lambda i, s: 1 + i * seg + s
-F = []
-for s in range(seg):
-    n = (s + 1) % seg
-    F.append((0, idx(0, n), idx(0, s)))
-    for i in range(len(prof) - 1):
-        F += [(idx(i, s), idx(i, n), idx(i + 1, n)), (idx(i, s), idx(i + 1, n), idx(i + 1, s))]
-    F.append((idx(len(prof) - 1, s), idx(len(prof) - 1, n), len(V) - 1))
-print("OFF\n%d %d 0" % (len(V), len(F)))
-for v in V: print("%.17g %.17g %.17g" % v)
-for t in F: print("3 %d %d %d" % t)
-PY
-if command -v python3 >/dev/null 2>&1; then
-  python3 "$tmp/capsule.py" 1 3 >"$tmp/body.off"
-  if run deform_capsule 0 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 --keep-moved box:1.5,-2,-2,5,2,2 \
-       --move rotate:0,0,1,60 -o "$tmp/bent.off" --json "$tmp/bent.json"; then
-    has deform_capsule out "status: composed"
-    has deform_capsule out "closed: true"
-    if grep -q '"status": "composed"' "$tmp/bent.json"; then ok; else ko "deform: JSON status missing"; fi
+# A capsule (radius R, cylinder from -L to L along x), closed and outward, made by awk (always
+# there, unlike python3: nothing below is skipped).
+capsule() {  # capsule R L > FILE.off
+  awk -v R="$1" -v L="$2" 'BEGIN {
+    pi = atan2(0, -1); rings = 8; cyl = 24; seg = 32; n = 0
+    for (i = 1; i <= rings; i++) { px[n] = -L - R * cos(0.5 * pi * i / rings); pr[n] = R * sin(0.5 * pi * i / rings); n++ }
+    for (i = 1; i < cyl; i++) { px[n] = -L + 2 * L * i / cyl; pr[n] = R; n++ }
+    for (i = 0; i < rings; i++) { px[n] = L + R * sin(0.5 * pi * i / rings); pr[n] = R * cos(0.5 * pi * i / rings); n++ }
+    nv = n * seg + 2; last = nv - 1; nf = 0
+    for (s = 0; s < seg; s++) {
+      t = (s + 1) % seg
+      f[nf++] = sprintf("3 0 %d %d", 1 + t, 1 + s)
+      for (i = 0; i < n - 1; i++) {
+        f[nf++] = sprintf("3 %d %d %d", 1 + i * seg + s, 1 + i * seg + t, 1 + (i + 1) * seg + t)
+        f[nf++] = sprintf("3 %d %d %d", 1 + i * seg + s, 1 + (i + 1) * seg + t, 1 + (i + 1) * seg + s)
+      }
+      f[nf++] = sprintf("3 %d %d %d", 1 + (n - 1) * seg + s, 1 + (n - 1) * seg + t, last)
+    }
+    printf "OFF\n%d %d 0\n", nv, nf
+    printf "%.17g 0 0\n", -L - R
+    for (i = 0; i < n; i++) for (s = 0; s < seg; s++)
+      printf "%.17g %.17g %.17g\n", px[i], pr[i] * cos(2 * pi * s / seg), pr[i] * sin(2 * pi * s / seg)
+    printf "%.17g 0 0\n", L + R
+    for (k = 0; k < nf; k++) print f[k]
+  }'
+}
+capsule 1 3 >"$tmp/body.off"
+if run info_body 0 info "$tmp/body.off"; then
+  has info_body out "closed: true"
+  has info_body out "genus: 0"
+  has info_body out "faces: 2496"
+fi
+if run info_body_si 0 info "$tmp/body.off" --self-intersections; then has info_body_si out "self_intersections: 0"; fi
+if run deform_capsule 0 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 --keep-moved box:1.5,-2,-2,5,2,2 \
+     --move rotate:0,0,1,60 -o "$tmp/bent.off" --json "$tmp/bent.json"; then
+  has deform_capsule out "status: composed"
+  has deform_capsule out "closed: true"
+  if grep -q '"status": "composed"' "$tmp/bent.json"; then ok; else ko "deform: JSON status missing"; fi
+  # The moved end turned by 60 degrees about z: its cap reaches y = 3 sin 60 + 1 = 3.6; the fixed end stays at x = -4.
+  if run info_bent 0 info "$tmp/bent.off"; then
+    check "$(field info_bent bbox_max 2) > 3.5 && $(field info_bent bbox_max 2) < 3.61" "deform: the moved end is not where 60 degrees put it"
+    check "$(field info_bent bbox_min 1) == -4" "deform: the fixed end moved"
+    has info_bent out "components: 1"
   fi
-  fails_cleanly deform_mirror "mirrors" deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 \
-    --keep-moved box:1.5,-2,-2,5,2,2 --move mirror:1,0,0 -o "$tmp/x.off"
-  cat >"$tmp/scene.json" <<'JSON'
+fi
+# A move that takes the clone away from the original: nothing to join, status 3, nothing written.
+if run deform_apart 3 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 --keep-moved box:1.5,-2,-2,5,2,2 \
+     --move translate:0,100,0 -o "$tmp/apart.off"; then
+  has deform_apart out "status: no_overlap"
+  if [ ! -e "$tmp/apart.off" ]; then ok; else ko "deform: wrote a mesh for a failed composition"; fi
+fi
+fails_cleanly deform_mirror "mirrors" deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 \
+  --keep-moved box:1.5,-2,-2,5,2,2 --move mirror:1,0,0 -o "$tmp/x.off"
+cat >"$tmp/scene.json" <<'JSON'
 {"steps": [
-  {"op": "load", "file": "body.off", "as": "body"},
-  {"op": "deform", "mesh": "body", "keep_fixed": "box:-5,-2,-2,-1.5,2,2", "keep_moved": "box:1.5,-2,-2,5,2,2",
-   "move": "rotate:0,0,1,45", "as": "bent"},
-  {"op": "save", "mesh": "bent", "file": "scene_bent.off"},
-  {"op": "save", "mesh": "nothing", "file": "never.off"}
+{"op": "load", "file": "body.off", "as": "body"},
+{"op": "deform", "mesh": "body", "keep_fixed": "box:-5,-2,-2,-1.5,2,2", "keep_moved": "box:1.5,-2,-2,5,2,2",
+ "move": "rotate:0,0,1,45", "as": "bent"},
+{"op": "save", "mesh": "bent", "file": "scene_bent.off"},
+{"op": "save", "mesh": "nothing", "file": "never.off"}
 ]}
 JSON
-  if run scene_fails 3 run "$tmp/scene.json" --json "$tmp/scene_report.json"; then
-    has scene_fails out "step 3 save bent: ok"
-    has scene_fails err "step 4 (save): no mesh named 'nothing'"
-    if [ -s "$tmp/scene_bent.off" ] && [ ! -e "$tmp/never.off" ]; then ok; else ko "run: earlier output lost or later written"; fi
-    if grep -q '"ok": false' "$tmp/scene_report.json"; then ok; else ko "run: JSON ok missing"; fi
+if run scene_fails 3 run "$tmp/scene.json" --json "$tmp/scene_report.json"; then
+  has scene_fails out "step 3 save bent: ok"
+  has scene_fails err "step 4 (save): no mesh named 'nothing'"
+  if [ -s "$tmp/scene_bent.off" ] && [ ! -e "$tmp/never.off" ]; then ok; else ko "run: earlier output lost or later written"; fi
+  if grep -q '"ok": false' "$tmp/scene_report.json"; then ok; else ko "run: JSON ok missing"; fi
+fi
+# The same scene without its failing step runs through.
+rm -f "$tmp/scene_bent.off"
+grep -v '"nothing"' "$tmp/scene.json" | sed 's/"scene_bent.off"}, *$/"scene_bent.off"}/' >"$tmp/scene_ok.json"
+if run scene_ok 0 run "$tmp/scene_ok.json"; then
+  has scene_ok out "step 3 save bent: ok"
+  if run info_scene_bent 0 info "$tmp/scene_bent.off"; then has info_scene_bent out "closed: true"; fi
+fi
+printf '{"steps": [' >"$tmp/bad_scene.json"
+fails_cleanly run_bad_json "not valid JSON" run "$tmp/bad_scene.json"
+# fill-hole and restore: a database of the bull, the hand and a copy of the cow moved by 2 mm
+# (none of its points where the input's are).
+mkdir -p "$tmp/db" && cp "$data/bull.off" "$data/hand.off" "$tmp/db/"
+run db_copy 0 transform "$data/cow.off" -t translate:0.002,0.001,-0.001 -o "$tmp/db/cow_copy.off"
+# nearest_gap FILE.off x y z: the distance from the point to the nearest vertex of the file
+nearest_gap() {
+  awk -v x="$2" -v y="$3" -v z="$4" 'NR == 1 { next } NR == 2 { nv = $1; next } NF == 0 { next }
+    n < nv { d = ($1 - x)^2 + ($2 - y)^2 + ($3 - z)^2; if (n == 0 || d < best) best = d; n++ }
+    END { printf "%.9f\n", sqrt(best) }' "$1"
+}
+box=-0.19,0.11,-0.1,0.0,0.31,0.1
+# The cow with a hole in its back: the faces with all three corners in the box removed (their
+# points left, unused).
+awk -v b="$box" 'BEGIN { split(b, B, ",") }
+  NR == 1 { next } NR == 2 { nv = $1; nf = $2; next }
+  NF == 0 { next }
+  nv_seen < nv { P[nv_seen, 1] = $1; P[nv_seen, 2] = $2; P[nv_seen, 3] = $3; L[nv_seen++] = $0; next }
+  { inside = 1
+    for (c = 2; c <= 4; c++) for (k = 1; k <= 3; k++) if (P[$c, k] < B[k] || P[$c, k] > B[k + 3]) inside = 0
+    if (!inside) F[kept++] = $0 }
+  END { printf "OFF\n%d %d 0\n", nv, kept; for (i = 0; i < nv; i++) print L[i]; for (i = 0; i < kept; i++) print F[i] }' \
+  "$data/cow.off" >"$tmp/with_hole.off"
+if run info_hole 0 info "$tmp/with_hole.off"; then
+  has info_hole out "closed: false"
+  has info_hole out "border_loops: 1"
+fi
+if run fill_cow 0 fill-hole "$tmp/with_hole.off" --box="$box" --database "$tmp/db" -o "$tmp/filled.off" --json "$tmp/fill.json"; then
+  has fill_cow out "status: repaired"
+  has fill_cow out "model: cow_copy"
+  has fill_cow out "closed: true"
+  if [ -s "$tmp/db/.graft-database.cache" ]; then ok; else ko "fill-hole: no database cache written"; fi
+  if grep -q '"levels"' "$tmp/fill.json" && grep -q '"model": "cow_copy"' "$tmp/fill.json"; then ok; else ko "fill-hole: JSON fields missing"; fi
+  if run info_filled 0 info "$tmp/filled.off"; then
+    has info_filled out "closed: true"
+    has info_filled out "components: 1"
   fi
 fi
-mkdir -p "$tmp/db" && cp "$data/bull.off" "$data/hand.off" "$tmp/db/"
-if run restore_cow 0 restore "$data/cow.off" --box=-0.19,0.11,-0.1,0.0,0.31,0.1 --database "$tmp/db" -o "$tmp/restored.off" \
+# Restoring a dent in the cow's back: the vertex on the back at (-0.0962309, 0.208056, 0) and
+# those within 0.05 of it pushed down by up to 0.03; the box around it, 0.14 each way.
+dent=-0.0962309,0.208056,0
+rbox=-0.2362309,0.068056,-0.14,0.0437691,0.348056,0.14
+awk -v c="$dent" -v r=0.05 -v depth=0.03 'BEGIN { split(c, C, ",") }
+  NR == 1 { print; next } NR == 2 { nv = $1; print; next } NF == 0 { next }
+  n < nv { n++; d = sqrt(($1 - C[1])^2 + ($2 - C[2])^2 + ($3 - C[3])^2); y = $2
+    if (d < r) { w = 1 - (d / r)^2; y -= depth * w * w }
+    printf "%.17g %.17g %.17g\n", $1, y, $3; next }
+  { print }' "$data/cow.off" >"$tmp/dented.off"
+check "$(nearest_gap "$tmp/dented.off" -0.0962309 0.208056 0) > 0.02" "restore: the dent was not made"
+if run restore_cow 0 restore "$tmp/dented.off" --box="$rbox" --database "$tmp/db" -o "$tmp/restored.off" \
      --json "$tmp/restore.json"; then
-  has restore_cow out "status:"
-  if [ -s "$tmp/db/.graft-database.cache" ]; then ok; else ko "restore: no database cache written"; fi
-  if grep -q '"levels"' "$tmp/restore.json" && grep -q '"model"' "$tmp/restore.json"; then ok; else ko "restore: JSON fields missing"; fi
+  has restore_cow out "status: repaired"
+  has restore_cow out "model: cow_copy"
+  has restore_cow out "closed: true"
+  if grep -q '"levels"' "$tmp/restore.json" && grep -q '"model": "cow_copy"' "$tmp/restore.json"; then ok; else ko "restore: JSON fields missing"; fi
+  # the back is where it was before the dent (within the copy's 2 mm and a little)
+  check "$(nearest_gap "$tmp/restored.off" -0.0962309 0.208056 0) < 0.008" "restore: the dent is still there"
+  if run info_restored 0 info "$tmp/restored.off"; then
+    has info_restored out "closed: true"
+    has info_restored out "components: 1"
+  fi
 fi
+# A database with nothing like the cow's back: status no_match, exit 3, no mesh written.
+mkdir -p "$tmp/db_hand" && cp "$data/hand.off" "$tmp/db_hand/"
+for what in fill-hole restore; do
+  if run "${what}_no_match" 3 "$what" "$tmp/with_hole.off" --box="$box" --database "$tmp/db_hand" -o "$tmp/${what}_never.off"; then
+    has "${what}_no_match" out "status: no_match"
+    if [ ! -e "$tmp/${what}_never.off" ]; then ok; else ko "$what: wrote a mesh without a match"; fi
+  fi
+done
+fails_cleanly restore_bad_box "x0,y0,z0,x1,y1,z1" restore "$data/cow.off" --box 1,2,3 --database "$tmp/db" -o "$tmp/x.off"
 fails_cleanly fill_bad_box "x0,y0,z0,x1,y1,z1" fill-hole "$data/cow.off" --box 1,2,3 --database "$tmp/db" -o "$tmp/x.off"
 fails_cleanly fill_no_db "not a folder" fill-hole "$data/cow.off" --box=-1,-1,-1,1,1,1 --database "$tmp/none" -o "$tmp/x.off"
 if run help 0 --help; then has help out "info"; fi
