@@ -17,6 +17,7 @@ add_executable(graft_tests
   test_cutting.cpp
   test_snapping.cpp
   test_applications.cpp
+  test_pipelines.cpp
   test_generic_surface_mesh.cpp
   test_generic_polyhedron.cpp)
 target_link_libraries(graft_tests PRIVATE graft_instances GTest::gtest_main)
@@ -39,3 +40,4 @@ add_test(NAME consumer_package COMMAND ${CMAKE_COMMAND}
   -DGENERATOR=${CMAKE_GENERATOR}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
+
