@@ -41,3 +41,7 @@ add_test(NAME consumer_package COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
 
+# Every status enumerator of the headers and every subcommand's exit statuses are produced by
+# a test (tests/status_coverage.txt, compared with the headers and the tests' sources).
+add_test(NAME status_coverage COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_status_coverage.cmake)
