@@ -229,6 +229,9 @@ TEST(Render, BackFacesAreDarker) {
   EXPECT_GT(back.r, 60);  // still lit
 }
 
+// render() is single-threaded; what makes it deterministic beyond running twice is its rule for
+// exact depth ties: the face drawn first wins. Two coincident cubes show the earlier one's
+// colour on every covered pixel, whichever comes first.
 TEST(Render, Deterministic) {
   const std::vector<RenderMesh> scene = {sphere({0, 0, 0}, 1.0, 64), cube({1.5, -0.5, 0})};
   RenderOptions o = opts(View::iso, 150, 3);
@@ -237,6 +240,15 @@ TEST(Render, Deterministic) {
   EXPECT_EQ(a.rgb, b.rgb);
   o.edges = true;
   EXPECT_EQ(render(scene, o).rgb, render(scene, o).rgb);
+  const RenderMesh red = colored_cube({0, 0, 0}, {255, 0, 0}), green = colored_cube({0, 0, 0}, {0, 255, 0});
+  for (View v : {View::front, View::iso}) {
+    const Image rg = render({red, green}, opts(v, 100, 1)), gr = render({green, red}, opts(v, 100, 1));
+    const Stats covered = measure(rg, [](const Px& p) { return !is_bg(p); });
+    EXPECT_GT(covered.count, 2000);
+    // (one sample per pixel: no blending, so a red face's pixels are (r, 0, 0), shaded)
+    EXPECT_EQ(measure(rg, [](const Px& p) { return p.r > 0 && p.g == 0 && p.b == 0; }).count, covered.count) << to_string(v);
+    EXPECT_EQ(measure(gr, [](const Px& p) { return p.g > 0 && p.r == 0 && p.b == 0; }).count, covered.count) << to_string(v);
+  }
 }
 
 TEST(Render, TwoMeshesSideBySide) {
