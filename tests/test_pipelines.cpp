@@ -454,6 +454,92 @@ TEST(Cancel, Deformation) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// progress.h: "always with fraction 1 when a stage ends". Each pipeline's reports, stage by
+// stage: the last report of every stage has fraction 1, and fractions do not go down within a
+// stage before it ends.
+
+namespace {
+void expect_stages_end_at_one(const CancelProbe& p) {
+  ASSERT_FALSE(p.reports.empty());
+  for (std::size_t i = 0; i < p.reports.size(); ++i) {
+    const auto& [stage, fraction] = p.reports[i];
+    const bool last_of_stage = i + 1 == p.reports.size() || p.reports[i + 1].first != stage;
+    if (last_of_stage) EXPECT_EQ(fraction, 1.0) << "stage '" << stage << "' (report " << i << ") ends at " << fraction;
+    // (a stage may run again under its name, as align's ICP runs do: after a 1, it starts anew)
+    if (!last_of_stage && fraction < 1.0)
+      EXPECT_LE(fraction, p.reports[i + 1].second) << "stage '" << stage << "' goes back";
+  }
+}
+}  // namespace
+
+TEST(ProgressContract, AlignIcpAndCutEndEveryStageAtOne) {
+  {
+    const auto p = std::make_shared<CancelProbe>();
+    const SurfaceMesh a = load("camel.off");
+    const SurfaceMesh b = transformed_copy(a, parse_transform("rotate:1,2,3,140;translate:0.3,-0.2,0.5"));
+    AlignOptions opt;
+    opt.progress = probe_callback(p);
+    align_parts(a, {}, b, {}, opt);
+    SCOPED_TRACE("align_parts");
+    expect_stages_end_at_one(*p);
+  }
+  {
+    const auto p = std::make_shared<CancelProbe>();
+    const SurfaceMesh a = load("elephant.off");
+    IcpOptions opt;
+    opt.max_correspondence_distance = 0.2;
+    opt.progress = probe_callback(p);
+    icp_meshes(a, transformed_copy(a, parse_transform("rotate:1,1,0,8")), Transform(), opt);
+    SCOPED_TRACE("icp");
+    expect_stages_end_at_one(*p);
+  }
+  {
+    const auto p = std::make_shared<CancelProbe>();
+    StrokeCutOptions opt;
+    opt.progress = probe_callback(p);
+    ASSERT_EQ(StrokeCutter(load("cow.off")).cut(leg_stroke, opt).status, StrokeCutStatus::cut);
+    SCOPED_TRACE("cut");
+    expect_stages_end_at_one(*p);
+  }
+}
+
+// DISABLED: compose() reports each stage once, at its start ("rasterize" 0.5, "cut" 0,
+// "clip" 0, "stitch" 0) and never with fraction 1, against progress.h's contract.
+TEST(ProgressContract, DISABLED_ComposeEndsEveryStageAtOne) {
+  const auto p = std::make_shared<CancelProbe>();
+  const Tori t;
+  ComposeOptions opt;
+  opt.resolution = 32;
+  opt.progress = probe_callback(p);
+  SurfaceMesh out;
+  ASSERT_EQ(compose(t.a, t.left_a(), t.b, t.right_b(), opt, out).status, ComposeStatus::composed);
+  expect_stages_end_at_one(*p);
+}
+
+// DISABLED: the GeoTree's "geotree clustering" stage ends at (depth + 1) / (depth + 2), never 1
+// (geotree_impl.h), against progress.h's contract.
+TEST(ProgressContract, DISABLED_GeoTreeEndsEveryStageAtOne) {
+  const auto p = std::make_shared<CancelProbe>();
+  GeoTreeOptions opt;
+  opt.progress = probe_callback(p);
+  const GeoTree t(mesh_graph(load("camel.off")), opt);
+  expect_stages_end_at_one(*p);
+}
+
+// DISABLED: snap()'s "soft-icp" stage reports it / t_max after each iteration and stops
+// reporting when the matches are within tolerance, so a snap that converges early ends the
+// stage below 1 (snap_pipeline_impl.h), against progress.h's contract.
+TEST(ProgressContract, DISABLED_SnapEndsEveryStageAtOne) {
+  const auto p = std::make_shared<CancelProbe>();
+  const SplitCow s;
+  SnapOptions opt;
+  opt.progress = probe_callback(p);
+  SurfaceMesh oa, ob, merged;
+  ASSERT_EQ(snap(s.lower, s.upper, opt, oa, ob, &merged).status, SnapStatus::snapped);
+  expect_stages_end_at_one(*p);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Statuses that no other test produces.
 
 // A kept part of one model that does not reach the transition volume: a torus kept far away,
