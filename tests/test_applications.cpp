@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <set>
 
 namespace graft {
@@ -159,6 +160,21 @@ TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
   EXPECT_FALSE(c.from_cache());
   EXPECT_EQ(c.voxel_sizes().size(), 2u);
   test::expect_error([&] { ModelDatabase::open(dir / "nothing"); }, ErrorCategory::io, {"not a folder"});
+  // A file that changes (here the hand, rewritten as the cow) makes the cache stale: the
+  // database is rasterized anew and sees the new content.
+  EXPECT_FALSE(ModelDatabase::open(dir, {}, cache).from_cache());  // the cache held the other options
+  const ModelDatabase before = ModelDatabase::open(dir, {}, cache);
+  ASSERT_TRUE(before.from_cache());
+  std::filesystem::remove(dir / "hand.off");
+  std::filesystem::copy_file(sample("cow.off"), dir / "hand.off");
+  std::filesystem::last_write_time(dir / "hand.off",
+                                   std::filesystem::last_write_time(dir / "bull.off") + std::chrono::seconds(5));
+  const ModelDatabase after = ModelDatabase::open(dir, {}, cache);
+  EXPECT_FALSE(after.from_cache());
+  EXPECT_EQ(after.name(2), "hand");
+  EXPECT_EQ(after.occupancy(2, 2).words, after.occupancy(1, 2).words);  // "hand" is now the cow
+  EXPECT_NE(after.occupancy(2, 2).words, before.occupancy(2, 2).words);
+  EXPECT_TRUE(ModelDatabase::open(dir, {}, cache).from_cache());  // and the new cache is used
 }
 
 TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
@@ -222,6 +238,28 @@ TEST(Restoration, ReplacesADentedPatch) {
   expect_repaired(r, out);
   EXPECT_LT(one_sided(part_in(out, s.box), s.original), 0.005 * s.diag);
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
+}
+
+TEST(Restoration, TakesAPolyhedron) {
+  const CowScene& s = cow_scene();
+  double best = 1e300;
+  std::array<double, 3> at{};
+  const Point_3 centre(0.5 * (s.box[0] + s.box[3]), 0.5 * (s.box[1] + s.box[4]), 0.5 * (s.box[2] + s.box[5]));
+  for (auto v : s.original.vertices())
+    if (CGAL::squared_distance(s.original.point(v), centre) < best)
+      best = CGAL::squared_distance(s.original.point(v), centre), at = {s.original.point(v).x(), s.original.point(v).y(), s.original.point(v).z()};
+  const double half = 0.5 * (s.box[3] - s.box[0]);
+  using Polyhedron = CGAL::Polyhedron_3<Kernel>;
+  Polyhedron input, out;
+  CGAL::copy_face_graph(scenes::dented(s.original, at, 0.4 * half, 0.025 * s.diag, 0.002 * s.diag, 3), input);
+  const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.match.name, "cow_copy");
+  EXPECT_TRUE(CGAL::is_closed(out));
+  SurfaceMesh back;
+  CGAL::copy_face_graph(out, back);
+  EXPECT_EQ(inspect_mesh(back).components, 1u);
+  EXPECT_LT(one_sided(part_in(back, s.box), s.original), 0.005 * s.diag);  // the dent is gone
 }
 
 TEST(Deformation, BendsACapsuleAtItsMiddle) {

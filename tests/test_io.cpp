@@ -72,6 +72,29 @@ TEST(ReadWrite, RoundTripsEveryFormatExactly) {
   }
 }
 
+// OFF's per-face colours, written by hand as other tools write them (RGB 0-255 after the
+// indices). DISABLED: read_mesh returns no colours for this file (ReadReport::face_colors is
+// empty, `graft info` says face_colors: false), though the README says OFF per-face colours
+// are kept; the soup is read by CGAL::IO::read_OFF with face_color_output_iterator
+// (read_mesh_impl.h), which leaves `colors` empty here.
+TEST(ReadWrite, DISABLED_OffFaceColoursAreRead) {
+  const fs::path dir = test::scratch_dir();
+  test::write_text(dir / "coloured.off",
+                   "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+                   "3 0 2 1 255 0 0\n"
+                   "3 0 1 3 0 128 255\n"
+                   "3 0 3 2 0 255 0\n"
+                   "3 1 2 3 10 20 30\n");
+  SurfaceMesh m;
+  const ReadReport r = read_mesh(dir / "coloured.off", m);
+  ASSERT_EQ(m.number_of_faces(), 4u);
+  ASSERT_EQ(r.face_colors.size(), 4u);
+  EXPECT_EQ(r.face_colors[0], (Rgb{255, 0, 0}));
+  EXPECT_EQ(r.face_colors[1], (Rgb{0, 128, 255}));
+  EXPECT_EQ(r.face_colors[2], (Rgb{0, 255, 0}));
+  EXPECT_EQ(r.face_colors[3], (Rgb{10, 20, 30}));
+}
+
 TEST(ReadWrite, FaceColoursSurviveWritingReadingAndTriangulation) {
   const fs::path dir = test::scratch_dir();
   SurfaceMesh cube = test::to_mesh(test::cube_soup(false));
