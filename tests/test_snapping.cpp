@@ -362,9 +362,9 @@ double largest_gap(const std::vector<Point_3>& x, const std::vector<Point_3>& y)
   return worst;
 }
 
-// Any FaceGraph: Polyhedron_3 parts give the same snap as Surface_mesh ones. copy_face_graph
-// numbers the vertices by edges, so they are compared through the faces, which keep their
-// order: every face of each snapped part lands where the Surface_mesh run put it.
+// Any FaceGraph: Polyhedron_3 parts give the same snap as Surface_mesh ones, compared through
+// the faces, which keep their order: every face of each snapped part lands where the
+// Surface_mesh run put it.
 TEST(Snap, WorksOnPolyhedra) {
   const Split s = split("cow.off", 0, 0.5, 0.06);
   SurfaceMesh moved = s.upper;
@@ -382,8 +382,8 @@ TEST(Snap, WorksOnPolyhedra) {
   const double motion = largest_gap(face_centroids(moved), face_centroids(sb));
   EXPECT_GT(motion, 0.005 * s.diag);
   // ... and the polyhedra's faces went where the Surface_mesh run put them.
-  // (within a tenth of the motion: ties between equally close matches are broken by vertex
-  // number, which copy_face_graph changes; measured 4% of it)
+  // (within a tenth of the motion: the copies' halfedges are in another order, so ties between
+  // equally close matches can go the other way; measured 4% of it)
   EXPECT_LT(largest_gap(face_centroids(oa), face_centroids(sa)), 0.1 * motion);
   EXPECT_LT(largest_gap(face_centroids(ob), face_centroids(sb)), 0.1 * motion);
   EXPECT_LT(r.mean_after, 0.2 * r.mean_before);
@@ -395,6 +395,39 @@ TEST(Snap, WorksOnPolyhedra) {
   SurfaceMesh pm_copy;
   CGAL::copy_face_graph(pm, pm_copy);
   EXPECT_LT(hausdorff(pm_copy, sm), 0.002 * s.diag);
+}
+
+// snap.h: the outputs have "faces and vertices in the input order", and boundary_loops gives
+// "vertex indices (in the order of vertices(mesh))", for any FaceGraph. With A anchored, A's
+// output is A itself, vertex for vertex and face for face; every index of its loop is a
+// border vertex of the polyhedron.
+TEST(Snap, PolyhedronKeepsFacesAndVerticesInOrder) {
+  const Split s = split("cow.off", 0, 0.5, 0.06);
+  using Poly = CGAL::Polyhedron_3<Kernel>;
+  Poly pa, pb, oa, ob;
+  CGAL::copy_face_graph(s.lower, pa);
+  CGAL::copy_face_graph(s.upper, pb);
+  std::vector<bool> border;
+  for (auto v : vertices(pa)) border.push_back(static_cast<bool>(CGAL::is_border(v, pa)));
+  const auto loops = boundary_loops(pa);
+  ASSERT_EQ(loops.size(), 1u);
+  std::size_t off_border = 0;
+  for (auto i : loops[0]) off_border += !border[i];
+  EXPECT_EQ(off_border, 0u) << "of " << loops[0].size() << " loop vertices";
+  EXPECT_EQ(loops[0].size(), static_cast<std::size_t>(std::count(border.begin(), border.end(), true)));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  opt.merge = false;
+  const SnapResult r = snap(pa, pb, opt, oa, ob);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  ASSERT_EQ(num_vertices(oa), num_vertices(pa));
+  auto it = vertices(oa).begin();
+  std::size_t moved = 0;
+  for (auto v : vertices(pa)) moved += v->point() != (*it++)->point();
+  EXPECT_EQ(moved, 0u) << "of " << num_vertices(pa) << " vertices of the anchored part";
+  EXPECT_LT(largest_gap(face_centroids(oa), face_centroids(pa)), 1e-12);
+  // B did move, faces in order: each of its faces is near where it was (the motion is small).
+  EXPECT_LT(largest_gap(face_centroids(ob), face_centroids(pb)), 0.05 * diagonal(s.original));
 }
 
 // Two runs of the same snap give the same meshes, bit for bit; the snap must have succeeded
