@@ -192,6 +192,55 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
 
+// A database model that is the input itself (the undamaged original of a mesh with a hole,
+// made here as `graft fill-hole`'s users would: the faces with all corners in the box
+// removed): the hole is filled with one closed surface that has no face twice.
+// DISABLED: fill_hole reports repaired and a closed mesh, but 6 of its faces repeat the
+// corners of other faces (the input's and the model's identical faces both kept, beside
+// vertices at the same places), so the written file reads back open, in 6 components
+// (`graft fill-hole` with cow.off itself in the database shows the same).
+TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
+  const CowScene& s = cow_scene();
+  const std::array<double, 6> box{-0.19, 0.11, -0.1, 0.0, 0.31, 0.1};  // the README's fill-hole example
+  SurfaceMesh holed = s.original;
+  std::vector<SurfaceMesh::Face_index> gone;
+  for (auto f : holed.faces()) {
+    bool in = true;
+    for (auto v : CGAL::vertices_around_face(holed.halfedge(f), holed)) in = in && inside(holed.point(v), box);
+    if (in) gone.push_back(f);
+  }
+  ASSERT_FALSE(gone.empty());
+  for (auto f : gone) CGAL::Euler::remove_face(holed.halfedge(f), holed);
+  holed.collect_garbage();
+  SurfaceMesh bull, hand;
+  read_mesh(sample("bull.off"), bull);
+  read_mesh(sample("hand.off"), hand);
+  const ModelDatabase same({bull, s.original, hand}, {"bull", "cow", "hand"});  // as `graft fill-hole` with a folder
+  SurfaceMesh out;
+  const RepairResult r = fill_hole(holed, box, same, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_EQ(rep.components, 1u);
+  std::set<std::array<double, 9>> seen;
+  std::size_t twice = 0;
+  for (auto f : out.faces()) {
+    std::vector<std::array<double, 3>> c;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) c.push_back({out.point(v).x(), out.point(v).y(), out.point(v).z()});
+    std::sort(c.begin(), c.end());
+    twice += !seen.insert({c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}).second;
+  }
+  EXPECT_EQ(twice, 0u) << "faces with the corners of another";
+  // Written and read back, it is still one closed mesh.
+  const auto dir = test::scratch_dir();
+  write_mesh(dir / "filled.off", out);
+  SurfaceMesh back;
+  read_mesh(dir / "filled.off", back);
+  const MeshReport rb = inspect_mesh(back);
+  EXPECT_TRUE(rb.closed);
+  EXPECT_EQ(rb.components, 1u);
+}
+
 TEST(HoleFilling, NoModelLikeTheBoxIsAStatus) {
   const CowScene& s = cow_scene();
   auto d = scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, s.original, "cow", 5);
