@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <set>
 
 namespace graft {
@@ -159,6 +160,21 @@ TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
   EXPECT_FALSE(c.from_cache());
   EXPECT_EQ(c.voxel_sizes().size(), 2u);
   test::expect_error([&] { ModelDatabase::open(dir / "nothing"); }, ErrorCategory::io, {"not a folder"});
+  // A file that changes (here the hand, rewritten as the cow) makes the cache stale: the
+  // database is rasterized anew and sees the new content.
+  EXPECT_FALSE(ModelDatabase::open(dir, {}, cache).from_cache());  // the cache held the other options
+  const ModelDatabase before = ModelDatabase::open(dir, {}, cache);
+  ASSERT_TRUE(before.from_cache());
+  std::filesystem::remove(dir / "hand.off");
+  std::filesystem::copy_file(sample("cow.off"), dir / "hand.off");
+  std::filesystem::last_write_time(dir / "hand.off",
+                                   std::filesystem::last_write_time(dir / "bull.off") + std::chrono::seconds(5));
+  const ModelDatabase after = ModelDatabase::open(dir, {}, cache);
+  EXPECT_FALSE(after.from_cache());
+  EXPECT_EQ(after.name(2), "hand");
+  EXPECT_EQ(after.occupancy(2, 2).words, after.occupancy(1, 2).words);  // "hand" is now the cow
+  EXPECT_NE(after.occupancy(2, 2).words, before.occupancy(2, 2).words);
+  EXPECT_TRUE(ModelDatabase::open(dir, {}, cache).from_cache());  // and the new cache is used
 }
 
 TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
@@ -174,6 +190,55 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   EXPECT_LT(one_sided(want, out), 0.01 * s.diag);
   // Outside the box: the input itself.
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
+}
+
+// A database model that is the input itself (the undamaged original of a mesh with a hole,
+// made here as `graft fill-hole`'s users would: the faces with all corners in the box
+// removed): the hole is filled with one closed surface that has no face twice.
+// DISABLED: fill_hole reports repaired and a closed mesh, but 6 of its faces repeat the
+// corners of other faces (the input's and the model's identical faces both kept, beside
+// vertices at the same places), so the written file reads back open, in 6 components
+// (`graft fill-hole` with cow.off itself in the database shows the same).
+TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
+  const CowScene& s = cow_scene();
+  const std::array<double, 6> box{-0.19, 0.11, -0.1, 0.0, 0.31, 0.1};  // the README's fill-hole example
+  SurfaceMesh holed = s.original;
+  std::vector<SurfaceMesh::Face_index> gone;
+  for (auto f : holed.faces()) {
+    bool in = true;
+    for (auto v : CGAL::vertices_around_face(holed.halfedge(f), holed)) in = in && inside(holed.point(v), box);
+    if (in) gone.push_back(f);
+  }
+  ASSERT_FALSE(gone.empty());
+  for (auto f : gone) CGAL::Euler::remove_face(holed.halfedge(f), holed);
+  holed.collect_garbage();
+  SurfaceMesh bull, hand;
+  read_mesh(sample("bull.off"), bull);
+  read_mesh(sample("hand.off"), hand);
+  const ModelDatabase same({bull, s.original, hand}, {"bull", "cow", "hand"});  // as `graft fill-hole` with a folder
+  SurfaceMesh out;
+  const RepairResult r = fill_hole(holed, box, same, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_EQ(rep.components, 1u);
+  std::set<std::array<double, 9>> seen;
+  std::size_t twice = 0;
+  for (auto f : out.faces()) {
+    std::vector<std::array<double, 3>> c;
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) c.push_back({out.point(v).x(), out.point(v).y(), out.point(v).z()});
+    std::sort(c.begin(), c.end());
+    twice += !seen.insert({c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}).second;
+  }
+  EXPECT_EQ(twice, 0u) << "faces with the corners of another";
+  // Written and read back, it is still one closed mesh.
+  const auto dir = test::scratch_dir();
+  write_mesh(dir / "filled.off", out);
+  SurfaceMesh back;
+  read_mesh(dir / "filled.off", back);
+  const MeshReport rb = inspect_mesh(back);
+  EXPECT_TRUE(rb.closed);
+  EXPECT_EQ(rb.components, 1u);
 }
 
 TEST(HoleFilling, NoModelLikeTheBoxIsAStatus) {
@@ -222,6 +287,28 @@ TEST(Restoration, ReplacesADentedPatch) {
   expect_repaired(r, out);
   EXPECT_LT(one_sided(part_in(out, s.box), s.original), 0.005 * s.diag);
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
+}
+
+TEST(Restoration, TakesAPolyhedron) {
+  const CowScene& s = cow_scene();
+  double best = 1e300;
+  std::array<double, 3> at{};
+  const Point_3 centre(0.5 * (s.box[0] + s.box[3]), 0.5 * (s.box[1] + s.box[4]), 0.5 * (s.box[2] + s.box[5]));
+  for (auto v : s.original.vertices())
+    if (CGAL::squared_distance(s.original.point(v), centre) < best)
+      best = CGAL::squared_distance(s.original.point(v), centre), at = {s.original.point(v).x(), s.original.point(v).y(), s.original.point(v).z()};
+  const double half = 0.5 * (s.box[3] - s.box[0]);
+  using Polyhedron = CGAL::Polyhedron_3<Kernel>;
+  Polyhedron input, out;
+  CGAL::copy_face_graph(scenes::dented(s.original, at, 0.4 * half, 0.025 * s.diag, 0.002 * s.diag, 3), input);
+  const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.match.name, "cow_copy");
+  EXPECT_TRUE(CGAL::is_closed(out));
+  SurfaceMesh back;
+  CGAL::copy_face_graph(out, back);
+  EXPECT_EQ(inspect_mesh(back).components, 1u);
+  EXPECT_LT(one_sided(part_in(back, s.box), s.original), 0.005 * s.diag);  // the dent is gone
 }
 
 TEST(Deformation, BendsACapsuleAtItsMiddle) {
