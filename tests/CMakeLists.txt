@@ -17,6 +17,7 @@ add_executable(graft_tests
   test_cutting.cpp
   test_snapping.cpp
   test_applications.cpp
+  test_pipelines.cpp
   test_generic_surface_mesh.cpp
   test_generic_polyhedron.cpp)
 target_link_libraries(graft_tests PRIVATE graft_instances GTest::gtest_main)
@@ -44,3 +45,8 @@ set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
 add_test(NAME gallery COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gallery_test.sh $<TARGET_FILE:graft_cli>
   ${GRAFT_SAMPLE_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/gallery_tmp)
 set_tests_properties(gallery PROPERTIES TIMEOUT 300)
+
+# Every status enumerator of the headers and every subcommand's exit statuses are produced by
+# a test (tests/status_coverage.txt, compared with the headers and the tests' sources).
+add_test(NAME status_coverage COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_status_coverage.cmake)
