@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     for (const auto& level : r.match.levels)
       std::cout << "  voxel " << level.voxel << ": best " << db.name(level.scores[0].model) << " "
                 << level.scores[0].score << " of " << level.scores.size() << " models\n";
-    if (r.status != graft::RepairStatus::repaired) {
+    const bool flawed = r.status == graft::RepairStatus::flawed;  // written all the same, exit 4
+    if (r.status != graft::RepairStatus::repaired && !flawed) {
       std::cerr << "fill_hole: " << graft::to_string(r.status) << ": " << r.message << "\n";
       return 2;
     }
@@ -61,6 +62,11 @@ int main(int argc, char** argv) {
     graft::render::render_png({graft::render::to_render_mesh(filled, colours)}, ro, out / "filled.png");
     std::cout << "wrote " << (out / "filled.ply").string() << ", " << (out / "hole.png").string() << " and "
               << (out / "filled.png").string() << "\n";
+    if (flawed) {
+      std::cout << "fill_hole: the result is flawed (" << graft::to_string(r.compose.status) << "): " << r.message
+                << std::endl;
+      return 4;
+    }
   } catch (const graft::Error& e) {
     std::cerr << "fill_hole: " << e.what() << "\n";
     return 1;

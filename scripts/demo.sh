@@ -35,7 +35,8 @@ sort -n -u "$out/cow_hind.txt" "$out/cow_legs.txt" >"$out/cow_keep.txt"
 "$g" render "$out/cow_head_on_bull.ply" -o "$out/cow_head_on_bull.png" --view front --size 800
 # The applications: a hole in the cow's back filled from a database of sample meshes, the
 # cow's head turned (piecewise-rigid deformation), and a scene turning it both ways.
-build/bin/fill_hole "$data" "$out/fill_hole"
+# (exit 4: the patch is written, but its seam has crossing faces today; see the README's limits)
+build/bin/fill_hole "$data" "$out/fill_hole" || [ $? -eq 4 ]
 "$g" deform "$data/cow.off" --keep-fixed "box:-0.6,-0.4,-0.3,0.1,0.4,0.3" --keep-moved "sphere:0.42,0.17,0,0.12" --move "rotate:0,1,0,35,0.22,0.12,0" -o "$out/cow_head_turned.off" --json "$out/cow_head_turned.json"
 "$g" render "$out/cow_head_turned.off" -o "$out/cow_head_turned.png" --view top --size 800
 cow=$(cd "$data" && pwd)/cow.off

@@ -33,7 +33,13 @@ paste_on() {  # paste_on HOST_END GUEST_END PUSH GUEST_IN GUEST_OUT: a loose dra
   m=$(awk -v op=paste -v host="$1" -v guest="$2" -v push="$3" -f "$mesh_awk" /dev/null)
   "$g" transform "$4" -t "$m" -o "$5" >/dev/null
 }
-q() { "$g" "$@" >>"$w/log.txt" 2>&1 || { echo "gallery: failed: graft $*" >&2; tail -5 "$w/log.txt" >&2; exit 1; }; }
+# q: a step that must make its result; exit 4 (a result written that breaks its guarantee: an
+# open seam, new crossings) counts, since the gallery measures and shows such results too.
+q() {
+  local rc=0
+  "$g" "$@" >>"$w/log.txt" 2>&1 || rc=$?
+  if [ "$rc" -ne 0 ] && [ "$rc" -ne 4 ]; then echo "gallery: failed: graft $*" >&2; tail -5 "$w/log.txt" >&2; exit 1; fi
+}
 now() { date +%s.%N; }
 may() { "$g" "$@" >"$w/last.txt" 2>&1 || true; cat "$w/last.txt" >>"$w/log.txt"; }  # a step that may fail
 picture() {  # picture NAME before|after VIEW MESH...

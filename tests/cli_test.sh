@@ -208,6 +208,17 @@ if run compose_conflict 3 compose "$data/cow.off" "$data/bull.off" --keep-a "box
   has compose_conflict out "status: conflict"
   if [ -e "$tmp/never.ply" ]; then ko "a failed composition wrote its output"; else ok; fi
 fi
+# A result that breaks the guarantee: written, exit 4, its status and counts; the count of new
+# crossings is what an independent check of the written file finds (eight.off has none of its own).
+if run compose_flawed 4 compose "$data/eight.off" "$data/eight.off" --keep-a box:-1,-1,-1,1,1,-0.2 \
+     --keep-b box:-1,-1,0.2,1,1,1 --move-b rotate:1,0,0,10,0,0,0 -o "$tmp/flawed.off" --json "$tmp/flawed.json"; then
+  has compose_flawed out "status: self_intersecting"
+  if run flawed_info 0 info "$tmp/flawed.off" --self-intersections; then
+    printed=$(grep -o '"new_self_intersections": [0-9]*' "$tmp/flawed.json" | grep -o '[0-9]*$')
+    check "$(field flawed_info self_intersections) == $printed && $printed > 0" \
+      "compose: new_self_intersections ($printed) is not the written file's count"
+  fi
+fi
 fails_cleanly compose_bad_volume "x0,y0,z0,x1,y1,z1" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
   --keep-b "box:0,-1,-1,1,1,1" --volume 1,2,3 -o "$tmp/x.ply"
 fails_cleanly compose_too_fine "MiB" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
@@ -295,6 +306,13 @@ if run deform_apart 3 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 
   has deform_apart out "status: no_overlap"
   if [ ! -e "$tmp/apart.off" ]; then ok; else ko "deform: wrote a mesh for a failed composition"; fi
 fi
+# A move too small to separate the clone from the original: two layers whose borders do not
+# all pair up; written, exit 4, status open_seam.
+if run deform_flawed 4 deform "$data/cow.off" --keep-fixed box:-1,-1,-1,-0.2,1,1 --keep-moved box:0.2,-1,-1,1,1,1 \
+     --move translate:0.0001,0,0 -o "$tmp/layers.off"; then
+  has deform_flawed out "status: open_seam"
+  if [ -s "$tmp/layers.off" ]; then ok; else ko "deform: a flawed result was not written"; fi
+fi
 fails_cleanly deform_mirror "mirrors" deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 \
   --keep-moved box:1.5,-2,-2,5,2,2 --move mirror:1,0,0 -o "$tmp/x.off"
 cat >"$tmp/scene.json" <<'JSON'
@@ -347,10 +365,13 @@ if run info_hole 0 info "$tmp/with_hole.off"; then
   has info_hole out "closed: false"
   has info_hole out "border_loops: 1"
 fi
-if run fill_cow 0 fill-hole "$tmp/with_hole.off" --box="$box" --database "$tmp/db" -o "$tmp/filled.off" --json "$tmp/fill.json"; then
-  has fill_cow out "status: repaired"
+# Today the patch is found and joined into one closed piece, but its seam has crossing faces:
+# status flawed, exit 4, the result written all the same (issue 16).
+if run fill_cow 4 fill-hole "$tmp/with_hole.off" --box="$box" --database "$tmp/db" -o "$tmp/filled.off" --json "$tmp/fill.json"; then
+  has fill_cow out "status: flawed"
   has fill_cow out "model: cow_copy"
   has fill_cow out "closed: true"
+  if grep -q '"status": "self_intersecting"' "$tmp/fill.json"; then ok; else ko "fill-hole: compose.status is not self_intersecting"; fi
   if [ -s "$tmp/db/.graft-database.cache" ]; then ok; else ko "fill-hole: no database cache written"; fi
   if grep -q '"levels"' "$tmp/fill.json" && grep -q '"model": "cow_copy"' "$tmp/fill.json"; then ok; else ko "fill-hole: JSON fields missing"; fi
   if run info_filled 0 info "$tmp/filled.off"; then

@@ -20,6 +20,7 @@
 #include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -674,7 +675,19 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
   transform_mesh(man, parse_transform("rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0"));
   const MeshReport rm = inspect_mesh(man), rc = inspect_mesh(cow);
   ASSERT_GT(rm.bbox_max[1], rc.bbox_max[1] - 0.2);  // his head is about as high as the cow's
-  for (std::uint32_t res : {64u, 96u}) {
+  {
+    // At 64 voxels the seam folds: 9 pairs of faces cross that the inputs did not have, and
+    // the status says so (the seam count of the old check missed them). Today's state; a
+    // cleaner seam (issue 16) makes it `composed`.
+    ComposeOptions coarse;
+    coarse.resolution = 64;
+    SurfaceMesh out;
+    const ComposeResult r = compose(man, torso, cow, body, coarse, out);
+    EXPECT_EQ(r.status, ComposeStatus::self_intersecting) << r.message;
+    EXPECT_EQ(r.new_self_intersections, 9u);
+    EXPECT_GT(out.number_of_faces(), 0u);
+  }
+  for (std::uint32_t res : {96u}) {
     SCOPED_TRACE(res);
     SurfaceMesh out;
     ComposeResult r;
@@ -731,4 +744,51 @@ TEST(Compose, KeepIndicesFollowFacesOrderEvenWithRemovedElements) {
   EXPECT_EQ(r1.cut_cost, r2.cut_cost);
   EXPECT_EQ(plain.number_of_faces(), with_garbage.number_of_faces());
   EXPECT_DOUBLE_EQ(inspect_mesh(plain).area, inspect_mesh(with_garbage).area);
+}
+
+namespace {
+std::size_t crossing_pairs(const SurfaceMesh& m) {
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(faces(m), m, std::back_inserter(pairs));
+  return pairs.size();
+}
+
+}  // namespace
+
+// A result that breaks the guarantee is not `composed`: it keeps the result in `out` and says
+// what is wrong, with counts an independent check on `out` agrees with.
+TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
+  ComposeOptions opt;
+  SurfaceMesh out;
+  // The cow with a copy of itself moved by 1e-4: the clipped borders of the two layers do not
+  // all find partners.
+  SurfaceMesh cow;
+  read_mesh(test::sample("cow.off"), cow);
+  SurfaceMesh moved = cow;
+  transform_mesh(moved, Transform::translation(1e-4, 0, 0));
+  const auto head = faces_where(cow, [](const Point_3& p) { return p.x() > 0.2; });
+  const auto tail = faces_where(cow, [](const Point_3& p) { return p.x() < -0.2; });
+  const ComposeResult open = compose(cow, tail, moved, head, opt, out);
+  ASSERT_EQ(open.status, ComposeStatus::open_seam) << to_string(open.status) << " " << open.message;
+  EXPECT_TRUE(is_flawed(open.status));
+  EXPECT_GT(out.number_of_faces(), 0u);
+  EXPECT_FALSE(CGAL::is_closed(out));
+  EXPECT_EQ(open.open_loops, inspect_mesh(out).border_loops);
+  EXPECT_NE(open.message.find("open"), std::string::npos);
+
+  // Crossings: eight.off (none of its own) with a copy turned by 10 degrees, kept at opposite
+  // ends (its longest side is z): the seam folds. The count is every intersecting pair of `out`, as CGAL finds them.
+  SurfaceMesh eight;
+  read_mesh(test::sample("eight.off"), eight);
+  SurfaceMesh turned = eight;
+  transform_mesh(turned, Transform::rotation(1, 0, 0, 10, {0, 0, 0}));
+  ComposeOptions fine;
+  const auto lo = faces_where(eight, [](const Point_3& p) { return p.z() < -0.2; });
+  const auto hi = faces_where(eight, [](const Point_3& p) { return p.z() > 0.2; });
+  const ComposeResult folded = compose(eight, lo, turned, hi, fine, out);
+  ASSERT_EQ(crossing_pairs(eight), 0u);
+  ASSERT_EQ(folded.status, ComposeStatus::self_intersecting) << to_string(folded.status) << " " << folded.message;
+  EXPECT_GT(folded.new_self_intersections, 0u);
+  EXPECT_EQ(folded.new_self_intersections, crossing_pairs(out));
+  EXPECT_TRUE(CGAL::is_closed(out));
 }

@@ -247,10 +247,27 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   t = std::chrono::steady_clock::now();
   ComposeOptions co = opt.compose;
   co.volume = box;
-  if (co.resolution == 0 && co.voxel_size == 0) co.resolution = 64;
+  const bool chosen_grid = co.resolution != 0 || co.voxel_size != 0;
+  if (!chosen_grid) co.resolution = 64;
   r.compose = compose(input, keep_input, model, keep_model, co, out);
+  // A seam that folds or stays open at one grid is often clean at another (the cut moves by
+  // a voxel or two): without a grid chosen by the caller, try two more before giving up.
+  for (std::uint32_t res : {80u, 48u}) {
+    if (chosen_grid || !is_flawed(r.compose.status)) break;
+    ComposeOptions again = co;
+    again.resolution = res;
+    SurfaceMesh other;
+    ComposeResult c = compose(input, keep_input, model, keep_model, again, other);
+    if (c.status == ComposeStatus::composed || c.status == ComposeStatus::cancelled) {
+      r.compose = std::move(c);
+      out = std::move(other);
+    }
+  }
   r.ms_compose = internal::ms_since(t);
-  if (r.compose.status != ComposeStatus::composed) {
+  if (is_flawed(r.compose.status)) {
+    r.status = RepairStatus::flawed;
+    r.message = r.compose.message;
+  } else if (r.compose.status != ComposeStatus::composed) {
     r.status = RepairStatus::not_composed;
     r.message = r.compose.message;
     out.clear();
@@ -271,6 +288,8 @@ const char* to_string(RepairStatus s) noexcept {
       return "no_constraint";
     case RepairStatus::not_composed:
       return "not_composed";
+    case RepairStatus::flawed:
+      return "flawed";
   }
   return "unknown";
 }

@@ -118,6 +118,13 @@ struct Runner {
     return p.is_absolute() ? p : folder / p;
   }
 
+  // A result that breaks its operation's guarantee is kept, and the scene goes on; the step
+  // and the scene say so.
+  static void flawed(const Fields& f, SceneStep& step, const std::string& why) {
+    step.flawed = true;
+    step.message = f.where + ": flawed (" + step.status + "): " + why;
+  }
+
   void run(const Json& j, SceneStep& step) {
     if (!j.is_object())
       throw Error(ErrorCategory::invalid_argument, "step " + std::to_string(step.index) + ": not an object");
@@ -163,7 +170,8 @@ struct Runner {
       SurfaceMesh out;
       const ComposeResult r = compose(a, selection(f, "keep_a", a), b, selection(f, "keep_b", b), opt, out);
       step.status = to_string(r.status);
-      if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
+      if (is_flawed(r.status)) flawed(f, step, r.message);
+      else if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
       step.details.push_back("seam_loops: " + std::to_string(r.seam_loops));
       step.details.push_back("open_loops: " + std::to_string(r.open_loops));
       step.details.push_back("new_self_intersections: " + std::to_string(r.new_self_intersections));
@@ -204,7 +212,8 @@ struct Runner {
       SurfaceMesh out;
       const ComposeResult r = d.apply(parse_transform(f.text("move")), ComposeOptions(), out);
       step.status = to_string(r.status);
-      if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
+      if (is_flawed(r.status)) flawed(f, step, r.message);
+      else if (r.status != ComposeStatus::composed) f.fail(std::string("not composed (") + step.status + "): " + r.message);
       store(f.text("as"), std::move(out));
     } else if (step.op == "fill" || step.op == "restore") {
       const SurfaceMesh& m = mesh(f, "mesh");
@@ -217,7 +226,8 @@ struct Runner {
                                                : restore(m, f.box("box"), db, RepairOptions(), out);
       step.status = to_string(r.status);
       step.details.push_back("model: " + r.match.name);
-      if (r.status != RepairStatus::repaired) f.fail(std::string("not repaired (") + step.status + "): " + r.message);
+      if (r.status == RepairStatus::flawed) flawed(f, step, std::string(to_string(r.compose.status)) + ": " + r.message);
+      else if (r.status != RepairStatus::repaired) f.fail(std::string("not repaired (") + step.status + "): " + r.message);
       store(f.text("as"), std::move(out));
     } else if (step.op == "save") {
       const SurfaceMesh& m = mesh(f, "mesh");
@@ -272,6 +282,10 @@ SceneReport run_scene_impl(const std::string& text, const std::filesystem::path&
       report.ok = false;
       report.message = step.message;
       break;
+    }
+    if (step.flawed && !report.flawed) {
+      report.flawed = true;
+      report.message = step.message;
     }
   }
   report.ms = internal::ms_since(t0);

@@ -47,6 +47,10 @@ void add_repair(CLI::App& app, int& status, bool fill) {
     bool no_cache = false;
   };
   auto x = std::make_shared<Args>();
+  cmd->footer(
+      "Exit status: 0 for a clean repair; 4 when a result was written but its seam is open or has new crossing\n"
+      "faces (status flawed; compose.status in the JSON says which); 3 when nothing was made (no_match,\n"
+      "no_constraint, not_composed); 1 for bad input.");
   cmd->add_option("MESH", x->mesh, "the mesh to repair")->required();
   cmd->add_option("--box", x->box, "the box around the hole or flaw: x0,y0,z0,x1,y1,z1")->required();
   cmd->add_option("--database", x->database, "a folder of meshes (.off .obj .ply .stl), aligned with MESH")->required();
@@ -79,7 +83,7 @@ void add_repair(CLI::App& app, int& status, bool fill) {
     for (const auto& level : r.match.levels)
       std::printf("level: voxel %.6g, best %s %.6f (%zu models)\n", level.voxel, db.name(level.scores[0].model).c_str(),
                   level.scores[0].score, level.scores.size());
-    if (r.status == RepairStatus::repaired) {
+    if (r.status == RepairStatus::repaired || r.status == RepairStatus::flawed) {
       WriteOptions wo;
       wo.inputs = inputs;
       write_mesh(x->out, out, wo);
@@ -114,7 +118,7 @@ void add_repair(CLI::App& app, int& status, bool fill) {
       j["ms_total"] = r.ms_total;
       write_json(x->json, j, inputs);
     }
-    status = r.status == RepairStatus::repaired ? 0 : 3;
+    status = r.status == RepairStatus::repaired ? 0 : r.status == RepairStatus::flawed ? 4 : 3;
   });
 }
 
@@ -128,8 +132,8 @@ void add_deform(CLI::App& app, int& status) {
                                  "Piecewise-rigid deformation: move a clone of the mesh and join the kept part of the "
                                  "original to the kept part of the clone (a bent arm, a turned head)");
   cmd->footer(
-      "Exit status: 0 for a clean result; 4 when a result was written but is not closed, not in one piece or\n"
-      "has new crossing faces (the status says which); 3 when no result was made; 1 for bad input.");
+      "Exit status: 0 for a clean result; 4 when a result was written but is not closed or has new crossing\n"
+      "faces (the status says which); 3 when no result was made; 1 for bad input.");
   struct Args {
     std::string mesh, fixed, moved, move, out, json;
   };
@@ -192,7 +196,9 @@ void add_run(CLI::App& app, int& status) {
       "  deform  mesh, keep_fixed, keep_moved, move, as\n"
       "  fill | restore   mesh, box: [x0,y0,z0,x1,y1,z1], database: FOLDER, as\n"
       "  save    mesh, file\n"
-      "The first failing step stops the scene (exit status 3); files saved before it stay.");
+      "The first failing step stops the scene (exit status 3); files saved before it stay. A compose, deform,\n"
+      "fill or restore step whose result breaks its guarantee (open seam, new crossings) keeps the result and\n"
+      "the scene goes on; it then exits 4.");
   struct Args {
     std::string scene, json;
   };
@@ -202,23 +208,26 @@ void add_run(CLI::App& app, int& status) {
   cmd->callback([x, &status] {
     const SceneReport r = run_scene(x->scene, [](const SceneStep& s) {
       std::printf("step %zu %s%s%s: %s (%.0f ms)\n", s.index, s.op.c_str(), s.name.empty() ? "" : " ", s.name.c_str(),
-                  s.ok ? s.status.c_str() : "failed", s.ms);
+                  s.ok ? (s.flawed ? ("flawed, " + s.status).c_str() : s.status.c_str()) : "failed", s.ms);
       for (const auto& d : s.details) std::printf("  %s\n", d.c_str());
       for (const auto& w : s.wrote) std::printf("  wrote %s\n", w.c_str());
       std::fflush(stdout);
     });
     if (!r.ok) std::fprintf(stderr, "graft: error: %s\n", r.message.c_str());
+    else if (r.flawed) std::printf("flawed: %s\n", r.message.c_str());
     if (!x->json.empty()) {
       Json j;
       j["scene"] = x->scene;
       j["ok"] = r.ok;
-      if (!r.ok) j["reason"] = r.message;
+      j["flawed"] = r.flawed;
+      if (!r.ok || r.flawed) j["reason"] = r.message;
       Json steps = Json::array();
       for (const auto& s : r.steps)
         steps.push_back({{"step", s.index},
                          {"op", s.op},
                          {"name", s.name},
                          {"ok", s.ok},
+                         {"flawed", s.flawed},
                          {"status", s.status},
                          {"ms", s.ms},
                          {"wrote", s.wrote}});
@@ -226,7 +235,7 @@ void add_run(CLI::App& app, int& status) {
       j["ms"] = r.ms;
       write_json(x->json, j, {x->scene});
     }
-    status = r.ok ? 0 : 3;
+    status = !r.ok ? 3 : r.flawed ? 4 : 0;
   });
 }
 

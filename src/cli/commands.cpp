@@ -401,10 +401,9 @@ void add_compose(CLI::App& app, int& status) {
                                  "Compose two placed meshes: keep the selected parts, join them where the "
                                  "models are closest (minimal cut in a voxel grid), stitch one mesh");
   cmd->footer(
-      "Exit status: 0 for a clean result (closed when both models are, one piece when both are, no new crossing\n"
-      "faces); 4 when a result was written but breaks that (status open_seam, self_intersecting or\n"
-      "several_pieces, with the counts); 3 when no result was made (no_overlap, no_keep_a, no_keep_b,\n"
-      "conflict); 1 for bad input.");
+      "Exit status: 0 for a clean result (closed when both models are, no new crossing\n"
+      "faces); 4 when a result was written but breaks that (status open_seam or self_intersecting, with the\n"
+      "counts); 3 when no result was made (no_overlap, no_keep_a, no_keep_b, conflict); 1 for bad input.");
   struct Args {
     std::string a, b, keep_a, keep_b, move_a, move_b, volume, out, labels_out, surface_out, json, format = "off";
     std::uint32_t resolution = 0;

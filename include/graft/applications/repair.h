@@ -50,8 +50,12 @@ enum class RepairStatus {
   repaired,       ///< `out` holds the input with the box's content replaced
   no_match,       ///< no model of the database matches the box well enough (see max_score)
   no_constraint,  ///< the chosen model has no face to keep in the box (message says why)
-  not_composed,   ///< the composition failed (compose.status says how)
+  not_composed,   ///< the composition failed (compose.status says how) and `out` is empty
+  flawed,         ///< a result that breaks compose's guarantee is in `out` (see below)
 };
+// flawed: the composition made a result that breaks its guarantee (compose.status is
+// open_seam or self_intersecting, with the counts) at the grid given, or, without one, at each
+// of 64, 80 and 48 voxels; `out` holds the result made at 64 voxels, for inspection.
 const char* to_string(RepairStatus s) noexcept;
 
 struct RepairResult {

@@ -19,6 +19,9 @@ struct SceneStep {
   std::string op;         ///< "load", "compose", ...
   std::string name;       ///< the mesh it made or changed ("as", or the mesh it moved)
   bool ok = true;
+  /// The step made its result but it breaks the operation's guarantee (compose's open_seam or
+  /// self_intersecting, repair's flawed): the result is kept under its name and the scene goes on.
+  bool flawed = false;
   std::string status;                ///< the operation's own status ("composed", "snapped", "repaired", "ok", ...)
   std::string message;               ///< why it failed, naming the step
   std::vector<std::string> details;  ///< "key: value" lines (faces, model chosen, scores, ...)
@@ -29,8 +32,9 @@ struct SceneStep {
 /// What run_scene() did: the steps run, up to and including the first that failed.
 struct SceneReport {
   bool ok = true;
+  bool flawed = false;  ///< a step's result breaks its guarantee (the first such step's message)
   std::vector<SceneStep> steps;
-  std::string message;  ///< of the failing step
+  std::string message;  ///< of the failing step, or of the first flawed one
   double ms = 0;
 };
 

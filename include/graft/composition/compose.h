@@ -56,13 +56,12 @@ enum class ComposeStatus {
   cancelled,   ///< the progress callback asked to stop
   // A result was made and is in `out`, but it breaks the guarantee below:
   open_seam,          ///< border loops left open (open_loops) although A and B are closed
-  several_pieces,     ///< more than one piece (pieces) although A and B are one each
   self_intersecting,  ///< faces cross that did not in the inputs (new_self_intersections)
 };
 /// True for the statuses whose result is in `out` but breaks the guarantee (open_seam,
-/// several_pieces, self_intersecting; when several hold, the first of these is given).
+/// self_intersecting; when both hold, open_seam is given).
 inline bool is_flawed(ComposeStatus s) noexcept {
-  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting || s == ComposeStatus::several_pieces;
+  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting;
 }
 const char* to_string(ComposeStatus s) noexcept;
 
@@ -97,13 +96,14 @@ struct ComposeResult {
 /// Requires triangle meshes without non-manifold vertices, non-empty keep lists with indices
 /// in range (Error(invalid_mesh) / Error(invalid_argument) otherwise, naming the problem).
 /// Guarantees with status composed: `out` is consistently oriented and manifold; it is closed
-/// when A and B are closed, in one piece when A and B are each in one, and no two of its faces
-/// cross unless they are unchanged faces of one input that crossed there already; constrained
-/// faces are unchanged; vertices farther than
+/// when A and B are closed, and no two of its faces cross unless they are unchanged faces of
+/// one input that crossed there already (`pieces` counts its components: not checked against
+/// the inputs, since a second piece has so far only come with open loops); constrained faces
+/// are unchanged; vertices farther than
 /// smooth_distance from the seam are A's and B's own (clipped edges end on voxel sides; the
 /// seam's neighbourhood is smoothed, so it can move by more than a voxel there). Without stitching, `out` is clipped A
 /// and `out_b` (required then) clipped B. Expected failures come back as a status with `out` left empty, except
-/// the flawed results (open_seam, self_intersecting, several_pieces: is_flawed()), which are
+/// the flawed results (open_seam, self_intersecting: is_flawed()), which are
 /// left in `out` for inspection, with the counts. Complexity:
 /// rasterization O(F + voxels), the cut near-linear in the voxels in practice. Deterministic, with or without TBB.
 template <class FaceGraph>

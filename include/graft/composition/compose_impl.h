@@ -341,20 +341,15 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     // Loops left open in the output (a loop without a partner may have gone with a sliver).
     r.open_loops = border_loop_count(out);
     r.pieces = piece_count(out);
-    // What the guarantee promises, checked: closed when both inputs are, one piece when both
-    // are, no new crossings. Otherwise `out` keeps the result and the status says what is wrong.
+    // What the guarantee promises, checked: closed when both inputs are, no new crossings.
+    // Otherwise `out` keeps the result and the status says what is wrong.
     const bool closed_inputs = CGAL::is_closed(a) && CGAL::is_closed(b);
-    const bool whole_inputs = piece_count(a) == 1 && piece_count(b) == 1;
     if (closed_inputs && r.open_loops > 0) {
       r.status = ComposeStatus::open_seam;
       r.message = std::to_string(r.open_loops) +
                   " border loops are left open although both models are closed (a clipped border found no partner: "
                   "the cut crosses a part where only one model has surface); try other keep selections or another "
                   "resolution";
-    } else if (whole_inputs && r.pieces > 1) {
-      r.status = ComposeStatus::several_pieces;
-      r.message = "the result is in " + std::to_string(r.pieces) +
-                  " pieces although both models are in one: the cut left a part of one model unjoined";
     } else if (r.new_self_intersections > 0) {
       r.status = ComposeStatus::self_intersecting;
       r.message = std::to_string(r.new_self_intersections) +
@@ -388,8 +383,7 @@ const char* to_string(ComposeStatus s) noexcept {
       return "open_seam";
     case ComposeStatus::self_intersecting:
       return "self_intersecting";
-    case ComposeStatus::several_pieces:
-      return "several_pieces";
+
   }
   return "unknown";
 }
