@@ -157,8 +157,6 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
   return static_cast<std::size_t>(std::count(dropped_root.begin(), dropped_root.end(), 1));
 }
 
-// Pairs of intersecting faces near the seam that the inputs cannot have had: one of them is a
-// seam face, or one is of A and the other of B. Faces keep the stitched order in `m`.
 // The crossing pairs of the output that the inputs did not have (core/internal/new_crossings.h:
 // a pair is old only when both faces are unchanged faces of the same input).
 struct SeamJudge {
@@ -383,7 +381,6 @@ const char* to_string(ComposeStatus s) noexcept {
       return "open_seam";
     case ComposeStatus::self_intersecting:
       return "self_intersecting";
-
   }
   return "unknown";
 }
