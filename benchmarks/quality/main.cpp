@@ -104,6 +104,9 @@ int run(const Args& a, const fs::path& dir, const std::vector<std::string>& args
   std::string cmd = "cd " + quote(dir.string()) + " && timeout -k 10 " + std::to_string(a.timeout) + " " +
                     quote(fs::absolute(a.graft).string());
   for (const auto& s : args) cmd += " " + quote(s);
+  {  // the command as run, to repeat a case by hand
+    std::ofstream(dir / "command.sh") << cmd << "\n";
+  }
   cmd += " >stdout.txt 2>stderr.txt </dev/null";
   const int st = std::system(cmd.c_str());
   if (st == -1) return -1;

@@ -402,8 +402,8 @@ void add_compose(CLI::App& app, int& status) {
                                  "models are closest (minimal cut in a voxel grid), stitch one mesh");
   cmd->footer(
       "Exit status: 0 for a clean result (closed when both models are, no new crossing\n"
-      "faces); 4 when a result was written but breaks that (status open_seam or self_intersecting, with the\n"
-      "counts); 3 when no result was made (no_overlap, no_keep_a, no_keep_b, conflict); 1 for bad input.");
+      "faces, over 99% of its vertices on the models); 4 when a result was written but breaks that (status\n"
+      "open_seam, self_intersecting or capped, with the counts); 3 when no result was made (no_overlap, no_keep_a, no_keep_b, conflict); 1 for bad input.");
   struct Args {
     std::string a, b, keep_a, keep_b, move_a, move_b, volume, out, labels_out, surface_out, json, format = "off";
     std::uint32_t resolution = 0;
@@ -518,6 +518,9 @@ void add_compose(CLI::App& app, int& status) {
       j["dropped_pieces"] = r.dropped_pieces;
       j["new_self_intersections"] = r.new_self_intersections;
       j["pieces"] = r.pieces;
+      j["exact_seam"] = r.exact_seam;
+      j["cap_points"] = r.cap_points;
+      if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
       j["ms_rasterize"] = r.ms_rasterize;
       j["ms_cut"] = r.ms_cut;
       j["ms_clip"] = r.ms_clip;

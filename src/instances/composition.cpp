@@ -6,6 +6,7 @@
 #include <graft/composition/min_cut_impl.h>
 #include <graft/composition/stitch_impl.h>
 #include <graft/composition/rasterize_impl.h>
+#include <graft/composition/seam_impl.h>
 #include <graft/composition/transition_surface_impl.h>
 
 namespace graft {

@@ -57,11 +57,12 @@ enum class ComposeStatus {
   // A result was made and is in `out`, but it breaks the guarantee below:
   open_seam,          ///< border loops left open (open_loops) although A and B are closed
   self_intersecting,  ///< faces cross that did not in the inputs (new_self_intersections)
+  capped,             ///< over 1% of the output's vertices are farther than a voxel from A and B (cap_points)
 };
 /// True for the statuses whose result is in `out` but breaks the guarantee (open_seam,
-/// self_intersecting; when both hold, open_seam is given).
+/// self_intersecting, capped; when several hold, the first of these is given).
 inline bool is_flawed(ComposeStatus s) noexcept {
-  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting;
+  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting || s == ComposeStatus::capped;
 }
 const char* to_string(ComposeStatus s) noexcept;
 
@@ -82,7 +83,15 @@ struct ComposeResult {
   /// beyond the inputs' own pairs.
   std::size_t new_self_intersections = 0;
   std::size_t pieces = 0;            ///< connected components of the output
-  int extra_smoothing = 0;           ///< smoothing passes added to unfold the seam
+  int extra_smoothing = 0;           ///< smoothing passes added to unfold the seam (voxel clip only)
+  /// True when the models were joined exactly on the transition surface (seam.h); false when
+  /// the voxel clip and zipper were used: with a user transition volume, or when the exact
+  /// join failed (exact_seam_failure says why, e.g. a model crossing itself at the cut).
+  bool exact_seam = false;
+  /// Exact seam only: vertices of the seam farther than a voxel from both A and B (caps
+  /// closing a part only one model has, where the cut went through it).
+  std::size_t cap_points = 0;
+  std::string exact_seam_failure;
   std::vector<std::uint8_t> labels;  ///< with keep_labels: 0 = A, 1 = B, per voxel
   SurfaceMesh transition_surface;    ///< with keep_surface
   double ms_rasterize = 0, ms_cut = 0, ms_clip = 0, ms_stitch = 0, ms_total = 0;

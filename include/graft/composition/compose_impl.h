@@ -6,6 +6,7 @@
 #include <graft/composition/clip.h>
 #include <graft/composition/compose.h>
 #include <graft/composition/rasterize.h>
+#include <graft/composition/seam.h>
 #include <graft/composition/transition_surface.h>
 #include <graft/core/error.h>
 #include <graft/core/internal/new_crossings.h>
@@ -103,6 +104,28 @@ inline std::vector<std::size_t> keep_in_volume(const SurfaceMesh& m, const std::
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
+}
+
+// Ties the 26 neighbours of each constrained voxel to the same model, except voxels next to
+// constrained voxels of both models (those keep their own ties). Cut-independent.
+inline void dilate_keep(VoxelRaster& r) {
+  const VoxelGrid& g = r.grid;
+  std::vector<std::uint8_t> grow(g.size(), 0);
+  for (std::uint32_t z = 0; z < g.dims[2]; ++z)
+    for (std::uint32_t y = 0; y < g.dims[1]; ++y)
+      for (std::uint32_t x = 0; x < g.dims[0]; ++x) {
+        const std::uint8_t k = r.bits[g.index(x, y, z)] & (voxel_keep_a | voxel_keep_b);
+        if (!k) continue;
+        for (std::uint32_t zz = z ? z - 1 : 0; zz <= std::min(z + 1, g.dims[2] - 1); ++zz)
+          for (std::uint32_t yy = y ? y - 1 : 0; yy <= std::min(y + 1, g.dims[1] - 1); ++yy)
+            for (std::uint32_t xx = x ? x - 1 : 0; xx <= std::min(x + 1, g.dims[0] - 1); ++xx)
+              grow[g.index(xx, yy, zz)] |= k;
+      }
+  for (std::size_t v = 0; v < grow.size(); ++v) {
+    std::uint8_t& bits = r.bits[v];
+    if ((bits & (voxel_keep_a | voxel_keep_b)) || grow[v] == (voxel_keep_a | voxel_keep_b)) continue;
+    bits |= grow[v];
+  }
 }
 
 // Pieces the cut made: connected parts of the stitched mesh that the cut touched (they have a
@@ -236,6 +259,10 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   r.ms_rasterize = ms_since(t);
   if (!progress.report("cut", 0)) return r.status = ComposeStatus::cancelled, r;
 
+  // The surface between the labels is interpolated over voxel centres, so it can reach into
+  // a voxel next to one of the other label: constrained voxels' 26 neighbours are constrained
+  // too (where that does not meet the other model's), which keeps the surface off them.
+  if (!opt.volume) dilate_keep(raster);
   t = std::chrono::steady_clock::now();
   std::vector<float> custom;
   if (opt.voxel_distance) custom = opt.voxel_distance(raster);
@@ -276,6 +303,73 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   std::vector<char> fixed_a(a.number_of_faces(), 0), fixed_b(b.number_of_faces(), 0);
   for (auto f : keep_a) fixed_a[f] = 1;
   for (auto f : keep_b) fixed_b[f] = 1;
+  // What the guarantee promises, checked on the output: closed when both inputs are, no new
+  // crossings. Otherwise `out` keeps the result and the status says what is wrong.
+  const SeamJudge judge(a, b);
+  auto judge_result = [&](const std::vector<FaceOrigin>& origin) {
+    r.face_origin = origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
+    r.open_loops = border_loop_count(out);
+    r.pieces = piece_count(out);
+    const bool closed_inputs = CGAL::is_closed(a) && CGAL::is_closed(b);
+    if (closed_inputs && r.open_loops > 0) {
+      r.status = ComposeStatus::open_seam;
+      r.message = std::to_string(r.open_loops) +
+                  " border loops are left open although both models are closed (a clipped border found no partner: "
+                  "the cut crosses a part where only one model has surface); try other keep selections or another "
+                  "resolution";
+    } else if (r.new_self_intersections > 0) {
+      r.status = ComposeStatus::self_intersecting;
+      r.message = std::to_string(r.new_self_intersections) +
+                  " pairs of faces cross that did not in the inputs (the seam folds where the two surfaces meet at a "
+                  "shallow angle); try another resolution";
+    } else if (100 * r.cap_points > out.number_of_vertices()) {
+      r.status = ComposeStatus::capped;
+      r.message = std::to_string(r.cap_points) + " of the " + std::to_string(out.number_of_vertices()) +
+                  " vertices are on caps away from both models (the cut goes through a part only one model has, "
+                  "and the result is closed there by a patch of the transition surface); keep more of that part, "
+                  "or turn the models so that their parts overlap";
+    }
+  };
+  // The exact join (seam.h) on the default grid; the voxel clip and zipper below with a user
+  // transition volume (the models leave the grid) or when the exact join cannot cut a model.
+  JoinedModels joined;
+  if (!opt.volume) joined = join_on_transition_surface(a, b, raster, cut.labels, fixed_a, fixed_b);
+  if (joined.ok) {
+    r.exact_seam = true;
+    r.ms_clip = ms_since(t);
+    if (!progress.report("stitch", 0)) return r.status = ComposeStatus::cancelled, r;
+    t = std::chrono::steady_clock::now();
+    StitchedMesh& s = joined.mesh;
+    r.dropped_pieces = drop_loose_pieces(s, joined.fixed, joined.on_cut);
+    r.seam_loops = joined.curves_a;
+    r.cap_points = joined.cap_points;
+    if (!opt.stitch) {  // the two cut models, without the seam's faces
+      StitchedMesh part[2];
+      for (int side = 0; side < 2; ++side) {
+        std::vector<std::uint32_t> number(s.points.size(), std::numeric_limits<std::uint32_t>::max());
+        for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+          if (s.origin[i] != (side ? FaceOrigin::b : FaceOrigin::a)) continue;
+          std::array<std::uint32_t, 3> tri;
+          for (int k = 0; k < 3; ++k) {
+            auto& n = number[s.triangles[i][k]];
+            if (n == std::numeric_limits<std::uint32_t>::max())
+              n = static_cast<std::uint32_t>(part[side].points.size()), part[side].points.push_back(s.points[s.triangles[i][k]]);
+            tri[k] = n;
+          }
+          part[side].triangles.push_back(tri);
+        }
+      }
+      soup_to_mesh(part[0].points, part[0].triangles, out);
+      soup_to_mesh(part[1].points, part[1].triangles, *out_b);
+      r.face_origin.assign(out.number_of_faces(), FaceOrigin::a);
+      r.face_origin.insert(r.face_origin.end(), out_b->number_of_faces(), FaceOrigin::b);
+    } else {
+      soup_to_mesh(s.points, s.triangles, out);
+      r.new_self_intersections = judge.new_crossings(out, s.origin);
+      judge_result(s.origin);
+    }
+  } else {
+    r.exact_seam_failure = joined.failure;
   SurfaceMesh ra = a, rb = b;
   refine_near_cut(ra, fixed_a, raster.grid, cut.labels);
   refine_near_cut(rb, fixed_b, raster.grid, cut.labels);
@@ -321,7 +415,6 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       return true;
     };
     bool numbered = same_numbering();
-    const SeamJudge judge(a, b);
     r.new_self_intersections = judge.new_crossings(out, s.origin);
     for (int round = 0; round < 6 && r.new_self_intersections > 0 && opt.smooth_weight > 0; ++round) {
       smooth_seam(s, 3, opt.smooth_weight);
@@ -335,25 +428,8 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       }
       r.new_self_intersections = judge.new_crossings(out, s.origin);
     }
-    r.face_origin = s.origin;  // polygon_soup_to_polygon_mesh keeps the triangles' order
-    // Loops left open in the output (a loop without a partner may have gone with a sliver).
-    r.open_loops = border_loop_count(out);
-    r.pieces = piece_count(out);
-    // What the guarantee promises, checked: closed when both inputs are, no new crossings.
-    // Otherwise `out` keeps the result and the status says what is wrong.
-    const bool closed_inputs = CGAL::is_closed(a) && CGAL::is_closed(b);
-    if (closed_inputs && r.open_loops > 0) {
-      r.status = ComposeStatus::open_seam;
-      r.message = std::to_string(r.open_loops) +
-                  " border loops are left open although both models are closed (a clipped border found no partner: "
-                  "the cut crosses a part where only one model has surface); try other keep selections or another "
-                  "resolution";
-    } else if (r.new_self_intersections > 0) {
-      r.status = ComposeStatus::self_intersecting;
-      r.message = std::to_string(r.new_self_intersections) +
-                  " pairs of faces cross that did not in the inputs (the seam folds where the two surfaces meet at a "
-                  "shallow angle); try another resolution";
-    }
+    judge_result(s.origin);
+  }
   }
   r.ms_stitch = ms_since(t);
   if (opt.keep_labels) r.labels = std::move(cut.labels);
@@ -381,6 +457,8 @@ const char* to_string(ComposeStatus s) noexcept {
       return "open_seam";
     case ComposeStatus::self_intersecting:
       return "self_intersecting";
+    case ComposeStatus::capped:
+      return "capped";
   }
   return "unknown";
 }

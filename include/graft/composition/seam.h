@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Stages 4-5 of composition, exact: both models are cut on one transition surface and the
+// seam is closed with the part of that surface between them (the paper's §4.4-4.5, made
+// watertight by construction).
+#pragma once
+
+#include <graft/composition/stitch.h>
+#include <graft/composition/voxel_grid.h>
+#include <graft/core/types.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace graft {
+
+/// The side of the transition surface a point is on: the cut's labels (0: A, 1: B) at the
+/// voxel centres, interpolated linearly over the six tetrahedra of each cube of voxel centres
+/// (Freudenthal's split); the surface is where this value is `transition_level`.
+/// Points outside the centres' range take the value of the nearest point inside.
+double transition_value(const VoxelGrid& grid, const std::vector<std::uint8_t>& labels, const std::array<double, 3>& p);
+
+/// The level of transition_value() that is the transition surface. Not 1/2, so that the
+/// surface's flat parts do not lie on the voxels' sides, where axis-aligned faces of a model
+/// often are.
+inline constexpr double transition_level = 0.4629;
+
+/// The models joined on the transition surface, as a soup with per-triangle and per-point facts.
+struct JoinedModels {
+  StitchedMesh mesh;                ///< points, triangles, origin (a, b, seam); no smoothing
+  std::vector<std::uint8_t> fixed;  ///< per triangle: 1 for an unchanged constrained face
+  std::vector<std::uint8_t> on_cut;  ///< per point: 1 for a point on the transition surface
+  std::size_t seam_faces = 0;        ///< triangles of the transition surface in the result
+  std::size_t curves_a = 0, curves_b = 0;  ///< loops where the surface cuts A and B
+  /// Points of the seam's faces farther than a voxel from both A and B: where the surface
+  /// closes a part that only one model has (a cap), not a join.
+  std::size_t cap_points = 0;
+  bool ok = false;
+  std::string failure;  ///< when !ok: why (e.g. a model crosses itself where it is cut)
+};
+
+/// Joins A and B exactly on the transition surface of `labels`: the level set
+/// transition_value() == transition_level, a closed 2-manifold polyhedron (marching tetrahedra
+/// over the voxel centres) that may end only on the grid's outer cubes. Both models are cut
+/// along it with CGAL's corefinement; A keeps what is on its side, B what is on its side, and
+/// the pieces of the surface that lie inside exactly one of the two solids close the seam
+/// (for closed models the result is the boundary of (A on A's side) union (B on B's side), so
+/// it is closed, and no two of its faces cross unless they crossed in A or B already).
+///
+/// Requires: the grid covers both models with at least half a voxel to spare (compose()'s
+/// default grid); `fixed_a`/`fixed_b` one flag per face (constrained faces), lying in voxels
+/// whose 26 neighbours share their label (so the surface cannot touch them).
+/// Failure (ok false, `failure` says why; nothing thrown): a model that crosses itself where
+/// the surface cuts it (CGAL's corefinement cannot cut it). Complexity: O(voxels) for the
+/// inside/outside floods and the surface, plus the corefinement of the faces near the surface
+/// (O((n + k) log n) for n faces there and k crossings). Deterministic.
+JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelRaster& raster,
+                                        const std::vector<std::uint8_t>& labels, const std::vector<char>& fixed_a,
+                                        const std::vector<char>& fixed_b);
+
+}  // namespace graft
