@@ -208,15 +208,27 @@ if run compose_conflict 3 compose "$data/cow.off" "$data/bull.off" --keep-a "box
   has compose_conflict out "status: conflict"
   if [ -e "$tmp/never.ply" ]; then ko "a failed composition wrote its output"; else ok; fi
 fi
-# A result that breaks the guarantee: written, exit 4, its status and counts; the count of new
-# crossings is what an independent check of the written file finds (eight.off has none of its own).
-if run compose_flawed 4 compose "$data/eight.off" "$data/eight.off" --keep-a box:-1,-1,-1,1,1,-0.2 \
-     --keep-b box:-1,-1,0.2,1,1,1 --move-b rotate:1,0,0,10,0,0,0 -o "$tmp/flawed.off" --json "$tmp/flawed.json"; then
+# A result that breaks the guarantee: written, exit 4, its status and counts. man.off crosses
+# itself (848 pairs), so CGAL's corefinement cannot cut it and the voxel clip and zipper join
+# it with a copy turned by 30 degrees: the seam folds. The written file's crossings are the
+# man's own that were kept plus the new ones.
+if run compose_flawed 4 compose "$data/man.off" "$data/man.off" --keep-a box:-1,-1,-1,1,1,-0.2 \
+     --keep-b box:-1,-1,0.2,1,1,1 --move-b rotate:-0.46598425848416497,0.88479301016958933,0,30 \
+     -o "$tmp/flawed.off" --json "$tmp/flawed.json"; then
   has compose_flawed out "status: self_intersecting"
   if run flawed_info 0 info "$tmp/flawed.off" --self-intersections; then
     printed=$(grep -o '"new_self_intersections": [0-9]*' "$tmp/flawed.json" | grep -o '[0-9]*$')
-    check "$(field flawed_info self_intersections) == $printed && $printed > 0" \
-      "compose: new_self_intersections ($printed) is not the written file's count"
+    check "$(field flawed_info self_intersections) >= $printed && $printed > 0" \
+      "compose: new_self_intersections ($printed) is more than the written file has"
+  fi
+fi
+# eight.off (no crossings of its own) with a copy turned by 10 degrees: joined on the
+# transition surface, closed and with no crossings in the written file.
+if run compose_eight 0 compose "$data/eight.off" "$data/eight.off" --keep-a box:-1,-1,-1,1,1,-0.2 \
+     --keep-b box:-1,-1,0.2,1,1,1 --move-b rotate:1,0,0,10,0,0,0 -o "$tmp/eight.off"; then
+  if run eight_info 0 info "$tmp/eight.off" --self-intersections; then
+    check "$(field eight_info self_intersections) == 0" "compose: the eight's seam crosses itself"
+    has eight_info out "closed: true"
   fi
 fi
 fails_cleanly compose_bad_volume "x0,y0,z0,x1,y1,z1" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
@@ -306,12 +318,17 @@ if run deform_apart 3 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 
   has deform_apart out "status: no_overlap"
   if [ ! -e "$tmp/apart.off" ]; then ok; else ko "deform: wrote a mesh for a failed composition"; fi
 fi
-# A move too small to separate the clone from the original: two layers whose borders do not
-# all pair up; written, exit 4, status open_seam.
-if run deform_flawed 4 deform "$data/cow.off" --keep-fixed box:-1,-1,-1,-0.2,1,1 --keep-moved box:0.2,-1,-1,1,1,1 \
-     --move translate:0.0001,0,0 -o "$tmp/layers.off"; then
-  has deform_flawed out "status: open_seam"
+# The man (crossing himself) with his upper half turned by 30 degrees: the seam, zipped,
+# folds; written, exit 4, status self_intersecting.
+if run deform_flawed 4 deform "$data/man.off" --keep-fixed box:-1,-1,-1,1,1,-0.2 --keep-moved box:-1,-1,0.2,1,1,1 \
+     --move rotate:-0.46598425848416497,0.88479301016958933,0,30 -o "$tmp/layers.off"; then
+  has deform_flawed out "status: self_intersecting"
   if [ -s "$tmp/layers.off" ]; then ok; else ko "deform: a flawed result was not written"; fi
+fi
+# A move too small to separate the clone from the original: one model, not two layers.
+if run deform_tiny 0 deform "$data/cow.off" --keep-fixed box:-1,-1,-1,-0.2,1,1 --keep-moved box:0.2,-1,-1,1,1,1 \
+     --move translate:0.0001,0,0 -o "$tmp/tiny.off"; then
+  has deform_tiny out "status: composed"
 fi
 fails_cleanly deform_mirror "mirrors" deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 \
   --keep-moved box:1.5,-2,-2,5,2,2 --move mirror:1,0,0 -o "$tmp/x.off"

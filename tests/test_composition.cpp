@@ -537,13 +537,28 @@ std::vector<Point_3> corners_of(const SurfaceMesh& m, SurfaceMesh::Face_index f)
 
 // How many of the faces `keep` of `model` are in `out`, corners bit for bit, tagged `origin`.
 std::size_t kept_faces_found(const SurfaceMesh& out, const ComposeResult& r, const SurfaceMesh& model,
-                             const std::vector<std::size_t>& keep, FaceOrigin origin) {
+                             const std::vector<std::size_t>& keep, FaceOrigin origin,
+                             std::vector<Point_3>* missing = nullptr) {
   std::set<std::vector<Point_3>> have;
   for (auto f : out.faces())
     if (r.face_origin[f.idx()] == origin) have.insert(corners_of(out, f));
   std::size_t found = 0;
-  for (auto f : keep) found += have.count(corners_of(model, SurfaceMesh::Face_index(static_cast<SurfaceMesh::size_type>(f))));
+  for (auto f : keep) {
+    const auto c = corners_of(model, SurfaceMesh::Face_index(static_cast<SurfaceMesh::size_type>(f)));
+    const bool in = have.count(c) > 0;
+    found += in;
+    if (!in && missing) missing->push_back(CGAL::centroid(c[0], c[1], c[2]));
+  }
   return found;
+}
+
+// The distance from p to the nearest corner of the faces `keep` of `model`.
+double distance_to_kept(const Point_3& p, const SurfaceMesh& model, const std::vector<std::size_t>& keep) {
+  double best = std::numeric_limits<double>::infinity();
+  for (auto f : keep)
+    for (auto v : CGAL::vertices_around_face(model.halfedge(SurfaceMesh::Face_index(static_cast<SurfaceMesh::size_type>(f))), model))
+      best = std::min(best, std::sqrt(CGAL::squared_distance(p, model.point(v))));
+  return best;
 }
 }  // namespace
 
@@ -554,7 +569,9 @@ TEST(Compose, ACowsHeadOnABull) {
   const auto head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
   const auto body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));  // its rear, before turning
   transform_mesh(bull, parse_transform("mirror:1,0,0"));                       // now facing +x, as the cow
-  for (std::uint32_t res : {64u, 96u}) {
+  // At 96 voxels the cut goes where the bull's chest is far from the cow's neck and the result
+  // is `capped` (Compose.FlawedResultsHaveTheirOwnStatus).
+  for (std::uint32_t res : {64u}) {
     const MeshReport rep = expect_one_closed_piece(cow, head, bull, body, res);
     EXPECT_EQ(rep.genus.value_or(-1), 0);
     // The head is the cow's and the hind legs are the bull's, where each was.
@@ -675,19 +692,9 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
   transform_mesh(man, parse_transform("rotate:1,0,0,-90;rotate:0,1,0,90;scale:0.7;translate:0.15,0.16,0"));
   const MeshReport rm = inspect_mesh(man), rc = inspect_mesh(cow);
   ASSERT_GT(rm.bbox_max[1], rc.bbox_max[1] - 0.2);  // his head is about as high as the cow's
-  {
-    // At 64 voxels the seam folds: 9 pairs of faces cross that the inputs did not have, and
-    // the status says so (the seam count of the old check missed them). Today's state; a
-    // cleaner seam (issue 16) makes it `composed`.
-    ComposeOptions coarse;
-    coarse.resolution = 64;
-    SurfaceMesh out;
-    const ComposeResult r = compose(man, torso, cow, body, coarse, out);
-    EXPECT_EQ(r.status, ComposeStatus::self_intersecting) << r.message;
-    EXPECT_EQ(r.new_self_intersections, 9u);
-    EXPECT_GT(out.number_of_faces(), 0u);
-  }
-  for (std::uint32_t res : {96u}) {
+  // At 64 voxels the old zipped seam folded (9 crossing pairs); joined on the transition
+  // surface it is clean at both resolutions.
+  for (std::uint32_t res : {64u, 96u}) {
     SCOPED_TRACE(res);
     SurfaceMesh out;
     ComposeResult r;
@@ -701,8 +708,14 @@ TEST(Compose, ACentaurFromTheManAndTheCow) {
     EXPECT_GE(from_b, body.size());
     EXPECT_GT(seam, 0u);
     EXPECT_EQ(from_a + from_b + seam, out.number_of_faces());
-    EXPECT_EQ(kept_faces_found(out, r, man, torso, FaceOrigin::a), torso.size());
-    EXPECT_EQ(kept_faces_found(out, r, cow, body, FaceOrigin::b), body.size());
+    // Unchanged, except where constrained faces of the two models come within two voxels of
+    // each other (at 64 voxels, his waist on the cow's back): there the surface may cut them.
+    std::vector<Point_3> missing_a, missing_b;
+    kept_faces_found(out, r, man, torso, FaceOrigin::a, &missing_a);
+    kept_faces_found(out, r, cow, body, FaceOrigin::b, &missing_b);
+    for (const auto& p : missing_a) EXPECT_LE(distance_to_kept(p, cow, body), 2 * std::sqrt(3.0) * r.grid.h);
+    for (const auto& p : missing_b) EXPECT_LE(distance_to_kept(p, man, torso), 2 * std::sqrt(3.0) * r.grid.h);
+    if (res == 96u) EXPECT_TRUE(missing_a.empty() && missing_b.empty());
     // The top of the man's head is there, and so are the cow's tail and hooves; nothing of
     // the man is below the cow's back (his legs, inside the cow, are cut away).
     double man_top = -1e300, man_bottom = 1e300;
@@ -757,38 +770,93 @@ std::size_t crossing_pairs(const SurfaceMesh& m) {
 
 // A result that breaks the guarantee is not `composed`: it keeps the result in `out` and says
 // what is wrong, with counts an independent check on `out` agrees with.
-TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
-  ComposeOptions opt;
-  SurfaceMesh out;
-  // The cow with a copy of itself moved by 1e-4: the clipped borders of the two layers do not
-  // all find partners.
+TEST(Compose, ANearlyCoincidentCopyGivesOneModel) {
+  // The cow with a copy of itself moved by 1e-4, kept at opposite ends: one closed cow, not
+  // two layers (the old zipper left 3030 crossing pairs and two pieces).
   SurfaceMesh cow;
   read_mesh(test::sample("cow.off"), cow);
   SurfaceMesh moved = cow;
   transform_mesh(moved, Transform::translation(1e-4, 0, 0));
   const auto head = faces_where(cow, [](const Point_3& p) { return p.x() > 0.2; });
   const auto tail = faces_where(cow, [](const Point_3& p) { return p.x() < -0.2; });
-  const ComposeResult open = compose(cow, tail, moved, head, opt, out);
+  SurfaceMesh out;
+  const ComposeResult r = compose(cow, tail, moved, head, ComposeOptions(), out);
+  ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+  EXPECT_TRUE(r.exact_seam);
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(new_self_intersections(out, r), 0u);
+  // One layer: the area is the cow's (two layers would double it).
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  EXPECT_NEAR(PMP::area(out), PMP::area(cow), 1e-3 * PMP::area(cow));
+  EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out));
+}
+
+TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
+  SurfaceMesh out;
+  SurfaceMesh cow;
+  read_mesh(test::sample("cow.off"), cow);
+  // Where CGAL's corefinement cannot cut a model (the man crosses himself in 848 pairs of
+  // faces), the voxel clip and zipper join the models, and their flaws have statuses: the man
+  // with a copy turned by 20 and 30 degrees about an axis across him, kept at his two ends.
+  SurfaceMesh man;
+  read_mesh(test::sample("man.off"), man);
+  const auto feet = faces_where(man, [](const Point_3& p) { return p.z() < -0.2; });
+  const auto head_end = faces_where(man, [](const Point_3& p) { return p.z() > 0.2; });
+  auto turned_man = [&](double ax, double ay, double deg) {
+    SurfaceMesh t = man;
+    transform_mesh(t, Transform::rotation(ax, ay, 0, deg, {0, 0, 0}));
+    return t;
+  };
+  const SurfaceMesh man20 = turned_man(0.11709623279494111, 0.99312057287382427, 20);
+  const ComposeResult open = compose(man, feet, man20, head_end, ComposeOptions(), out);
   ASSERT_EQ(open.status, ComposeStatus::open_seam) << to_string(open.status) << " " << open.message;
+  EXPECT_FALSE(open.exact_seam);
+  EXPECT_FALSE(open.exact_seam_failure.empty());
   EXPECT_TRUE(is_flawed(open.status));
-  EXPECT_GT(out.number_of_faces(), 0u);
   EXPECT_FALSE(CGAL::is_closed(out));
   EXPECT_EQ(open.open_loops, inspect_mesh(out).border_loops);
   EXPECT_NE(open.message.find("open"), std::string::npos);
 
-  // Crossings: eight.off (none of its own) with a copy turned by 10 degrees, kept at opposite
-  // ends (its longest side is z): the seam folds. The count is every intersecting pair of `out`, as CGAL finds them.
+  // Crossings: at 30 degrees the zipped seam folds. The count is every intersecting pair of
+  // `out` beyond the man's own, as CGAL finds them.
+  const SurfaceMesh man30 = turned_man(-0.46598425848416497, 0.88479301016958933, 30);
+  const ComposeResult folded = compose(man, feet, man30, head_end, ComposeOptions(), out);
+  ASSERT_EQ(folded.status, ComposeStatus::self_intersecting) << to_string(folded.status) << " " << folded.message;
+  EXPECT_FALSE(folded.exact_seam);
+  EXPECT_GT(folded.new_self_intersections, 0u);
+  EXPECT_TRUE(CGAL::is_closed(out));
+
+  // eight.off with a copy turned by 10 degrees folded the zipped seam; joined on the transition
+  // surface it is clean.
   SurfaceMesh eight;
   read_mesh(test::sample("eight.off"), eight);
   SurfaceMesh turned = eight;
   transform_mesh(turned, Transform::rotation(1, 0, 0, 10, {0, 0, 0}));
-  ComposeOptions fine;
   const auto lo = faces_where(eight, [](const Point_3& p) { return p.z() < -0.2; });
   const auto hi = faces_where(eight, [](const Point_3& p) { return p.z() > 0.2; });
-  const ComposeResult folded = compose(eight, lo, turned, hi, fine, out);
   ASSERT_EQ(crossing_pairs(eight), 0u);
-  ASSERT_EQ(folded.status, ComposeStatus::self_intersecting) << to_string(folded.status) << " " << folded.message;
-  EXPECT_GT(folded.new_self_intersections, 0u);
-  EXPECT_EQ(folded.new_self_intersections, crossing_pairs(out));
+  const ComposeResult clean = compose(eight, lo, turned, hi, ComposeOptions(), out);
+  EXPECT_EQ(clean.status, ComposeStatus::composed) << clean.message;
+  EXPECT_TRUE(clean.exact_seam);
+  EXPECT_EQ(crossing_pairs(out), 0u);
   EXPECT_TRUE(CGAL::is_closed(out));
+
+  // Capped: the cow's head on the bull at 96 voxels, where the cut goes under the cow's neck,
+  // far from the bull's chest: closed there by a patch of the transition surface farther than a
+  // voxel from both models (cap_points, over 1% of the vertices).
+  SurfaceMesh bull;
+  read_mesh(test::sample("bull.off"), bull);
+  const auto bull_body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));
+  transform_mesh(bull, parse_transform("mirror:1,0,0"));
+  ComposeOptions fine;
+  fine.resolution = 96;
+  const auto cow_head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
+  const ComposeResult capped = compose(cow, cow_head, bull, bull_body, fine, out);
+  ASSERT_EQ(capped.status, ComposeStatus::capped) << to_string(capped.status) << " " << capped.message;
+  EXPECT_GT(100 * capped.cap_points, out.number_of_vertices());
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_EQ(capped.new_self_intersections, 0u);
 }

@@ -12,6 +12,7 @@
 #include <graft/render/render_mesh.h>
 
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <cstdio>
 #include <iostream>
@@ -452,14 +453,36 @@ void add_compose(CLI::App& app, int& status) {
     check_outputs({out_a, out_b, x->labels_out, x->surface_out, x->json}, inputs);
     SelectionOptions so;
     so.progress = terminal_progress();
-    const auto keep_a = select_faces(a.mesh, sel_a, so, "A '" + x->a + "'");
-    const auto keep_b = select_faces(b.mesh, sel_b, so, "B '" + x->b + "'");
+    const bool boxes = std::holds_alternative<BoxSelection>(sel_a) || std::holds_alternative<BoxSelection>(sel_b);
+    const SurfaceMesh own_a = boxes ? a.mesh : SurfaceMesh(), own_b = boxes ? b.mesh : SurfaceMesh();
+    auto keep_a = select_faces(a.mesh, sel_a, so, "A '" + x->a + "'");
+    auto keep_b = select_faces(b.mesh, sel_b, so, "B '" + x->b + "'");
     transform_mesh(a.mesh, move_a);
     transform_mesh(b.mesh, move_b);
     opt.progress = terminal_progress();
     SurfaceMesh out, clipped_b;
-    const ComposeResult r = compose(a.mesh, keep_a, b.mesh, keep_b, opt, out, x->no_stitch ? &clipped_b : nullptr);
+    ComposeResult r = compose(a.mesh, keep_a, b.mesh, keep_b, opt, out, x->no_stitch ? &clipped_b : nullptr);
+    bool split_for_boxes = false;
+    if (r.status == ComposeStatus::conflict && boxes) {
+      split_for_boxes = true;
+      // A box keeps the surface inside it: long faces reaching across a keep box's sides
+      // (a CAD model's) tied both models to one voxel. Split them to the voxel size (in each
+      // model's own units: the moves may scale), select again and compose again.
+      auto scale = [](const Transform& t) {
+        const auto o = t.apply({0, 0, 0}), e = t.apply({1, 0, 0});
+        return std::sqrt((e[0] - o[0]) * (e[0] - o[0]) + (e[1] - o[1]) * (e[1] - o[1]) + (e[2] - o[2]) * (e[2] - o[2]));
+      };
+      a.mesh = own_a, b.mesh = own_b;
+      if (auto* box = std::get_if<BoxSelection>(&sel_a)) split_edges_across_box(a.mesh, box->min, box->max, r.grid.h / scale(move_a));
+      if (auto* box = std::get_if<BoxSelection>(&sel_b)) split_edges_across_box(b.mesh, box->min, box->max, r.grid.h / scale(move_b));
+      keep_a = select_faces(a.mesh, sel_a, so, "A '" + x->a + "'");
+      keep_b = select_faces(b.mesh, sel_b, so, "B '" + x->b + "'");
+      transform_mesh(a.mesh, move_a);
+      transform_mesh(b.mesh, move_b);
+      r = compose(a.mesh, keep_a, b.mesh, keep_b, opt, out, x->no_stitch ? &clipped_b : nullptr);
+    }
     std::printf("status: %s\n", to_string(r.status));
+    if (split_for_boxes) std::printf("split: faces across the keep boxes were split to the voxel size (a first try was a conflict)\n");
     if (r.status != ComposeStatus::composed) std::printf("reason: %s\n", r.message.c_str());
     std::printf("grid: %ux%ux%u (voxel %.6g)\n", r.grid.dims[0], r.grid.dims[1], r.grid.dims[2], r.grid.h);
     std::printf("voxels: %zu empty, %zu boundary, %zu intersection\ncut_cost: %.9g\n", r.voxel_kinds[0],
@@ -519,6 +542,7 @@ void add_compose(CLI::App& app, int& status) {
       j["new_self_intersections"] = r.new_self_intersections;
       j["pieces"] = r.pieces;
       j["exact_seam"] = r.exact_seam;
+      j["split_for_boxes"] = split_for_boxes;
       j["cap_points"] = r.cap_points;
       if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
       j["ms_rasterize"] = r.ms_rasterize;

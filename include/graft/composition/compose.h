@@ -122,6 +122,16 @@ ComposeResult compose(const FaceGraph& a, const std::vector<std::size_t>& keep_a
 // (defined below: a thin layer over the SurfaceMesh pipeline; other mesh types are copied in
 // and out, faces in order)
 
+/// Splits the edges of `mesh` that cross a side of the box [lo, hi] (not wholly inside it but
+/// meeting it) and are longer than `max_length`, until none is (at most 8 rounds), so that a
+/// box selection of the faces meeting the box ends within about max_length of the box. The
+/// command's `box:` keep selections use it with the composition's voxel size: a long face of
+/// a CAD model that reaches from one keep box to the other would otherwise tie both models
+/// to one voxel (conflict). Points are added on the edges only (the shape does not change).
+/// O(F) per round.
+void split_edges_across_box(SurfaceMesh& mesh, const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+                            double max_length);
+
 /// The grid compose() would use for these models and options (resolution, budget, volume).
 /// Throws Error(resource_limit) when an explicit resolution exceeds the budget.
 VoxelGrid composition_grid(const std::array<double, 6>& models_box, const ComposeOptions& options);

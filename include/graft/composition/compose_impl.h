@@ -342,7 +342,6 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     StitchedMesh& s = joined.mesh;
     r.dropped_pieces = drop_loose_pieces(s, joined.fixed, joined.on_cut);
     r.seam_loops = joined.curves_a;
-    r.cap_points = joined.cap_points;
     if (!opt.stitch) {  // the two cut models, without the seam's faces
       StitchedMesh part[2];
       for (int side = 0; side < 2; ++side) {
@@ -366,6 +365,7 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     } else {
       soup_to_mesh(s.points, s.triangles, out);
       r.new_self_intersections = judge.new_crossings(out, s.origin);
+      r.cap_points = far_seam_points(out, s.origin, raster, a, b);
       judge_result(s.origin);
     }
   } else {
@@ -461,6 +461,26 @@ const char* to_string(ComposeStatus s) noexcept {
       return "capped";
   }
   return "unknown";
+}
+
+void split_edges_across_box(SurfaceMesh& m, const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+                            double max_length) {
+  if (!(max_length > 0)) throw Error(ErrorCategory::invalid_argument, "split_edges_across_box: max_length must be > 0");
+  const CGAL::Bbox_3 box(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+  auto inside = [&](const Point_3& p) {
+    return p.x() >= lo[0] && p.x() <= hi[0] && p.y() >= lo[1] && p.y() <= hi[1] && p.z() >= lo[2] && p.z() <= hi[2];
+  };
+  for (int round = 0; round < 8; ++round) {
+    std::vector<SurfaceMesh::Edge_index> todo;
+    for (auto e : m.edges()) {
+      const Point_3 &p = m.point(m.vertex(e, 0)), &q = m.point(m.vertex(e, 1));
+      if (inside(p) && inside(q)) continue;
+      if (CGAL::squared_distance(p, q) <= max_length * max_length) continue;
+      if (CGAL::do_intersect(Kernel::Segment_3(p, q), box)) todo.push_back(e);
+    }
+    if (todo.empty()) return;
+    CGAL::Polygon_mesh_processing::split_long_edges(todo, max_length, m);
+  }
 }
 
 VoxelGrid composition_grid(const std::array<double, 6>& models_box, const ComposeOptions& opt) {

@@ -33,9 +33,6 @@ struct JoinedModels {
   std::vector<std::uint8_t> on_cut;  ///< per point: 1 for a point on the transition surface
   std::size_t seam_faces = 0;        ///< triangles of the transition surface in the result
   std::size_t curves_a = 0, curves_b = 0;  ///< loops where the surface cuts A and B
-  /// Points of the seam's faces farther than a voxel from both A and B: where the surface
-  /// closes a part that only one model has (a cap), not a join.
-  std::size_t cap_points = 0;
   bool ok = false;
   std::string failure;  ///< when !ok: why (e.g. a model crosses itself where it is cut)
 };
@@ -58,5 +55,12 @@ struct JoinedModels {
 JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelRaster& raster,
                                         const std::vector<std::uint8_t>& labels, const std::vector<char>& fixed_a,
                                         const std::vector<char>& fixed_b);
+
+/// The vertices of `m`'s seam faces (origin seam, or faces past the end of `origin`) farther
+/// than a voxel of `raster` from both A and B: where a seam closes a part that only one model
+/// has (a cap) instead of joining the two. O(seam vertices) plus, when some lie away from
+/// the voxels holding a surface, AABB trees of A and B.
+std::size_t far_seam_points(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, const VoxelRaster& raster,
+                            const SurfaceMesh& a, const SurfaceMesh& b);
 
 }  // namespace graft

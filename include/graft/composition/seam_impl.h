@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <deque>
 #include <limits>
 #include <map>
 #include <type_traits>
@@ -145,6 +144,44 @@ struct SeamVisitor : CGAL::Polygon_mesh_processing::Corefinement::Default_visito
   }
 };
 
+
+// Grows a set of faces of a manifold mesh until none of its vertices is a pinch (its faces in
+// the set forming two or more fans around it): a pinch takes every face around it. A sub-mesh
+// with a pinch has to duplicate the vertex, and CGAL's corefinement takes the faces that then
+// touch for a surface crossing itself.
+inline void close_pinches(const SurfaceMesh& m, std::vector<char>& in) {
+  std::vector<SurfaceMesh::Vertex_index> todo;
+  for (auto v : m.vertices()) todo.push_back(v);
+  while (!todo.empty()) {
+    std::vector<SurfaceMesh::Vertex_index> next;
+    for (auto v : todo) {
+      if (m.is_isolated(v)) continue;
+      int runs = 0, in_count = 0, total = 0;
+      bool previous = false, first = false;
+      for (auto h : CGAL::halfedges_around_target(m.halfedge(v), m)) {
+        const auto f = m.face(h);
+        const bool x = f != SurfaceMesh::null_face() && in[f.idx()];
+        if (total == 0) first = x;
+        else if (x && !previous) ++runs;
+        previous = x;
+        in_count += x;
+        ++total;
+      }
+      if (first && !previous) ++runs;  // the run that starts the walk
+      if (first && previous && runs == 0) runs = 1;
+      if (runs < 2 || in_count == total) continue;
+      for (auto h : CGAL::halfedges_around_target(m.halfedge(v), m)) {
+        const auto f = m.face(h);
+        if (f == SurfaceMesh::null_face() || in[f.idx()]) continue;
+        in[f.idx()] = 1;
+        for (auto u : CGAL::vertices_around_face(m.halfedge(f), m)) next.push_back(u);
+      }
+    }
+    std::sort(next.begin(), next.end());
+    next.erase(std::unique(next.begin(), next.end()), next.end());
+    todo.swap(next);
+  }
+}
 
 // Border vertices lying on a border edge (within eps of it, strictly between its ends) split
 // the edge's triangle into a fan over them. `cell` sizes the hash of the border vertices.
@@ -306,9 +343,10 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
   // whose labels differ (at level t from the A end), triangles facing from A's side to B's.
   std::unordered_map<std::uint64_t, std::uint32_t> vertex_of_edge;
   std::vector<P3> s_points;
-  std::vector<std::array<std::uint32_t, 3>> near_tris;
-  std::vector<std::array<std::uint32_t, 3>> cap_tris;  // far triangles inside exactly one solid, oriented
-  std::vector<std::array<std::uint32_t, 3>> other_tris;  // far triangles inside both solids or neither
+  // The whole surface, each triangle facing from A's side to B's, with its role: 0 in a near
+  // cube, 1 far and inside both solids or neither, 2 far inside A only, 3 far inside B only.
+  std::vector<std::array<std::uint32_t, 3>> s_tris;
+  std::vector<std::uint8_t> s_role;
   auto edge_vertex = [&](std::size_t v0, std::size_t v1) {  // v0 labelled 0, v1 labelled 1
     const std::uint64_t key = (std::uint64_t(v0) << 32) | v1;
     auto [it, fresh] = vertex_of_edge.try_emplace(key, static_cast<std::uint32_t>(s_points.size()));
@@ -327,7 +365,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         if (kind == 1) {  // no surface here: every corner is inside or outside both solids alike
           const std::size_t v = d.corner_voxel(x, y, z, 0);
           in_a = !out_a[v], in_b = !out_b[v];
-          flip = in_b && !in_a;  // a cap of B faces from B's side to A's
+          flip = in_b && !in_a;  // a cap of B: faces from B's side to A's when it is emitted
         }
         std::size_t vox[8];
         for (int c = 0; c < 8; ++c) vox[c] = d.corner_voxel(x, y, z, c);
@@ -357,43 +395,31 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
           const P3 u{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, w{p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
           const P3 nrm{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
           const double dir = nrm[0] * (c1[0] - c0[0]) + nrm[1] * (c1[1] - c0[1]) + nrm[2] * (c1[2] - c0[2]);
-          if ((dir < 0) != flip) std::reverse(poly, poly + n);
-          auto& list = kind == 2 ? near_tris : (in_a != in_b ? cap_tris : other_tris);
-          list.push_back({poly[0], poly[1], poly[2]});
-          if (n == 4) list.push_back({poly[0], poly[2], poly[3]});
+          if (dir < 0) std::reverse(poly, poly + n);
+          const std::uint8_t role = kind == 2 ? 0 : (in_a == in_b ? 1 : (flip ? 3 : 2));
+          s_tris.push_back({poly[0], poly[1], poly[2]}), s_role.push_back(role);
+          if (n == 4) s_tris.push_back({poly[0], poly[2], poly[3]}), s_role.push_back(role);
         }
       }
 
-  // The near part takes, besides the near cubes' triangles, every triangle around their
-  // vertices, so that none of its vertices near a model is a pinch (a vertex whose triangles
-  // form two fans, which the corefinement would see as the surface touching itself). The far
-  // triangles moved in are classified with the near ones.
+  // The part of the surface to corefine: the near cubes' triangles, grown so that it has no
+  // pinch (close_pinches); the far triangles left out are caps (roles 2, 3) or unused.
+  std::vector<std::array<std::uint32_t, 3>> near_tris, cap_tris;
   {
-    std::vector<char> used(s_points.size(), 0);
-    for (const auto& tr : near_tris)
-      for (auto v : tr) used[v] = 1;
-    for (auto* list : {&cap_tris, &other_tris}) {
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < list->size(); ++i) {
-        const auto tr = (*list)[i];
-        if (used[tr[0]] || used[tr[1]] || used[tr[2]]) {
-          // Back to the surface's own orientation (from A's side to B's) before joining the near part.
-          if (list == &cap_tris) {
-            const P3 c{(s_points[tr[0]][0] + s_points[tr[1]][0] + s_points[tr[2]][0]) / 3,
-                       (s_points[tr[0]][1] + s_points[tr[1]][1] + s_points[tr[2]][1]) / 3,
-                       (s_points[tr[0]][2] + s_points[tr[1]][2] + s_points[tr[2]][2]) / 3};
-            const std::size_t v = g.index(static_cast<std::uint32_t>(g.clamped_cell(0, c[0])),
-                                          static_cast<std::uint32_t>(g.clamped_cell(1, c[1])),
-                                          static_cast<std::uint32_t>(g.clamped_cell(2, c[2])));
-            near_tris.push_back(!out_b[v] && out_a[v] ? std::array<std::uint32_t, 3>{tr[0], tr[2], tr[1]} : tr);
-          } else {
-            near_tris.push_back(tr);
-          }
-        } else {
-          (*list)[k++] = tr;
-        }
-      }
-      list->resize(k);
+    std::vector<char> in(s_tris.size(), 0);
+    for (std::size_t i = 0; i < s_tris.size(); ++i) in[i] = s_role[i] == 0;
+    std::vector<Point_3> pts;
+    pts.reserve(s_points.size());
+    for (const auto& p : s_points) pts.emplace_back(p[0], p[1], p[2]);
+    SurfaceMesh whole;
+    if (internal::build_oriented_manifold(pts, s_tris, whole)) internal::close_pinches(whole, in);
+    for (std::size_t i = 0; i < s_tris.size(); ++i) {
+      if (in[i])
+        near_tris.push_back(s_tris[i]);
+      else if (s_role[i] == 2)
+        cap_tris.push_back(s_tris[i]);
+      else if (s_role[i] == 3)
+        cap_tris.push_back({s_tris[i][0], s_tris[i][2], s_tris[i][1]});
     }
   }
   // Steps 3 to 7 on a mesh type: Epick first; when its rounded points make the refined surface
@@ -436,26 +462,31 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     std::vector<typename Mesh::Point> pts;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::uint32_t> source;
+    std::vector<char> near(m.number_of_faces() + m.number_of_removed_faces(), 0);
     for (auto f : m.faces()) {
       double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-      std::array<std::uint32_t, 3> v;
-      int i = 0;
       for (auto x : CGAL::vertices_around_face(m.halfedge(f), m)) {
-        v[i++] = static_cast<std::uint32_t>(x.idx());
         const auto& q = m.point(x);
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
       }
       long c0[3], c1[3];
       double dummy;
       for (int k = 0; k < 3; ++k) c0[k] = d.cube_of(k, lo[k], dummy), c1[k] = d.cube_of(k, hi[k], dummy);
-      bool near = false;
-      for (long z = c0[2]; z <= c1[2] && !near; ++z)
-        for (long y = c0[1]; y <= c1[1] && !near; ++y)
-          for (long x = c0[0]; x <= c1[0] && !near; ++x) near = cube_kind[d.index(x, y, z)] == 2;
-      if (!near) {
+      bool n = false;
+      for (long z = c0[2]; z <= c1[2] && !n; ++z)
+        for (long y = c0[1]; y <= c1[1] && !n; ++y)
+          for (long x = c0[0]; x <= c1[0] && !n; ++x) n = cube_kind[d.index(x, y, z)] == 2;
+      near[f.idx()] = n;
+    }
+    internal::close_pinches(m, near);
+    for (auto f : m.faces()) {
+      if (!near[f.idx()]) {
         p.far.push_back(static_cast<std::uint32_t>(f.idx()));
         continue;
       }
+      std::array<std::uint32_t, 3> v;
+      int i = 0;
+      for (auto x : CGAL::vertices_around_face(m.halfedge(f), m)) v[i++] = static_cast<std::uint32_t>(x.idx());
       for (auto& x : v) {
         if (to_near[x] == none)
           to_near[x] = static_cast<std::uint32_t>(pts.size()), pts.push_back(to_mesh_point(m.point(SurfaceMesh::Vertex_index(x))));
@@ -518,6 +549,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
                            std::size_t& curves) {
     std::vector<int> piece(m.number_of_faces() + m.number_of_removed_faces(), -1);
     std::vector<double> best;  // per piece: the signed value of largest magnitude
+    std::vector<double> own(piece.size(), 0);  // per face: the value at its centroid
     for (auto f0 : m.faces()) {
       if (piece[f0.idx()] >= 0) continue;
       const int id = static_cast<int>(best.size());
@@ -538,6 +570,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
           if (g2 != Mesh::null_face() && piece[g2.idx()] < 0) piece[g2.idx()] = id, stack.push_back(g2);
         }
         const double sc = side_of(centroid);
+        own[f.idx()] = sc;
         if (std::abs(sc) > std::abs(best[id])) best[id] = sc;
       }
     }
@@ -558,7 +591,11 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     curves = 0;
     for (std::uint32_t i = 0; i < parent.size(); ++i) curves += on[i] && find(i) == i;
     std::vector<std::uint8_t> side(piece.size(), 0);
-    for (auto f : m.faces()) side[f.idx()] = best[piece[f.idx()]] > 0;
+    // Each face lies on one side (the corefinement cut them all at the surface): its centroid
+    // says which, unless it is too close to tell; then its piece does (a model with holes or
+    // crossing itself is not split into pieces by the surface, its faces are).
+    for (auto f : m.faces())
+      side[f.idx()] = std::abs(own[f.idx()]) > 1e-6 ? own[f.idx()] > 0 : best[piece[f.idx()]] > 0;
     return side;
   };
   const std::vector<std::uint8_t> side_a = classify_near(pa.near, ecm_a, J.curves_a);
@@ -749,42 +786,6 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
   // Where the second curve crosses the first, the surface has a point on the first model's cut
   // edge that the model does not: split the model's triangle there (a fan over the points).
   internal::close_t_junctions(out, J.fixed, 1e-7 * g.h, g.h);
-  // Points of the seam's faces farther than a voxel from both models: the surface spans a
-  // part where only one model is (a cap). Only points in a voxel without surface, or next to
-  // one, can be; those are measured exactly (AABB trees of A and B, built when needed).
-  {
-    std::vector<char> counted(out.points.size(), 0);
-    std::vector<std::uint32_t> candidates;
-    for (std::size_t i = 0; i < out.triangles.size(); ++i) {
-      if (out.origin[i] != FaceOrigin::seam) continue;
-      for (auto v : out.triangles[i]) {
-        if (counted[v]) continue;
-        counted[v] = 1;
-        const P3& p = out.points[v];
-        const long c[3] = {g.clamped_cell(0, p[0]), g.clamped_cell(1, p[1]), g.clamped_cell(2, p[2])};
-        bool all_surface = true;
-        for (long z = std::max(0L, c[2] - 1); z <= std::min<long>(g.dims[2] - 1, c[2] + 1) && all_surface; ++z)
-          for (long y = std::max(0L, c[1] - 1); y <= std::min<long>(g.dims[1] - 1, c[1] + 1) && all_surface; ++y)
-            for (long x = std::max(0L, c[0] - 1); x <= std::min<long>(g.dims[0] - 1, c[0] + 1) && all_surface; ++x)
-              all_surface = raster.bits[g.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
-                                                static_cast<std::uint32_t>(z))] &
-                            (voxel_a | voxel_b);
-        if (!all_surface) candidates.push_back(v);
-      }
-    }
-    if (!candidates.empty()) {
-      using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
-      using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-      Tree ta(faces(a).first, faces(a).second, a), tb(faces(b).first, faces(b).second, b);
-      ta.accelerate_distance_queries();
-      tb.accelerate_distance_queries();
-      const double h2 = g.h * g.h;
-      for (auto v : candidates) {
-        const Point_3 q(out.points[v][0], out.points[v][1], out.points[v][2]);
-        J.cap_points += ta.squared_distance(q) > h2 && tb.squared_distance(q) > h2;
-      }
-    }
-  }
   out.smoothable.assign(out.points.size(), 0);
   J.ok = true;
   return true;
@@ -795,6 +796,42 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     if (!refine_and_join(internal::MeshTag<internal::ExactSurfaceMesh>{})) J.failure = first + "; exactly: " + J.failure;
   }
   return J;
+}
+
+std::size_t far_seam_points(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, const VoxelRaster& raster,
+                            const SurfaceMesh& a, const SurfaceMesh& b) {
+  const VoxelGrid& g = raster.grid;
+  // Only points in a voxel without surface, or next to one, can be farther than a voxel from
+  // both models; those are measured exactly (AABB trees of A and B, built when needed).
+  std::vector<char> counted(m.number_of_vertices() + m.number_of_removed_vertices(), 0);
+  std::vector<Point_3> candidates;
+  for (auto f : m.faces()) {
+    if (f.idx() < origin.size() && origin[f.idx()] != FaceOrigin::seam) continue;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (counted[v.idx()]) continue;
+      counted[v.idx()] = 1;
+      const Point_3& p = m.point(v);
+      const long c[3] = {g.clamped_cell(0, p.x()), g.clamped_cell(1, p.y()), g.clamped_cell(2, p.z())};
+      bool all_surface = true;
+      for (long z = std::max(0L, c[2] - 1); z <= std::min<long>(g.dims[2] - 1, c[2] + 1) && all_surface; ++z)
+        for (long y = std::max(0L, c[1] - 1); y <= std::min<long>(g.dims[1] - 1, c[1] + 1) && all_surface; ++y)
+          for (long x = std::max(0L, c[0] - 1); x <= std::min<long>(g.dims[0] - 1, c[0] + 1) && all_surface; ++x)
+            all_surface = raster.bits[g.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
+                                              static_cast<std::uint32_t>(z))] &
+                          (voxel_a | voxel_b);
+      if (!all_surface) candidates.push_back(p);
+    }
+  }
+  if (candidates.empty()) return 0;
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  Tree ta(faces(a).first, faces(a).second, a), tb(faces(b).first, faces(b).second, b);
+  ta.accelerate_distance_queries();
+  tb.accelerate_distance_queries();
+  const double h2 = g.h * g.h;
+  std::size_t far = 0;
+  for (const auto& q : candidates) far += ta.squared_distance(q) > h2 && tb.squared_distance(q) > h2;
+  return far;
 }
 
 }  // namespace graft

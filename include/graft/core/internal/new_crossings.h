@@ -5,8 +5,7 @@
 //   (their three corners exactly as there); any other intersecting pair is new.
 // Two unchanged faces of one input meet in the output exactly where they met in the input, so
 // those pairs need no test; every other pair that can intersect has a changed face, or is a
-// pair of faces of two inputs, which a pipeline that joins two surfaces at a seam only keeps
-// next to the seam (the changed faces).
+// pair of faces of two inputs.
 #pragma once
 
 #include <graft/core/types.h>
@@ -17,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <map>
 #include <unordered_set>
 #include <vector>
 
@@ -57,28 +57,39 @@ class FaceCorners {
 // The number of intersecting face pairs of `m` that are new by the rule above. `source[f]` is
 // the input face f came from (any small number; kUnknownSource for a face made anew) and
 // `unchanged[f]` whether its corners are exactly those of a face of that input.
-// Cost: the changed faces and every face whose box meets one of theirs are tested with
-// CGAL's self-intersection test (exact predicates); O(F) besides.
+// Cost: the changed faces, every face whose box meets one of theirs, and unchanged faces of
+// different inputs whose boxes meet are tested with CGAL's self-intersection test (exact
+// predicates); O(F log F) besides for the box intersections.
 inline constexpr std::uint8_t kUnknownSource = 255;
 inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<std::uint8_t>& source,
                                        const std::vector<char>& unchanged) {
   using Face = SurfaceMesh::Face_index;
   using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, std::size_t, CGAL::Box_intersection_d::ID_EXPLICIT>;
   std::vector<Box> changed, all;
+  std::map<std::uint8_t, std::vector<Box>> kept;  // unchanged faces by source
   all.reserve(m.number_of_faces());
   for (auto f : m.faces()) {
     CGAL::Bbox_3 b;
     for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) b += m.point(v).bbox();
     all.emplace_back(b, f.idx());
-    if (!unchanged[f.idx()]) changed.emplace_back(b, f.idx());
+    if (!unchanged[f.idx()])
+      changed.emplace_back(b, f.idx());
+    else
+      kept[source[f.idx()]].emplace_back(b, f.idx());
   }
-  if (changed.empty()) return 0;
   std::vector<char> candidate(m.number_of_faces(), 0);
   for (const auto& b : changed) candidate[b.handle()] = 1;
-  CGAL::box_intersection_d(
-      changed.begin(), changed.end(), all.begin(), all.end(),
-      [&](const Box&, const Box& other) { candidate[other.handle()] = 1; }, std::ptrdiff_t(10),
-      CGAL::Box_intersection_d::CLOSED, CGAL::Box_intersection_d::BIPARTITE);
+  auto mark = [&](const Box& x, const Box& y) { candidate[x.handle()] = candidate[y.handle()] = 1; };
+  if (!changed.empty())
+    CGAL::box_intersection_d(changed.begin(), changed.end(), all.begin(), all.end(), mark, std::ptrdiff_t(10),
+                             CGAL::Box_intersection_d::CLOSED, CGAL::Box_intersection_d::BIPARTITE);
+  // Unchanged faces of two inputs can also meet away from every changed face (an input with
+  // holes, or one that crosses itself, is not cleanly split in two by a seam).
+  for (auto i = kept.begin(); i != kept.end(); ++i)
+    for (auto j = std::next(i); j != kept.end(); ++j)
+      CGAL::box_intersection_d(i->second.begin(), i->second.end(), j->second.begin(), j->second.end(), mark,
+                               std::ptrdiff_t(10), CGAL::Box_intersection_d::CLOSED,
+                               CGAL::Box_intersection_d::BIPARTITE);
   std::vector<Face> faces;
   for (auto f : m.faces())
     if (candidate[f.idx()]) faces.push_back(f);
