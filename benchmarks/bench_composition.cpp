@@ -132,8 +132,38 @@ void Compose(benchmark::State& state) {
   state.counters["ms_stitch"] = r.ms_stitch;
 }
 
+// Compose/default_grid: the same composition on compose()'s default grid (the models' box and a
+// voxel of padding, voxel side 0.01: 102x76x92), where the models are joined exactly on the
+// transition surface (with the transition volume above, the voxel clip and zipper join them).
+void Compose_default_grid(benchmark::State& state) {
+  graft::SurfaceMesh cow, bull;
+  graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/cow.off", cow);
+  graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/bull.off", bull);
+  const auto head = graft::select_faces(cow, graft::parse_selection("box:0.3,-1,-1,1,1,1"));
+  const auto body = graft::select_faces(bull, graft::parse_selection("box:0,-1,-1,1,1,1"));
+  graft::transform_mesh(bull, graft::parse_transform("mirror:1,0,0"));
+  graft::ComposeOptions opt;
+  opt.voxel_size = 0.01;
+  graft::ComposeResult r;
+  std::size_t faces = 0;
+  for (auto _ : state) {
+    graft::SurfaceMesh out;
+    r = graft::compose(cow, head, bull, body, opt, out);
+    faces = out.number_of_faces();
+  }
+  state.SetLabel(std::to_string(r.grid.dims[0]) + "x" + std::to_string(r.grid.dims[1]) + "x" +
+                 std::to_string(r.grid.dims[2]) + " " + graft::to_string(r.status) +
+                 (r.exact_seam ? " exact" : " voxel clip"));
+  state.counters["faces"] = static_cast<double>(faces);
+  state.counters["ms_rasterize"] = r.ms_rasterize;
+  state.counters["ms_cut"] = r.ms_cut;
+  state.counters["ms_clip"] = r.ms_clip;
+  state.counters["ms_stitch"] = r.ms_stitch;
+}
+
 }  // namespace
 
+BENCHMARK(Compose_default_grid)->Name("Compose/default_grid")->Unit(benchmark::kMillisecond);
 BENCHMARK(Compose)->Name("Compose/104x76x92")->Unit(benchmark::kMillisecond);
 BENCHMARK(MinCut)->Apply(table1_sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(MinCut_baseline)->Apply(table1_sizes)->Unit(benchmark::kMillisecond)->Iterations(1);

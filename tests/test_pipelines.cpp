@@ -78,6 +78,16 @@ std::vector<std::size_t> faces_where(const SurfaceMesh& m, P pred) {
 
 void append(std::vector<double>& d, const std::vector<double>& more) { d.insert(d.end(), more.begin(), more.end()); }
 void append(std::vector<double>& d, const Transform& t) { d.insert(d.end(), t.matrix().begin(), t.matrix().end()); }
+// A registration's result as numbers: its transform (12), rms, fitness, iterations.
+template <class R>
+std::vector<double> registration_figures(const R& r) {
+  std::vector<double> d;
+  append(d, r.transform);
+  d.push_back(r.rms);
+  d.push_back(r.fitness);
+  d.push_back(r.iterations);
+  return d;
+}
 
 // Two tori of the same shape, one shifted and meshed differently: they cross everywhere.
 struct Tori {
@@ -172,12 +182,7 @@ TEST(Threads, AlignGivesTheSameTransform) {
   const auto d = expect_same_with_1_2_4_threads([&] {
     const AlignResult r = align_parts(a, head, b, head);
     EXPECT_TRUE(r.converged);
-    std::vector<double> d;
-    append(d, r.transform);
-    d.push_back(r.rms);
-    d.push_back(r.fitness);
-    d.push_back(r.iterations);
-    return d;
+    return registration_figures(r);
   });
   // And it is the right one: t then the result is the identity.
   Transform::Matrix m;
@@ -202,12 +207,7 @@ TEST(Threads, IcpGivesTheSameTransform) {
     const IcpResult r = icp_meshes(a, b, Transform(), opt);
     EXPECT_TRUE(r.converged);
     EXPECT_LT(r.rms, 1e-4);
-    std::vector<double> d;
-    append(d, r.transform);
-    d.push_back(r.rms);
-    d.push_back(r.fitness);
-    d.push_back(r.iterations);
-    return d;
+    return registration_figures(r);
   });
   EXPECT_GT(d[14], 1);  // iterations
 }

@@ -185,7 +185,8 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
 struct SeamJudge {
   FaceCorners a, b;
   SeamJudge(const SurfaceMesh& ma, const SurfaceMesh& mb) : a(ma), b(mb) {}
-  std::size_t new_crossings(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin) const {
+  std::size_t new_crossings(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin,
+                            bool across_inputs = true) const {
     std::vector<std::uint8_t> source(m.number_of_faces(), kUnknownSource);
     std::vector<char> unchanged(m.number_of_faces(), 0);
     for (auto f : m.faces()) {
@@ -194,7 +195,7 @@ struct SeamJudge {
       source[f.idx()] = static_cast<std::uint8_t>(o);
       unchanged[f.idx()] = (o == FaceOrigin::a ? a : b).contains(m, f);
     }
-    return count_new_crossings(m, source, unchanged);
+    return count_new_crossings(m, source, unchanged, across_inputs);
   }
 };
 
@@ -415,7 +416,9 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       return true;
     };
     bool numbered = same_numbering();
-    r.new_self_intersections = judge.new_crossings(out, s.origin);
+    // The rounds count only what smoothing can change (pairs with a changed face); the final
+    // count also takes unchanged faces of A against B.
+    r.new_self_intersections = judge.new_crossings(out, s.origin, false);
     for (int round = 0; round < 6 && r.new_self_intersections > 0 && opt.smooth_weight > 0; ++round) {
       smooth_seam(s, 3, opt.smooth_weight);
       r.extra_smoothing += 3;
@@ -426,8 +429,9 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
         soup_to_mesh(s.points, s.triangles, out);
         numbered = same_numbering();
       }
-      r.new_self_intersections = judge.new_crossings(out, s.origin);
+      r.new_self_intersections = judge.new_crossings(out, s.origin, false);
     }
+    r.new_self_intersections = judge.new_crossings(out, s.origin);
     judge_result(s.origin);
   }
   }

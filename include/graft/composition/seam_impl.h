@@ -427,6 +427,18 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
   auto refine_and_join = [&](auto mesh_tag) -> bool {
     using Mesh = typename decltype(mesh_tag)::type;
     auto to_mesh_point = [](const Point_3& q) { return typename Mesh::Point(q.x(), q.y(), q.z()); };
+    // A soup into a mesh: directly when it is an oriented manifold (Epick meshes), else through
+    // CGAL's soup functions (`orient`: splitting pinches first; without, faces keep their order).
+    auto mesh_of_soup = [](std::vector<typename Mesh::Point>& pts, const std::vector<std::array<std::uint32_t, 3>>& tris,
+                           Mesh& m, bool orient) {
+      if constexpr (std::is_same_v<Mesh, SurfaceMesh>)
+        if (internal::build_oriented_manifold(pts, tris, m)) return;
+      m.clear();
+      std::vector<std::array<std::size_t, 3>> polys;
+      for (const auto& tr : tris) polys.push_back({tr[0], tr[1], tr[2]});
+      if (orient) CGAL::Polygon_mesh_processing::orient_polygon_soup(pts, polys);
+      CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+    };
   // 3. The near part of the surface as a mesh of its own.
   Mesh sn;
   {
@@ -438,15 +450,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         if (local[v] == none) local[v] = static_cast<std::uint32_t>(pts.size()), pts.emplace_back(s_points[v][0], s_points[v][1], s_points[v][2]);
         v = local[v];
       }
-    bool built = false;
-    if constexpr (std::is_same_v<Mesh, SurfaceMesh>) built = internal::build_oriented_manifold(pts, tris, sn);
-    if (!built) {
-      sn.clear();
-      std::vector<std::array<std::size_t, 3>> polys;
-      for (const auto& tr : tris) polys.push_back({tr[0], tr[1], tr[2]});
-      PMP::orient_polygon_soup(pts, polys);
-      PMP::polygon_soup_to_polygon_mesh(pts, polys, sn);
-    }
+    mesh_of_soup(pts, tris, sn, true);
   }
 
   // 4. The faces of each model that reach a near cube, as meshes of their own (faces carry
@@ -495,14 +499,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
       tris.push_back(v);
       source.push_back(static_cast<std::uint32_t>(f.idx()));
     }
-    bool built = false;
-    if constexpr (std::is_same_v<Mesh, SurfaceMesh>) built = internal::build_oriented_manifold(pts, tris, p.near);
-    if (!built) {
-      p.near.clear();
-      std::vector<std::array<std::size_t, 3>> polys;
-      for (const auto& tr : tris) polys.push_back({tr[0], tr[1], tr[2]});
-      PMP::polygon_soup_to_polygon_mesh(pts, polys, p.near);  // faces in order; pinches are kept as they come
-    }
+    mesh_of_soup(pts, tris, p.near, false);  // faces in order
     auto src = p.near.template add_property_map<typename Mesh::Face_index, std::uint32_t>("f:graft_src", none).first;
     std::size_t i = 0;
     for (auto f : p.near.faces()) src[f] = i < source.size() ? source[i++] : none;

@@ -57,12 +57,14 @@ class FaceCorners {
 // The number of intersecting face pairs of `m` that are new by the rule above. `source[f]` is
 // the input face f came from (any small number; kUnknownSource for a face made anew) and
 // `unchanged[f]` whether its corners are exactly those of a face of that input.
+// `across_inputs` false leaves out pairs of unchanged faces of two inputs (cheaper, for a
+// count that is repeated while only changed faces move).
 // Cost: the changed faces, every face whose box meets one of theirs, and unchanged faces of
 // different inputs whose boxes meet are tested with CGAL's self-intersection test (exact
 // predicates); O(F log F) besides for the box intersections.
 inline constexpr std::uint8_t kUnknownSource = 255;
 inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<std::uint8_t>& source,
-                                       const std::vector<char>& unchanged) {
+                                       const std::vector<char>& unchanged, bool across_inputs = true) {
   using Face = SurfaceMesh::Face_index;
   using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, std::size_t, CGAL::Box_intersection_d::ID_EXPLICIT>;
   std::vector<Box> changed, all;
@@ -85,7 +87,7 @@ inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<s
                              CGAL::Box_intersection_d::CLOSED, CGAL::Box_intersection_d::BIPARTITE);
   // Unchanged faces of two inputs can also meet away from every changed face (an input with
   // holes, or one that crosses itself, is not cleanly split in two by a seam).
-  for (auto i = kept.begin(); i != kept.end(); ++i)
+  for (auto i = kept.begin(); across_inputs && i != kept.end(); ++i)
     for (auto j = std::next(i); j != kept.end(); ++j)
       CGAL::box_intersection_d(i->second.begin(), i->second.end(), j->second.begin(), j->second.end(), mark,
                                std::ptrdiff_t(10), CGAL::Box_intersection_d::CLOSED,
