@@ -104,17 +104,23 @@ struct ComposeResult {
 ///
 /// Requires triangle meshes without non-manifold vertices, non-empty keep lists with indices
 /// in range (Error(invalid_mesh) / Error(invalid_argument) otherwise, naming the problem).
+/// How: on the default grid both models are cut on one transition surface and the seam is
+/// the part of that surface inside exactly one of them (seam.h; exact_seam true). With a user
+/// transition volume, or when CGAL's corefinement cannot cut a model (one crossing itself at the
+/// cut), each model is clipped along its edges at the voxel labels and the borders are zipped
+/// and smoothed (clip.h, stitch.h; the smooth_* options apply to this path only).
 /// Guarantees with status composed: `out` is consistently oriented and manifold; it is closed
-/// when A and B are closed, and no two of its faces cross unless they are unchanged faces of
-/// one input that crossed there already (`pieces` counts its components: not checked against
-/// the inputs, since a second piece has so far only come with open loops); constrained faces
-/// are unchanged; vertices farther than
-/// smooth_distance from the seam are A's and B's own (clipped edges end on voxel sides; the
-/// seam's neighbourhood is smoothed, so it can move by more than a voxel there). Without stitching, `out` is clipped A
-/// and `out_b` (required then) clipped B. Expected failures come back as a status with `out` left empty, except
-/// the flawed results (open_seam, self_intersecting: is_flawed()), which are
-/// left in `out` for inspection, with the counts. Complexity:
-/// rasterization O(F + voxels), the cut near-linear in the voxels in practice. Deterministic, with or without TBB.
+/// when A and B are closed; no two of its faces cross unless they are unchanged faces of one
+/// input that crossed there already; at least 99% of its vertices lie within a voxel of A or B
+/// (no large caps); constrained faces are unchanged, except where constrained faces of the two
+/// models come within two voxels of each other (the surface may cut them there); faces farther
+/// than a voxel from the seam are A's and B's own (smooth_distance with the zipper). `pieces`
+/// counts its components (not checked against the inputs). Without stitching, `out` is cut A
+/// and `out_b` (required then) cut B. Expected failures come back as a status with `out` left
+/// empty, except the flawed results (open_seam, self_intersecting, capped: is_flawed()), which
+/// are left in `out` for inspection, with the counts. Complexity: rasterization
+/// O(F + voxels), the cut near-linear in the voxels in practice, the exact join O(voxels) plus
+/// the corefinement of the faces near the surface. Deterministic, with or without TBB.
 template <class FaceGraph>
 ComposeResult compose(const FaceGraph& a, const std::vector<std::size_t>& keep_a, const FaceGraph& b,
                       const std::vector<std::size_t>& keep_b, const ComposeOptions& options, FaceGraph& out,
