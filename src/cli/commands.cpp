@@ -411,6 +411,7 @@ void add_compose(CLI::App& app, int& status) {
     double voxel_size = 0;
     bool no_stitch = false;
     int smooth = 3;
+    float cap_cost = ComposeOptions{}.cap_cost;
   };
   auto x = std::make_shared<Args>();
   cmd->add_option("A", x->a, "the first model")->required();
@@ -427,6 +428,10 @@ void add_compose(CLI::App& app, int& status) {
   cmd->add_option("--format", x->format, "with --no-stitch: off, ply or obj")
       ->check(CLI::IsMember({"off", "ply", "obj"}));
   cmd->add_option("--smooth", x->smooth, "smoothing passes near the seam (default 3)");
+  cmd->add_option("--cap-cost", x->cap_cost,
+                  "the cut's weight of a voxel inside exactly one model, against 1 for a voxel one surface crosses "
+                  "(default 1; 0: the paper's eq. 2)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("-o,--output", x->out, "the composed mesh (.ply: faces coloured by origin)")->required();
   cmd->add_option("--labels-out", x->labels_out, "write the voxel labels (text: a header, then one digit per voxel)");
   cmd->add_option("--surface-out", x->surface_out, "write the transition surface as a mesh");
@@ -442,6 +447,7 @@ void add_compose(CLI::App& app, int& status) {
     opt.voxel_size = x->voxel_size;
     opt.stitch = !x->no_stitch;
     opt.smooth_iterations = x->smooth;
+    opt.cap_cost = x->cap_cost;
     opt.keep_labels = !x->labels_out.empty();
     opt.keep_surface = !x->surface_out.empty();
     LoadedMesh a = load(x->a), b = load(x->b);

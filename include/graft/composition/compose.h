@@ -38,6 +38,10 @@ struct ComposeOptions {
   /// A per-voxel distance replacing eq. 2 (one finite value >= 0 per voxel of the raster it
   /// is given, e.g. a continuous distance between the two surfaces). Empty: eq. 2.
   std::function<std::vector<float>(const VoxelRaster&)> voxel_distance;
+  /// The weight of a voxel inside exactly one of the two solids (min_cut's cap_cost), in units
+  /// of a voxel holding one model's surface: the cut pays for the cap or seam area it leaves.
+  /// 0 is the paper's eq. 2, which counts those voxels as empty.
+  float cap_cost = 1;
   bool stitch = true;            ///< false: return the two clipped models (the paper's Fig. 9)
   int smooth_iterations = 3;     ///< Laplacian passes near the seam (§4.5); 0: none
   double smooth_distance = 1.5;  ///< in voxel sides: how far from the seam vertices move

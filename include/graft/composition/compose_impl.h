@@ -267,7 +267,7 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   t = std::chrono::steady_clock::now();
   std::vector<float> custom;
   if (opt.voxel_distance) custom = opt.voxel_distance(raster);
-  MinCutResult cut = min_cut(raster, opt.voxel_distance ? &custom : nullptr);
+  MinCutResult cut = min_cut(raster, opt.voxel_distance ? &custom : nullptr, false, opt.cap_cost);
   r.ms_cut = ms_since(t);
   r.voxel_kinds = cut.kinds;
   r.cut_cost = cut.cost;
@@ -334,7 +334,7 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
   // The exact join (seam.h) on the default grid; the voxel clip and zipper below with a user
   // transition volume (the models leave the grid) or when the exact join cannot cut a model.
   JoinedModels joined;
-  if (!opt.volume) joined = join_on_transition_surface(a, b, raster, cut.labels, fixed_a, fixed_b);
+  if (!opt.volume) joined = join_on_transition_surface(a, b, raster, cut.labels, fixed_a, fixed_b, &cut.outside);
   if (joined.ok) {
     r.exact_seam = true;
     r.ms_clip = ms_since(t);

@@ -40,7 +40,14 @@ struct MinCutResult {
   std::size_t conflict_voxel = 0;  ///< with status conflict: the first such voxel's index
   double bytes_per_voxel = 0;      ///< memory of the graph and the solver's per-vertex arrays
   double seconds_build = 0, seconds_flow = 0;
+  /// With cap_cost > 0: per voxel, bit 0 set when it is outside A, bit 1 when outside B (see
+  /// mark_outside); empty otherwise. join_on_transition_surface takes it instead of flooding again.
+  std::vector<std::uint8_t> outside;
 };
+
+/// Both models' outside flags per voxel: bit 0 set when the voxel is outside A, bit 1 when
+/// outside B (mark_outside's two floods, run at the same time with TBB). Linear in the voxels.
+std::vector<std::uint8_t> outside_flags(const VoxelRaster& raster);
 
 /// The minimal cut of the N6 grid graph of `raster`: voxels with voxel_keep_a tied to the
 /// source, with voxel_keep_b to the sink (infinite capacity); the edge between neighbours p, q
@@ -65,7 +72,16 @@ struct MinCutResult {
 /// Throws Error(invalid_argument) when `voxel_distance` has the wrong size or a negative or
 /// non-finite value; Error(resource_limit) for more than 2^29 voxels. Deterministic.
 /// Complexity: Boykov-Kolmogorov, near-linear in the graph's nodes on grids in practice.
+///
+/// `cap_cost` > 0 also charges the voxels a cap would cross: those holding no surface and lying
+/// inside exactly one of the two solids (each solid's outside is a 6-connected flood from the
+/// grid's border). They weigh cap_cost each and join the graph, so the cut pays for the area of
+/// transition surface between the two models (which becomes the result's seam or cap) as well
+/// as for the surface it crosses. Eq. 2 counts them as empty: its cut slides for free between
+/// two surfaces a few voxels apart, and cuts a horn only one model has as readily as a place
+/// where both surfaces meet. 0 is eq. 2 as the paper gives it. Ignored with a `voxel_distance`.
+/// The flags cost one byte per voxel (kept in `outside`); the graph grows by the one-solid voxels.
 MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance = nullptr,
-                     bool full_grid = false);
+                     bool full_grid = false, float cap_cost = 0);
 
 }  // namespace graft

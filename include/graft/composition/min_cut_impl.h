@@ -6,6 +6,7 @@
 
 #include <graft/composition/min_cut.h>
 #include <graft/core/error.h>
+#include <graft/core/internal/parallel.h>
 
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <boost/graph/graph_traits.hpp>
@@ -297,6 +298,12 @@ inline void put(const ByteColorMap& m, std::uint32_t v, boost::default_color_typ
   m.c[v] = static_cast<std::uint8_t>(x);
 }
 
+// A voxel a cap would cross: no surface, inside exactly one of the two solids (`outside`
+// from mark_outside: bit 0 outside A, bit 1 outside B).
+inline bool one_solid_voxel(const VoxelRaster& raster, const std::vector<std::uint8_t>& outside, std::size_t v) {
+  return !(raster.bits[v] & (voxel_a | voxel_b)) && (outside[v] == 1 || outside[v] == 2);
+}
+
 }  // namespace internal
 
 const char* to_string(CutStatus s) noexcept {
@@ -315,6 +322,13 @@ const char* to_string(CutStatus s) noexcept {
   return "unknown";
 }
 
+std::vector<std::uint8_t> outside_flags(const VoxelRaster& raster) {
+  std::vector<std::uint8_t> flags(raster.grid.size(), 0), of_b(raster.grid.size(), 0);
+  internal::both([&] { mark_outside(raster, voxel_a, flags, 1); }, [&] { mark_outside(raster, voxel_b, of_b, 2); });
+  for (std::size_t v = 0; v < flags.size(); ++v) flags[v] |= of_b[v];
+  return flags;
+}
+
 KindDistances eq2_distances(std::size_t n, std::size_t k) {
   KindDistances d;
   if (k == 0 || n == 0) return {0, 1, 0};
@@ -324,7 +338,8 @@ KindDistances eq2_distances(std::size_t n, std::size_t k) {
   return d;
 }
 
-MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance, bool full_grid) {
+MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance, bool full_grid,
+                     float cap_cost) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const std::size_t n = raster.grid.size();
@@ -356,6 +371,10 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
   if (r.keep_a_voxels == 0) return r.status = CutStatus::no_keep_a, r;
   if (r.keep_b_voxels == 0) return r.status = CutStatus::no_keep_b, r;
   if (!voxel_distance && r.kinds[2] == 0) return r.status = CutStatus::no_overlap, r;
+  if (!(cap_cost >= 0) || !std::isfinite(cap_cost))
+    throw Error(ErrorCategory::invalid_argument,
+                "min_cut: cap_cost must be finite and >= 0 (it is " + std::to_string(cap_cost) + ")");
+  const bool caps = cap_cost > 0 && !voxel_distance;
 
   const KindDistances kd = eq2_distances(n, r.kinds[2]);
   const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
@@ -379,14 +398,32 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
         boost::typed_identity_property_map<std::uint32_t>(), g.source_vertex(), g.sink_vertex());
     return color;
   };
+  if (caps) r.outside = outside_flags(raster);
   const std::uint8_t black = static_cast<std::uint8_t>(boost::black_color);
   const VoxelGrid& grid = raster.grid;
   r.labels.assign(n, 0);
+  // The cost of the labels on the whole grid, with the weights in force.
+  auto cost_of = [&](auto weight) {
+    double cost = 0;
+    const std::size_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2], sy = nx, sz = nx * ny;
+    for (std::size_t z = 0, v = 0; z < nz; ++z)
+      for (std::size_t y = 0; y < ny; ++y)
+        for (std::size_t x = 0; x < nx; ++x, ++v) {
+          const std::uint8_t l = r.labels[v];
+          if (x + 1 < nx && l != r.labels[v + 1]) cost += std::min(weight(v), weight(v + 1));
+          if (y + 1 < ny && l != r.labels[v + sy]) cost += std::min(weight(v), weight(v + sy));
+          if (z + 1 < nz && l != r.labels[v + sz]) cost += std::min(weight(v), weight(v + sz));
+        }
+    return cost;
+  };
   auto t1 = Clock::now(), t2 = t1;
   if (voxel_distance || full_grid) {
     internal::VoxelFlowGraph g(raster);
     std::vector<float> dist(n);
     for (std::size_t v = 0; v < n; ++v) dist[v] = dist_of(v);
+    if (caps)
+      for (std::size_t v = 0; v < n; ++v)
+        if (internal::one_solid_voxel(raster, r.outside, v)) dist[v] = cap_cost;
     t1 = Clock::now();
     const auto color = solve(g, dist, r.flow);
     t2 = Clock::now();
@@ -394,8 +431,9 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     for (std::size_t v = 0; v < n; ++v) r.labels[v] = color[v] == black ? 0 : 1;
     // Ours: bits (1) + distance (4) + residuals (12) + colour (1) + distance (4) + predecessor
     // (4); Boost's: a timestamp (8, a long) and two bit vectors.
-    r.bytes_per_voxel = 1 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 +
+    r.bytes_per_voxel = 1 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25 + (caps ? 1 : 0) +
                         4.0 * static_cast<double>(r.keep_a_voxels + r.keep_b_voxels) / static_cast<double>(n);
+    r.cost = cost_of([&](std::size_t v) { return dist[v]; });
   } else {
     // Eq. 2 with the empty voxels' weight taken to 0: empty voxels then join nothing, so the
     // graph is the voxels that hold a surface (a few percent of the grid). Their cut is a
@@ -406,7 +444,8 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     std::vector<std::uint32_t> id(n, none), node_voxel;
     std::vector<std::uint8_t> node_bits;
     for (std::size_t v = 0; v < n; ++v)
-      if (raster.bits[v] & (voxel_a | voxel_b | voxel_keep_a | voxel_keep_b)) {
+      if ((raster.bits[v] & (voxel_a | voxel_b | voxel_keep_a | voxel_keep_b)) ||
+          (caps && internal::one_solid_voxel(raster, r.outside, v))) {
         id[v] = static_cast<std::uint32_t>(node_voxel.size());
         node_voxel.push_back(static_cast<std::uint32_t>(v));
         node_bits.push_back(raster.bits[v]);
@@ -415,15 +454,17 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     std::vector<std::uint32_t> nbr(6 * m, none);
     std::vector<float> dist(m);
     const std::size_t stride[3] = {1, grid.dims[0], std::size_t(grid.dims[0]) * grid.dims[1]};
+    const FastCoords coords(grid);
     for (std::size_t i = 0; i < m; ++i) {
       const std::size_t v = node_voxel[i];
-      const auto c = grid.coords(v);
+      const auto c = coords(v);
       for (int axis = 0; axis < 3; ++axis) {
         if (c[axis] > 0) nbr[6 * i + 2 * axis] = id[v - stride[axis]];
         if (c[axis] + 1 < grid.dims[axis]) nbr[6 * i + 2 * axis + 1] = id[v + stride[axis]];
       }
-      dist[i] = dist_of(v);
+      dist[i] = caps && internal::one_solid_voxel(raster, r.outside, v) ? cap_cost : dist_of(v);
     }
+    std::vector<std::uint32_t> queue;
     internal::VoxelFlowGraph g(node_bits, nbr);
     t1 = Clock::now();
     const auto color = solve(g, dist, r.flow);
@@ -447,7 +488,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     constexpr std::uint8_t unset = 255;
     r.labels.assign(n, unset);
     std::vector<std::uint8_t> piece_label(m, unset);  // per root of an untied piece
-    std::vector<std::uint32_t> queue;
+    queue.clear();
     queue.reserve(n);
     for (std::uint32_t i = 0; i < m; ++i)
       if (tied[find(i)]) {
@@ -457,7 +498,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     // Breadth-first from the labelled voxels, in index order: deterministic nearest labels.
     for (std::size_t head = 0; head < queue.size(); ++head) {
       const std::size_t v = queue[head];
-      const auto c = grid.coords(v);
+      const auto c = coords(v);
       for (int axis = 0; axis < 3; ++axis)
         for (int dir = -1; dir <= 1; dir += 2) {
           if ((dir < 0 && c[axis] == 0) || (dir > 0 && c[axis] + 1 >= grid.dims[axis])) continue;
@@ -477,22 +518,9 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
       if (l == unset) l = 1;  // cannot happen: the keep voxels are labelled and the grid is connected
     const double surface = static_cast<double>(m) / static_cast<double>(n);
     r.bytes_per_voxel =
-        1 + 4 + 1 + 4 /* the BFS queue */ + surface * (4 + 1 + 24 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25);
+        1 + 4 + 1 + 4 /* the BFS queue */ + (caps ? 1 : 0) /* outside */ + surface * (4 + 1 + 24 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25);
+    r.cost = cost_of([&](std::size_t v) { return id[v] != none ? dist[id[v]] : table[0]; });
   }
-  // The cost of the labels under eq. 2 (or the given distance) on the whole grid.
-  double cost = 0;
-  {
-    const std::size_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2], sy = nx, sz = nx * ny;
-    for (std::size_t z = 0, v = 0; z < nz; ++z)
-      for (std::size_t y = 0; y < ny; ++y)
-        for (std::size_t x = 0; x < nx; ++x, ++v) {
-          const std::uint8_t l = r.labels[v];
-          if (x + 1 < nx && l != r.labels[v + 1]) cost += std::min(dist_of(v), dist_of(v + 1));
-          if (y + 1 < ny && l != r.labels[v + sy]) cost += std::min(dist_of(v), dist_of(v + sy));
-          if (z + 1 < nz && l != r.labels[v + sz]) cost += std::min(dist_of(v), dist_of(v + sz));
-        }
-  }
-  r.cost = cost;
   r.status = CutStatus::cut;
   r.seconds_build = std::chrono::duration<double>(t1 - t0).count();
   r.seconds_flow = std::chrono::duration<double>(t2 - t1).count();

@@ -50,11 +50,13 @@ struct JoinedModels {
 /// whose 26 neighbours share their label (so the surface cannot touch them).
 /// Failure (ok false, `failure` says why; nothing thrown): a model that crosses itself where
 /// the surface cuts it (CGAL's corefinement cannot cut it). Complexity: O(voxels) for the
-/// inside/outside floods and the surface, plus the corefinement of the faces near the surface
+/// inside/outside floods (skipped when `outside`, mark_outside's flags of both models as
+/// MinCutResult::outside holds them, is given) and the surface, plus the corefinement of the faces near the surface
 /// (O((n + k) log n) for n faces there and k crossings). Deterministic.
 JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelRaster& raster,
                                         const std::vector<std::uint8_t>& labels, const std::vector<char>& fixed_a,
-                                        const std::vector<char>& fixed_b);
+                                        const std::vector<char>& fixed_b,
+                                        const std::vector<std::uint8_t>* outside = nullptr);
 
 /// The vertices of `m`'s seam faces (origin seam, or faces past the end of `origin`) farther
 /// than a voxel of `raster` from both A and B: where a seam closes a part that only one model

@@ -2,6 +2,7 @@
 // Definitions for seam.h (compiled into graft::instances).
 #pragma once
 
+#include <graft/composition/min_cut.h>
 #include <graft/composition/seam.h>
 #include <graft/core/internal/soup_mesh.h>
 
@@ -55,35 +56,6 @@ struct DualGrid {
     return c;
   }
 };
-
-// Outside flags per voxel for one model: a 6-connected flood from the grid's outer voxels
-// through voxels its surface does not meet (the rasterized surface is 6-tight).
-inline std::vector<std::uint8_t> outside_voxels(const VoxelRaster& r, std::uint8_t bit) {
-  const VoxelGrid& g = r.grid;
-  std::vector<std::uint8_t> out(g.size(), 0);
-  std::vector<std::uint32_t> stack;
-  auto push = [&](std::size_t v) {
-    if (!out[v] && !(r.bits[v] & bit)) out[v] = 1, stack.push_back(static_cast<std::uint32_t>(v));
-  };
-  for (std::uint32_t z = 0; z < g.dims[2]; ++z)
-    for (std::uint32_t y = 0; y < g.dims[1]; ++y)
-      for (std::uint32_t x = 0; x < g.dims[0]; ++x)
-        if (x == 0 || y == 0 || z == 0 || x + 1 == g.dims[0] || y + 1 == g.dims[1] || z + 1 == g.dims[2])
-          push(g.index(x, y, z));
-  while (!stack.empty()) {
-    const auto c = g.coords(stack.back());
-    stack.pop_back();
-    for (int axis = 0; axis < 3; ++axis)
-      for (int s : {-1, 1}) {
-        std::array<long, 3> q{c[0], c[1], c[2]};
-        q[axis] += s;
-        if (q[axis] < 0 || q[axis] >= static_cast<long>(g.dims[axis])) continue;
-        push(g.index(static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1]),
-                     static_cast<std::uint32_t>(q[2])));
-      }
-  }
-  return out;
-}
 
 template <class M>
 struct MeshTag {
@@ -312,7 +284,8 @@ double transition_value(const VoxelGrid& g, const std::vector<std::uint8_t>& lab
 
 JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelRaster& raster,
                                         const std::vector<std::uint8_t>& labels, const std::vector<char>& fixed_a,
-                                        const std::vector<char>& fixed_b) {
+                                        const std::vector<char>& fixed_b,
+                                        const std::vector<std::uint8_t>* outside_given) {
   namespace PMP = CGAL::Polygon_mesh_processing;
   using internal::as_array;
   using P3 = std::array<double, 3>;
@@ -336,8 +309,11 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         }
         if (ones != 0 && ones != 8) cube_kind[d.index(x, y, z)] = surface ? 2 : 1;
       }
-  const std::vector<std::uint8_t> out_a = internal::outside_voxels(raster, voxel_a);
-  const std::vector<std::uint8_t> out_b = internal::outside_voxels(raster, voxel_b);
+  std::vector<std::uint8_t> own_outside;  // bit 0: outside A, bit 1: outside B
+  if (!outside_given || outside_given->size() != g.size() || g.size() == 0) {
+    own_outside = outside_flags(raster);
+  }
+  const std::vector<std::uint8_t>& outside = own_outside.size() == g.size() ? own_outside : *outside_given;
 
   // 2. The transition surface by marching tetrahedra: vertices on the centre-to-centre edges
   // whose labels differ (at level t from the A end), triangles facing from A's side to B's.
@@ -364,7 +340,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         bool in_a = false, in_b = false, flip = false;
         if (kind == 1) {  // no surface here: every corner is inside or outside both solids alike
           const std::size_t v = d.corner_voxel(x, y, z, 0);
-          in_a = !out_a[v], in_b = !out_b[v];
+          in_a = !(outside[v] & 1), in_b = !(outside[v] & 2);
           flip = in_b && !in_a;  // a cap of B: faces from B's side to A's when it is emitted
         }
         std::size_t vox[8];
@@ -659,7 +635,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
                                     static_cast<std::uint32_t>(g.clamped_cell(1, p[1])),
                                     static_cast<std::uint32_t>(g.clamped_cell(2, p[2])));
       if (raster.bits[v] & (voxel_a | voxel_b)) return false;  // a surface may pass between
-      ia = !out_a[v], ib = !out_b[v];
+      ia = !(outside[v] & 1), ib = !(outside[v] & 2);
       return true;
     };
     // Per component of the refined surface: a seed face with a known status, then a walk that

@@ -44,6 +44,33 @@ struct VoxelGrid {
   }
 };
 
+/// VoxelGrid::coords without a division per call: an exact multiply-shift (Granlund and
+/// Montgomery's round-up method) for indices below 2^29, the most voxels min_cut takes.
+class FastCoords {
+ public:
+  explicit FastCoords(const VoxelGrid& g) : nx_(g.dims[0]), ny_(g.dims[1]) {
+    magic(nx_, mx_, sx_);
+    magic(ny_, my_, sy_);
+  }
+  /// Requires i < 2^29.
+  std::array<std::uint32_t, 3> operator()(std::size_t i) const {
+    const std::uint64_t yz = (std::uint64_t(i) * mx_) >> sx_, z = (yz * my_) >> sy_;
+    return {static_cast<std::uint32_t>(i - yz * nx_), static_cast<std::uint32_t>(yz - z * ny_),
+            static_cast<std::uint32_t>(z)};
+  }
+
+ private:
+  // m = ceil(2^(29 + l) / d) with 2^l >= d: floor(i * m / 2^(29 + l)) = floor(i / d) for i < 2^29.
+  static void magic(std::uint64_t d, std::uint64_t& m, int& shift) {
+    int l = 0;
+    while ((std::uint64_t(1) << l) < d) ++l;
+    shift = 29 + l;
+    m = d ? ((std::uint64_t(1) << shift) + d - 1) / d : 0;
+  }
+  std::uint64_t nx_, ny_, mx_ = 0, my_ = 0;
+  int sx_ = 0, sy_ = 0;
+};
+
 /// Bits of a voxel after joint rasterization.
 enum VoxelBits : std::uint8_t {
   voxel_a = 1,       ///< a face of A meets the voxel
@@ -65,5 +92,52 @@ struct VoxelRaster {
   VoxelGrid grid;
   std::vector<std::uint8_t> bits;
 };
+
+/// Marks the voxels outside one model: ORs `flag` into flags[v] for every voxel reached by a
+/// 6-connected flood from the grid's outer voxels through voxels without `model_bit`. The
+/// rasterized surface is 6-tight (every voxel a face meets is marked), so a closed model's
+/// inside is not reached; for an open one the flood leaks and everything counts as outside.
+/// Requires flags.size() == the grid's size and `flag` not set before. Linear in the voxels.
+inline void mark_outside(const VoxelRaster& r, std::uint8_t model_bit, std::vector<std::uint8_t>& flags,
+                         std::uint8_t flag) {
+  // A scanline flood: each step fills one open run along x and seeds the open runs beside it
+  // in the four neighbouring rows (no division per voxel, rows in memory order).
+  const VoxelGrid& g = r.grid;
+  const std::size_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  if (nx == 0 || ny == 0 || nz == 0) return;
+  const std::uint8_t* bits = r.bits.data();
+  std::uint8_t* f = flags.data();
+  auto open = [&](std::size_t v) { return !(f[v] & flag) && !(bits[v] & model_bit); };
+  std::vector<std::array<std::uint32_t, 3>> stack;
+  // Seeds the start of every open run of row (y, z) within [x0, x1].
+  auto seed_runs = [&](std::size_t x0, std::size_t x1, std::size_t y, std::size_t z) {
+    const std::size_t row = nx * (y + ny * z);
+    for (std::size_t x = x0; x <= x1; ++x)
+      if (open(row + x) && (x == x0 || !open(row + x - 1)))
+        stack.push_back({static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z)});
+  };
+  for (std::size_t z = 0; z < nz; ++z)
+    for (std::size_t y = 0; y < ny; ++y)
+      if (y == 0 || z == 0 || y + 1 == ny || z + 1 == nz)
+        seed_runs(0, nx - 1, y, z);
+      else {
+        seed_runs(0, 0, y, z);
+        seed_runs(nx - 1, nx - 1, y, z);
+      }
+  while (!stack.empty()) {
+    const auto [sx, sy, sz] = stack.back();
+    stack.pop_back();
+    const std::size_t row = nx * (sy + ny * std::size_t(sz));
+    if (!open(row + sx)) continue;
+    std::size_t x0 = sx, x1 = sx;
+    while (x0 > 0 && open(row + x0 - 1)) --x0;
+    while (x1 + 1 < nx && open(row + x1 + 1)) ++x1;
+    for (std::size_t x = x0; x <= x1; ++x) f[row + x] |= flag;
+    if (sy > 0) seed_runs(x0, x1, sy - 1, sz);
+    if (sy + 1 < ny) seed_runs(x0, x1, sy + 1, sz);
+    if (sz > 0) seed_runs(x0, x1, sy, sz - 1);
+    if (sz + 1 < nz) seed_runs(x0, x1, sy, sz + 1);
+  }
+}
 
 }  // namespace graft

@@ -67,18 +67,29 @@ inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<s
                                        const std::vector<char>& unchanged, bool across_inputs = true) {
   using Face = SurfaceMesh::Face_index;
   using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, std::size_t, CGAL::Box_intersection_d::ID_EXPLICIT>;
-  std::vector<Box> changed, all;
+  std::vector<Box> changed, all, faces_boxes;
   std::map<std::uint8_t, std::vector<Box>> kept;  // unchanged faces by source
-  all.reserve(m.number_of_faces());
+  std::map<std::uint8_t, CGAL::Bbox_3> kept_box;  // and the box of each group
+  CGAL::Bbox_3 changed_box;                       // the box of the changed faces
+  faces_boxes.reserve(m.number_of_faces());
   for (auto f : m.faces()) {
     CGAL::Bbox_3 b;
     for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) b += m.point(v).bbox();
-    all.emplace_back(b, f.idx());
+    faces_boxes.emplace_back(b, f.idx());
     if (!unchanged[f.idx()])
-      changed.emplace_back(b, f.idx());
+      changed.emplace_back(b, f.idx()), changed_box += b;
     else
-      kept[source[f.idx()]].emplace_back(b, f.idx());
+      kept[source[f.idx()]].emplace_back(b, f.idx()), kept_box[source[f.idx()]] += b;
   }
+  // Only boxes that meet the other side's overall box can meet one of its boxes: the box
+  // intersection (which sorts its inputs) runs on those.
+  auto meeting = [](const std::vector<Box>& boxes, const CGAL::Bbox_3& region) {
+    std::vector<Box> out;
+    for (const auto& b : boxes)
+      if (CGAL::do_overlap(b.bbox(), region)) out.push_back(b);
+    return out;
+  };
+  if (!changed.empty()) all = meeting(faces_boxes, changed_box);
   std::vector<char> candidate(m.number_of_faces(), 0);
   for (const auto& b : changed) candidate[b.handle()] = 1;
   auto mark = [&](const Box& x, const Box& y) { candidate[x.handle()] = candidate[y.handle()] = 1; };
@@ -88,10 +99,12 @@ inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<s
   // Unchanged faces of two inputs can also meet away from every changed face (an input with
   // holes, or one that crosses itself, is not cleanly split in two by a seam).
   for (auto i = kept.begin(); across_inputs && i != kept.end(); ++i)
-    for (auto j = std::next(i); j != kept.end(); ++j)
-      CGAL::box_intersection_d(i->second.begin(), i->second.end(), j->second.begin(), j->second.end(), mark,
-                               std::ptrdiff_t(10), CGAL::Box_intersection_d::CLOSED,
-                               CGAL::Box_intersection_d::BIPARTITE);
+    for (auto j = std::next(i); j != kept.end(); ++j) {
+      if (!CGAL::do_overlap(kept_box[i->first], kept_box[j->first])) continue;
+      std::vector<Box> x = meeting(i->second, kept_box[j->first]), y = meeting(j->second, kept_box[i->first]);
+      CGAL::box_intersection_d(x.begin(), x.end(), y.begin(), y.end(), mark, std::ptrdiff_t(10),
+                               CGAL::Box_intersection_d::CLOSED, CGAL::Box_intersection_d::BIPARTITE);
+    }
   std::vector<Face> faces;
   for (auto f : m.faces())
     if (candidate[f.idx()]) faces.push_back(f);
