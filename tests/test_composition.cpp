@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Composition stages, each alone: joint rasterization, the voxel min cut.
+#include "support/database_scenes.h"
 #include "support/reference_min_cut.h"
 #include "test_support.h"
 
@@ -25,6 +26,7 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Side_of_triangle_mesh.h>
 
 #include <CGAL/intersections.h>
 
@@ -88,7 +90,110 @@ VoxelRaster two_tori(std::uint32_t longest) {
   return r;
 }
 
+// A thin capsule B inside a thick one A, coming out of A's right end: the two surfaces meet
+// only where B leaves A. A is kept at its left end, B outside A. Apart from that ring the
+// surfaces are over three voxels apart (at 80 voxels along x), so eq. 2's surface-voxel graph
+// can separate them there for nothing.
+struct NestedCapsules {
+  SurfaceMesh a, b;
+  std::vector<std::size_t> keep_a, keep_b;
+  NestedCapsules() : a(scenes::capsule(0.25, 1.0)), b(scenes::capsule(0.1, 1.4)) {
+    transform_mesh(b, Transform::translation(0.3, 0, 0));
+    keep_a = faces_where(a, [](const Point_3& p) { return p.x() < -0.9; });
+    keep_b = faces_where(b, [](const Point_3& p) { return p.x() > 1.45; });
+  }
+  VoxelRaster raster(std::uint32_t longest) const {
+    VoxelRaster r = make_raster({-1.35, -0.35, -0.35}, {1.85, 0.35, 0.35}, longest);
+    rasterize_surface(a, keep_a, voxel_a, voxel_keep_a, r);
+    rasterize_surface(b, keep_b, voxel_b, voxel_keep_b, r);
+    return r;
+  }
+};
+
 }  // namespace
+
+TEST(VoxelGrid, FastCoordsAreCoords) {
+  for (const std::array<std::uint32_t, 3> dims : {std::array<std::uint32_t, 3>{1, 1, 1}, {7, 13, 5}, {1, 300, 2},
+                                                  {1023, 1024, 512}, {3, 5, 35791394}, {536870911, 1, 1}}) {
+    VoxelGrid g;
+    g.dims = dims;
+    const FastCoords fast(g);
+    const std::size_t n = g.size();
+    ASSERT_LE(n, std::size_t(1) << 29);
+    std::vector<std::size_t> probes{0, n - 1, n / 2, n / 3};
+    for (std::size_t i = 1; i < 4000; ++i) probes.push_back((i * 2654435761u) % n);
+    for (std::size_t k = 0; k < std::min<std::size_t>(2 * dims[0], 4000) && k < n; ++k) probes.push_back(n - 1 - k);
+    for (std::size_t i : probes) ASSERT_EQ(fast(i), g.coords(i)) << i << " of " << n;
+  }
+}
+
+// The voxels a cap would cross, from the floods, are the empty voxels inside exactly one of
+// the two solids (CGAL's Side_of_triangle_mesh at their centres); with them charged, the cut
+// goes across the two capsules where eq. 2 slides between them, and it is the cheapest under
+// its own weights, which the test evaluates by itself.
+TEST(MinCut, PaysForTheCapItLeaves) {
+  const NestedCapsules scene;
+  const VoxelRaster r = scene.raster(80);
+  const MinCutResult eq2 = min_cut(r), capped = min_cut(r, nullptr, false, 1.0f),
+                     full = min_cut(r, nullptr, true, 1.0f);
+  ASSERT_EQ(capped.status, CutStatus::cut);
+  ASSERT_EQ(capped.outside.size(), r.bits.size());
+  EXPECT_TRUE(eq2.outside.empty());
+  const auto& g = r.grid;
+  CGAL::Side_of_triangle_mesh<SurfaceMesh, Kernel> in_a(scene.a), in_b(scene.b);
+  std::vector<char> one_solid(r.bits.size(), 0);
+  std::size_t one_solid_count = 0;
+  for (std::size_t v = 0; v < r.bits.size(); ++v) {
+    if (r.bits[v] & (voxel_a | voxel_b)) continue;
+    const auto c = g.coords(v);
+    const auto lo = g.low_corner(c[0], c[1], c[2]);
+    const Point_3 p(lo[0] + 0.5 * g.h, lo[1] + 0.5 * g.h, lo[2] + 0.5 * g.h);
+    const bool ia = in_a(p) == CGAL::ON_BOUNDED_SIDE, ib = in_b(p) == CGAL::ON_BOUNDED_SIDE;
+    ASSERT_EQ(!(capped.outside[v] & 1), ia) << "voxel " << v;
+    ASSERT_EQ(!(capped.outside[v] & 2), ib) << "voxel " << v;
+    one_solid[v] = ia != ib;
+    one_solid_count += ia != ib;
+  }
+  ASSERT_GT(one_solid_count, 1000u);
+  // The cost of labels under the cap weights, evaluated here.
+  const std::size_t k = capped.kinds[2], n = r.bits.size();
+  auto weight = [&](std::size_t v) {
+    switch (voxel_kind(r.bits[v])) {
+      case VoxelKind::intersection:
+        return 1.0 / (10.0 * k);
+      case VoxelKind::boundary:
+        return 1.0;
+      default:
+        return one_solid[v] ? 1.0 : 1.0 / (100.0 * n * k);
+    }
+  };
+  auto cost = [&](const std::vector<std::uint8_t>& labels) {
+    double c = 0;
+    for (std::size_t v = 0; v < n; ++v) {
+      const auto x = g.coords(v);
+      for (int axis = 0; axis < 3; ++axis) {
+        if (x[axis] + 1 >= g.dims[axis]) continue;
+        const std::size_t q = v + (axis == 0 ? 1 : axis == 1 ? g.dims[0] : std::size_t(g.dims[0]) * g.dims[1]);
+        if (labels[v] != labels[q]) c += std::min(weight(v), weight(q));
+      }
+    }
+    return c;
+  };
+  EXPECT_NEAR(capped.cost, cost(capped.labels), 1e-4 * capped.cost);
+  EXPECT_NEAR(full.cost, cost(full.labels), 1e-4 * full.cost);
+  EXPECT_LE(capped.cost, 1.01 * full.cost);  // the surface-and-cap-voxel graph loses nothing
+  EXPECT_LE(capped.cost, cost(eq2.labels));
+  // The cheap cut under the cap weights goes round B where it leaves A (under one voxel edge
+  // of the surfaces in all): B's part inside A is on A's side, and so is all of A but near that
+  // ring. The transition surface then crosses no gap between the two.
+  EXPECT_LT(capped.cost, 1.0);
+  for (std::size_t v = 0; v < n; ++v) {
+    const auto c = g.coords(v);
+    const double x = g.origin[0] + (c[0] + 0.5) * g.h;
+    if ((r.bits[v] & (voxel_a | voxel_b)) && x < 1.0) EXPECT_EQ(capped.labels[v], 0) << "voxel " << v;
+  }
+  test::expect_error([&] { min_cut(r, nullptr, false, -1.0f); }, ErrorCategory::invalid_argument, {"cap_cost"});
+}
 
 TEST(Rasterize, MatchesBruteForceTriangleBoxTests) {
   const SurfaceMesh m = test::to_mesh(test::sphere_soup(1.0, {0.05, -0.02, 0.03}, 12, 24));
@@ -770,6 +875,42 @@ std::size_t crossing_pairs(const SurfaceMesh& m) {
 
 // A result that breaks the guarantee is not `composed`: it keeps the result in `out` and says
 // what is wrong, with counts an independent check on `out` agrees with.
+// The nested capsules composed: B comes out of A's end, as a union would have it; and CGAL's
+// hand with a copy turned by 20 degrees (the compose family's case), which eq. 2 cuts between
+// the two surfaces where they are a few voxels apart (capped), and the cap weights across.
+TEST(Compose, CutsAcrossWhereEq2SlidesBetweenTheSurfaces) {
+  const NestedCapsules scene;
+  SurfaceMesh out;
+  const MeshReport rep = expect_one_closed_piece(scene.a, scene.keep_a, scene.b, scene.keep_b, 80, &out);
+  const double area = CGAL::Polygon_mesh_processing::area(out);
+  // A's area and that of B's part outside A (x > 1.229: its cylinder to x = 1.7, then a cap).
+  const double a_area = CGAL::Polygon_mesh_processing::area(scene.a);
+  const double b_out = 2 * pi * 0.1 * (1.7 - 1.229) + 2 * pi * 0.1 * 0.1, hole = pi * 0.1 * 0.1;
+  EXPECT_NEAR(area, a_area + b_out - hole, 0.03 * a_area);
+  EXPECT_NEAR(rep.bbox_max[0], 1.8, 1e-3);
+
+  SurfaceMesh hand;
+  read_mesh(test::sample("hand.off"), hand);
+  SurfaceMesh turned = hand;
+  transform_mesh(turned, Transform::rotation(0.42184870438598021, -0.9066662399184553, 0, 20, {0, 0, 0}));
+  const auto wrist = select_faces(hand, parse_selection("box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2"));
+  const auto fingers = select_faces(hand, parse_selection("box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156"));
+  ComposeOptions paper;
+  paper.cap_cost = 0;
+  const ComposeResult slid = compose(hand, wrist, turned, fingers, paper, out);
+  EXPECT_EQ(slid.status, ComposeStatus::capped) << to_string(slid.status) << " " << slid.message;
+  const ComposeResult across = compose(hand, wrist, turned, fingers, ComposeOptions(), out);
+  EXPECT_EQ(across.status, ComposeStatus::composed) << across.message;
+  EXPECT_LT(across.cap_points, slid.cap_points / 4);
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_EQ(across.new_self_intersections, 0u);
+  EXPECT_EQ(new_self_intersections(out, across), 0u);
+  ComposeOptions bad;
+  bad.cap_cost = -1;
+  test::expect_error([&] { compose(scene.a, scene.keep_a, scene.b, scene.keep_b, bad, out); },
+                     ErrorCategory::invalid_argument, {"cap_cost"});
+}
+
 TEST(Compose, ANearlyCoincidentCopyGivesOneModel) {
   // The cow with a copy of itself moved by 1e-4, kept at opposite ends: one closed cow, not
   // two layers (the old zipper left 3030 crossing pairs and two pieces).

@@ -237,6 +237,10 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
                                                          (is_a ? "A" : "B") + " is out of range (" +
                                                          std::to_string(nf) + " faces)");
   }
+  if (!(opt.cap_cost >= 0) || !std::isfinite(opt.cap_cost))
+    throw Error(ErrorCategory::invalid_argument,
+                "compose: cap_cost is " + std::to_string(opt.cap_cost) + "; it must be finite and at least 0",
+                "use 1 (the default) to charge the cut for the caps it leaves, or 0 for the paper's eq. 2");
   Progress progress(opt.progress);
   ComposeResult r;
   out.clear();
