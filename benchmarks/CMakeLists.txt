@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 find_package(benchmark REQUIRED)
 # All benchmarks in one executable; each against the baseline its issue names, in the same run.
-add_executable(graft_benchmarks bench_io.cpp bench_registration.cpp bench_composition.cpp bench_geodesics.cpp bench_cutting.cpp bench_snapping.cpp bench_applications.cpp)
+add_executable(graft_benchmarks bench_io.cpp bench_registration.cpp bench_composition.cpp bench_geodesics.cpp bench_cutting.cpp bench_snapping.cpp bench_applications.cpp bench_booleans.cpp)
 target_link_libraries(graft_benchmarks PRIVATE graft_instances benchmark::benchmark_main)
 target_compile_definitions(graft_benchmarks PRIVATE GRAFT_SAMPLE_DATA_DIR="${GRAFT_SAMPLE_DATA_DIR}")
 target_include_directories(graft_benchmarks PRIVATE ${PROJECT_SOURCE_DIR}/tests)
