@@ -112,21 +112,6 @@ struct NestedCapsules {
 
 }  // namespace
 
-TEST(VoxelGrid, FastCoordsAreCoords) {
-  for (const std::array<std::uint32_t, 3> dims : {std::array<std::uint32_t, 3>{1, 1, 1}, {7, 13, 5}, {1, 300, 2},
-                                                  {1023, 1024, 512}, {3, 5, 35791394}, {536870911, 1, 1}}) {
-    VoxelGrid g;
-    g.dims = dims;
-    const FastCoords fast(g);
-    const std::size_t n = g.size();
-    ASSERT_LE(n, std::size_t(1) << 29);
-    std::vector<std::size_t> probes{0, n - 1, n / 2, n / 3};
-    for (std::size_t i = 1; i < 4000; ++i) probes.push_back((i * 2654435761u) % n);
-    for (std::size_t k = 0; k < std::min<std::size_t>(2 * dims[0], 4000) && k < n; ++k) probes.push_back(n - 1 - k);
-    for (std::size_t i : probes) ASSERT_EQ(fast(i), g.coords(i)) << i << " of " << n;
-  }
-}
-
 // The voxels a cap would cross, from the floods, are the empty voxels inside exactly one of
 // the two solids (CGAL's Side_of_triangle_mesh at their centres); with them charged, the cut
 // goes across the two capsules where eq. 2 slides between them, and it is the cheapest under

@@ -107,7 +107,13 @@ struct ComposeResult {
 /// transition volume, clips both models there and zips their borders into one mesh.
 ///
 /// Requires triangle meshes without non-manifold vertices, non-empty keep lists with indices
-/// in range (Error(invalid_mesh) / Error(invalid_argument) otherwise, naming the problem).
+/// in range, a finite cap_cost >= 0 (Error(invalid_mesh) / Error(invalid_argument) otherwise,
+/// naming the problem).
+/// The cut's weights: eq. 2 of the paper (a voxel both surfaces cross is nearly free, one that
+/// one surface crosses weighs 1), and with cap_cost > 0 also the empty voxels inside exactly one
+/// of the two models, which the seam or a cap would have to cross (min_cut.h). So the cut goes
+/// where the two surfaces meet rather than between two surfaces a few voxels apart, or through
+/// a part only one model has.
 /// How: on the default grid both models are cut on one transition surface and the seam is
 /// the part of that surface inside exactly one of them (seam.h; exact_seam true). With a user
 /// transition volume, or when CGAL's corefinement cannot cut a model (one crossing itself at the

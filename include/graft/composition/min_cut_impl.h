@@ -454,10 +454,9 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     std::vector<std::uint32_t> nbr(6 * m, none);
     std::vector<float> dist(m);
     const std::size_t stride[3] = {1, grid.dims[0], std::size_t(grid.dims[0]) * grid.dims[1]};
-    const FastCoords coords(grid);
     for (std::size_t i = 0; i < m; ++i) {
       const std::size_t v = node_voxel[i];
-      const auto c = coords(v);
+      const auto c = grid.coords(v);
       for (int axis = 0; axis < 3; ++axis) {
         if (c[axis] > 0) nbr[6 * i + 2 * axis] = id[v - stride[axis]];
         if (c[axis] + 1 < grid.dims[axis]) nbr[6 * i + 2 * axis + 1] = id[v + stride[axis]];
@@ -498,7 +497,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     // Breadth-first from the labelled voxels, in index order: deterministic nearest labels.
     for (std::size_t head = 0; head < queue.size(); ++head) {
       const std::size_t v = queue[head];
-      const auto c = coords(v);
+      const auto c = grid.coords(v);
       for (int axis = 0; axis < 3; ++axis)
         for (int dir = -1; dir <= 1; dir += 2) {
           if ((dir < 0 && c[axis] == 0) || (dir > 0 && c[axis] + 1 >= grid.dims[axis])) continue;
@@ -519,7 +518,10 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     const double surface = static_cast<double>(m) / static_cast<double>(n);
     r.bytes_per_voxel =
         1 + 4 + 1 + 4 /* the BFS queue */ + (caps ? 1 : 0) /* outside */ + surface * (4 + 1 + 24 + 4 + 12 + 1 + 4 + 4 + sizeof(long) + 0.25);
-    r.cost = cost_of([&](std::size_t v) { return id[v] != none ? dist[id[v]] : table[0]; });
+    if (caps)
+      r.cost = cost_of([&](std::size_t v) { return id[v] != none ? dist[id[v]] : table[0]; });
+    else
+      r.cost = cost_of(dist_of);
   }
   r.status = CutStatus::cut;
   r.seconds_build = std::chrono::duration<double>(t1 - t0).count();

@@ -44,33 +44,6 @@ struct VoxelGrid {
   }
 };
 
-/// VoxelGrid::coords without a division per call: an exact multiply-shift (Granlund and
-/// Montgomery's round-up method) for indices below 2^29, the most voxels min_cut takes.
-class FastCoords {
- public:
-  explicit FastCoords(const VoxelGrid& g) : nx_(g.dims[0]), ny_(g.dims[1]) {
-    magic(nx_, mx_, sx_);
-    magic(ny_, my_, sy_);
-  }
-  /// Requires i < 2^29.
-  std::array<std::uint32_t, 3> operator()(std::size_t i) const {
-    const std::uint64_t yz = (std::uint64_t(i) * mx_) >> sx_, z = (yz * my_) >> sy_;
-    return {static_cast<std::uint32_t>(i - yz * nx_), static_cast<std::uint32_t>(yz - z * ny_),
-            static_cast<std::uint32_t>(z)};
-  }
-
- private:
-  // m = ceil(2^(29 + l) / d) with 2^l >= d: floor(i * m / 2^(29 + l)) = floor(i / d) for i < 2^29.
-  static void magic(std::uint64_t d, std::uint64_t& m, int& shift) {
-    int l = 0;
-    while ((std::uint64_t(1) << l) < d) ++l;
-    shift = 29 + l;
-    m = d ? ((std::uint64_t(1) << shift) + d - 1) / d : 0;
-  }
-  std::uint64_t nx_, ny_, mx_ = 0, my_ = 0;
-  int sx_ = 0, sy_ = 0;
-};
-
 /// Bits of a voxel after joint rasterization.
 enum VoxelBits : std::uint8_t {
   voxel_a = 1,       ///< a face of A meets the voxel
