@@ -231,6 +231,19 @@ if run compose_eight 0 compose "$data/eight.off" "$data/eight.off" --keep-a box:
     has eight_info out "closed: true"
   fi
 fi
+# CGAL's hand with a copy turned by 20 degrees (the compose family's case): the paper's eq. 2
+# (--cap-cost 0) cuts between the two surfaces where they are a few voxels apart and leaves a cap
+# (exit 4); charging for the cap, the default cuts where they meet (exit 0).
+hand_args=(compose "$data/hand.off" "$data/hand.off" --keep-a box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2
+  --keep-b box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156 --move-b rotate:0.42184870438598021,-0.9066662399184553,0,20)
+if run compose_hand_eq2 4 "${hand_args[@]}" --cap-cost 0 -o "$tmp/hand_eq2.off"; then
+  has compose_hand_eq2 out "status: capped"
+fi
+if run compose_hand 0 "${hand_args[@]}" -o "$tmp/hand.off" --json "$tmp/hand.json"; then
+  has compose_hand out "status: composed"
+  if run hand_info 0 info "$tmp/hand.off"; then has hand_info out "closed: true"; fi
+fi
+fails_cleanly compose_bad_cap_cost "at least 0" "${hand_args[@]}" --cap-cost -1 -o "$tmp/x.ply"
 fails_cleanly compose_bad_volume "x0,y0,z0,x1,y1,z1" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \
   --keep-b "box:0,-1,-1,1,1,1" --volume 1,2,3 -o "$tmp/x.ply"
 fails_cleanly compose_too_fine "MiB" compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" \

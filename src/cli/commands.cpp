@@ -431,7 +431,14 @@ void add_compose(CLI::App& app, int& status) {
   cmd->add_option("--cap-cost", x->cap_cost,
                   "the cut's weight of a voxel inside exactly one model, against 1 for a voxel one surface crosses "
                   "(default 1; 0: the paper's eq. 2)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            char* end = nullptr;
+            const double w = std::strtod(v.c_str(), &end);
+            if (end && *end == 0 && !v.empty() && w >= 0 && std::isfinite(w)) return std::string();
+            return "it must be a number of at least 0 (0: the paper's eq. 2), not '" + v + "'";
+          },
+          "W>=0"));
   cmd->add_option("-o,--output", x->out, "the composed mesh (.ply: faces coloured by origin)")->required();
   cmd->add_option("--labels-out", x->labels_out, "write the voxel labels (text: a header, then one digit per voxel)");
   cmd->add_option("--surface-out", x->surface_out, "write the transition surface as a mesh");
