@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
 
     graft::SurfaceMesh hand, head, merged;
     const graft::SnapResult r = graft::snap(p.hand, p.head, graft::SnapOptions(), hand, head, &merged);
-    if (r.status != graft::SnapStatus::snapped) {
+    const bool flawed = graft::is_flawed(r.status);  // merged all the same, exit 4
+    if (r.status != graft::SnapStatus::snapped && !flawed) {
       std::cerr << "snap_puppet: " << graft::to_string(r.status) << ": " << r.message << "\n";
       return 2;
     }
@@ -66,6 +67,11 @@ int main(int argc, char** argv) {
     graft::render::render_png({graft::render::to_render_mesh(merged)}, ro, out / "puppet.png");
     std::cout << "wrote " << (out / "puppet.ply").string() << ", " << (out / "placed.png").string() << " and "
               << (out / "puppet.png").string() << "\n";
+    if (flawed) {
+      std::cout << "snap_puppet: the merge is flawed (" << graft::to_string(r.status) << "): " << r.message
+                << std::endl;
+      return 4;
+    }
   } catch (const graft::Error& e) {
     std::cerr << "snap_puppet: " << e.what() << "\n";
     return 1;

@@ -537,5 +537,33 @@ TEST(Snap, RefiningFarAwayKeepsTheRegionsAndTheSnap) {
   EXPECT_LT(worst, 0.1 * rp.pairs[0].region_b);
 }
 
+// A merge that does not give one clean mesh says so: the cow split across its width (the split
+// crosses it near the legs of one side), B turned by 4 degrees and moved by 1% of the diagonal.
+// The merged mesh is written (status merge_flawed) with counts that are the mesh's own.
+TEST(Snap, AFlawedMergeHasItsOwnStatus) {
+  const Split s = split("cow.off", 1, 0.35, 0.01);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, 4, centre_of(s.upper))
+                  .then(Transform::translation(0.01 * s.diag, -0.005 * s.diag, 0.005 * s.diag)));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::merge_flawed) << to_string(r.status) << " " << r.message;
+  EXPECT_TRUE(is_flawed(r.status));
+  EXPECT_EQ(oa.number_of_vertices(), s.lower.number_of_vertices());
+  EXPECT_EQ(ob.number_of_vertices(), moved.number_of_vertices());
+  ASSERT_GT(merged.number_of_faces(), 0u);
+  const MeshReport rep = inspect_mesh(merged);
+  EXPECT_EQ(rep.border_loops, r.open_loops);
+  EXPECT_EQ(rep.components, r.pieces);
+  // The original is one closed piece: what the merge left is a real flaw.
+  EXPECT_TRUE(rep.border_loops > 0 || rep.components > 1 || r.new_self_intersections > 0);
+  EXPECT_NE(r.message.find("border loops"), std::string::npos);
+  // The same parts without merging are snapped: the flaw is the merge's.
+  opt.merge = false;
+  EXPECT_EQ(snap(s.lower, moved, opt, oa, ob).status, SnapStatus::snapped);
+}
+
 }  // namespace
 }  // namespace graft::test

@@ -183,7 +183,11 @@ struct Runner {
       SurfaceMesh out_a, out_b, merged;
       const SnapResult r = snap(mesh(f, "a"), mesh(f, "b"), opt, out_a, out_b, &merged);
       step.status = to_string(r.status);
-      if (r.status != SnapStatus::snapped) f.fail(std::string("not snapped (") + step.status + "): " + r.message);
+      if (is_flawed(r.status)) flawed(f, step, r.message);
+      else if (r.status != SnapStatus::snapped) f.fail(std::string("not snapped (") + step.status + "): " + r.message);
+      step.details.push_back("open_loops: " + std::to_string(r.open_loops));
+      step.details.push_back("pieces: " + std::to_string(r.pieces));
+      step.details.push_back("new_self_intersections: " + std::to_string(r.new_self_intersections));
       store(f.text("as"), std::move(merged));
     } else if (step.op == "cut") {
       std::vector<std::array<double, 3>> stroke;

@@ -16,6 +16,11 @@ namespace graft::cli {
 void add_snap(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand(
       "snap", "Snap part B onto part A where their open ends overlap (Soft-ICP) and merge them into one mesh");
+  cmd->footer(
+      "Exit status: 0 for a clean result (with merging: one mesh with no more border loops or pieces than the\n"
+      "parts leave, no crossing faces); 4 when the merged mesh was written but breaks that (status\n"
+      "merge_flawed, with the counts); 3 when nothing was snapped (not_enough_overlap, no_boundary_loop);\n"
+      "1 for bad input.");
   struct Args {
     std::string a, b, out, json, weights, format = "off";
     double elasticity = SnapOptions().elasticity;
@@ -71,7 +76,8 @@ void add_snap(CLI::App& app, int& status) {
     const SnapResult r = snap(a.mesh, b.mesh, opt, oa, ob, opt.merge ? &merged : nullptr);
     std::printf("status: %s\n", to_string(r.status));
     if (r.status != SnapStatus::snapped) std::printf("reason: %s\n", r.message.c_str());
-    if (r.status == SnapStatus::snapped) {
+    const bool written = r.status == SnapStatus::snapped || is_flawed(r.status);
+    if (written) {
       std::printf(
           "loop_pairs: %zu\niterations: %d\nmean_distance_before: %.9g\nmean_distance_after: %.9g\n"
           "max_distance_before: %.9g\nmax_distance_after: %.9g\n",
@@ -79,7 +85,8 @@ void add_snap(CLI::App& app, int& status) {
       WriteOptions wo;
       wo.inputs = inputs;
       if (opt.merge) {
-        std::printf("open_loops: %zu\nself_intersections: %zu\n", r.open_loops, r.new_self_intersections);
+        std::printf("open_loops: %zu\npieces: %zu\nself_intersections: %zu\n", r.open_loops, r.pieces,
+                    r.new_self_intersections);
         write_mesh(outs[0], merged, wo);
         std::cout << "wrote " << outs[0] << "\n";
       } else {
@@ -107,9 +114,10 @@ void add_snap(CLI::App& app, int& status) {
                          {"region_vertices_a", p.region_vertices_a},
                          {"region_vertices_b", p.region_vertices_b}});
       j["loop_pairs"] = pairs;
-      if (r.status == SnapStatus::snapped && opt.merge) {
+      if (written && opt.merge) {
         j["seam_loops"] = r.seam_loops;
         j["open_loops"] = r.open_loops;
+        j["pieces"] = r.pieces;
         j["self_intersections"] = r.new_self_intersections;
       }
       j["ms_regions"] = r.ms_regions;
@@ -120,7 +128,7 @@ void add_snap(CLI::App& app, int& status) {
       j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       write_json(x->json, j, inputs);
     }
-    status = r.status == SnapStatus::snapped ? 0 : 3;
+    status = r.status == SnapStatus::snapped ? 0 : is_flawed(r.status) ? 4 : 3;
   });
 }
 

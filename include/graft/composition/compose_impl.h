@@ -199,22 +199,6 @@ struct SeamJudge {
   }
 };
 
-// Connected components of a mesh (faces joined through shared vertices).
-inline std::size_t piece_count(const SurfaceMesh& m) {
-  std::vector<std::size_t> parent(m.number_of_vertices() + m.number_of_removed_vertices());
-  std::iota(parent.begin(), parent.end(), std::size_t(0));
-  auto find = [&](std::size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (auto e : m.edges())
-    parent[find(m.source(m.halfedge(e)).idx())] = find(m.target(m.halfedge(e)).idx());
-  std::size_t n = 0;
-  for (auto v : m.vertices())
-    if (!m.is_isolated(v) && find(v.idx()) == v.idx()) ++n;
-  return n;
-}
-
 ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std::size_t>& keep_a, const SurfaceMesh& b,
                                      const std::vector<std::size_t>& keep_b, const ComposeOptions& opt,
                                      SurfaceMesh& out, SurfaceMesh* out_b) {

@@ -83,7 +83,14 @@ enum class SnapStatus {
   not_enough_overlap,  ///< the loops are too far apart or their parts do not overlap: nothing moved
   no_boundary_loop,    ///< a part has no boundary loop (or the given loop index is out of range)
   cancelled,           ///< the progress callback asked to stop: nothing moved
+  /// The parts were snapped and merged, and the outputs hold the result, but the merged mesh
+  /// breaks the guarantee below: more border loops than the parts' unjoined loops (open_loops),
+  /// more pieces than the joined parts make (pieces), or faces that cross
+  /// (new_self_intersections). The message gives the counts.
+  merge_flawed,
 };
+/// True for the status whose result is in the outputs but breaks the guarantee (merge_flawed).
+inline bool is_flawed(SnapStatus s) noexcept { return s == SnapStatus::merge_flawed; }
 const char* to_string(SnapStatus s) noexcept;
 
 /// One pair of facing loops that was snapped.
@@ -110,6 +117,7 @@ struct SnapResult {
   std::size_t seam_loops = 0;              ///< pairs of borders zipped
   std::size_t open_loops = 0;              ///< border loops of the merged mesh
   std::size_t new_self_intersections = 0;  ///< pairs of intersecting faces near the seam, after unfolding
+  std::size_t pieces = 0;                  ///< connected pieces of the merged mesh
   int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
   double ms_regions = 0, ms_correspondence = 0, ms_transforms = 0, ms_merge = 0, ms_total = 0;
 };
@@ -143,7 +151,11 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// CGAL's soup orientation splits it, which can open it there). Faces that cross, among those the snap
 /// made or bent (and between the two parts), are smoothed locally in up to unfold_rounds
 /// rounds; new_self_intersections counts the pairs still crossing (0 in the tests; see the
-/// README's limits). Other statuses leave the outputs empty.
+/// README's limits). Status snapped with merge promises: the merged mesh has no more border
+/// loops than the parts' loops that were not joined (loops of A and B minus two per pair), no
+/// more pieces than the parts joined make (pieces of A and B minus one per pair, at least 1),
+/// and new_self_intersections is 0; a merge that breaks this is merge_flawed, its result left in
+/// the outputs with the counts. Other statuses leave the outputs empty.
 /// Complexity: O(n) to read and write the parts plus O(Z log Z + t_max (S + leaves * query))
 /// for Z points within the rigid distance and S in the snapping regions.
 /// Deterministic, with or without TBB.

@@ -1124,6 +1124,20 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     both([&] { to_mesh(a, pa, out_a); }, [&] { to_mesh(b, pb, out_b); });
   if (opt.merge && merged) {
     r.ms_merge = ms_since(t);
+    // What a merge promises, checked on the merged mesh (see snap.h).
+    const std::size_t joined = r.pairs.size(), loops_in = border_loop_count(a) + border_loop_count(b);
+    const std::size_t pieces_in = piece_count(a) + piece_count(b);
+    const std::size_t want_loops = loops_in > 2 * joined ? loops_in - 2 * joined : 0;
+    const std::size_t want_pieces = std::max<std::size_t>(1, pieces_in > joined ? pieces_in - joined : 1);
+    r.pieces = piece_count(*merged);
+    if (r.open_loops > want_loops || r.pieces > want_pieces || r.new_self_intersections > 0) {
+      r.status = SnapStatus::merge_flawed;
+      r.message = "the merged mesh has " + std::to_string(r.open_loops) + " border loops (the parts leave " +
+                  std::to_string(want_loops) + " unjoined), " + std::to_string(r.pieces) + " pieces (" +
+                  std::to_string(want_pieces) + " expected) and " + std::to_string(r.new_self_intersections) +
+                  " pairs of crossing faces: the parts' borders did not zip into one seam where they overlap; try "
+                  "a wider overlap, or --no-merge to keep the snapped parts apart";
+    }
     progress.report("merge", 1);
   }
   r.ms_total = ms_since(t0);
@@ -1142,6 +1156,8 @@ const char* to_string(SnapStatus s) noexcept {
       return "no_boundary_loop";
     case SnapStatus::cancelled:
       return "cancelled";
+    case SnapStatus::merge_flawed:
+      return "merge_flawed";
   }
   return "unknown";
 }

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <limits>
 #include <cstdint>
+#include <numeric>
 #include <vector>
 
 namespace graft::internal {
@@ -147,6 +148,22 @@ inline std::size_t border_loop_count(const SurfaceMesh& m) {
     for (auto x = h; !seen[x.idx()]; x = m.next(x)) seen[x.idx()] = 1;
   }
   return loops;
+}
+
+// Connected components of a mesh (faces joined through shared vertices).
+inline std::size_t piece_count(const SurfaceMesh& m) {
+  std::vector<std::size_t> parent(m.number_of_vertices() + m.number_of_removed_vertices());
+  std::iota(parent.begin(), parent.end(), std::size_t(0));
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (auto e : m.edges())
+    parent[find(m.source(m.halfedge(e)).idx())] = find(m.target(m.halfedge(e)).idx());
+  std::size_t n = 0;
+  for (auto v : m.vertices())
+    if (!m.is_isolated(v) && find(v.idx()) == v.idx()) ++n;
+  return n;
 }
 
 }  // namespace graft::internal
