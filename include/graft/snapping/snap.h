@@ -84,7 +84,8 @@ enum class SnapStatus {
   no_boundary_loop,    ///< a part has no boundary loop (or the given loop index is out of range)
   cancelled,           ///< the progress callback asked to stop: nothing moved
   /// The parts were snapped and merged, and the outputs hold the result, but the merged mesh
-  /// breaks the guarantee below: more border loops than the parts' unjoined loops (open_loops),
+  /// breaks the guarantee below: more border loops than the parts' unjoined loops, or one open
+  /// where both parts have surface (open_loops),
   /// more pieces than the joined parts make (pieces), or faces that cross
   /// (new_self_intersections). The message gives the counts.
   merge_flawed,
@@ -154,7 +155,8 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// README's limits). Status snapped with merge promises: the merged mesh has no more border
 /// loops than the parts' loops that were not joined (loops of A and B minus two per pair), no
 /// more pieces than the parts joined make (pieces of A and B minus one per pair, at least 1),
-/// and new_self_intersections is 0; a merge that breaks this is merge_flawed, its result left in
+/// no border loop most of whose points lie within two mean edges of both snapped parts (a
+/// border left open in the overlap), and new_self_intersections is 0; a merge that breaks this is merge_flawed, its result left in
 /// the outputs with the counts. Other statuses leave the outputs empty.
 /// Complexity: O(n) to read and write the parts plus O(Z log Z + t_max (S + leaves * query))
 /// for Z points within the rigid distance and S in the snapping regions.

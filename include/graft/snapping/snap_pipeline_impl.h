@@ -1130,12 +1130,40 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     const std::size_t want_loops = loops_in > 2 * joined ? loops_in - 2 * joined : 0;
     const std::size_t want_pieces = std::max<std::size_t>(1, pieces_in > joined ? pieces_in - joined : 1);
     r.pieces = piece_count(*merged);
-    if (r.open_loops > want_loops || r.pieces > want_pieces || r.new_self_intersections > 0) {
+    // A border left open where both snapped parts have surface (within two mean edges of each,
+    // for most of its points) should have been zipped, whatever the loop counts say.
+    std::size_t loops_in_overlap = 0;
+    if (r.open_loops > 0) {
+      auto points_of = [](const SurfaceMesh& m) {
+        std::vector<KdTree::Point> p;
+        p.reserve(m.number_of_vertices());
+        for (auto v : m.vertices()) p.push_back({m.point(v).x(), m.point(v).y(), m.point(v).z()});
+        return p;
+      };
+      const KdTree near_a(points_of(out_a), false), near_b(points_of(out_b), false);
+      const double tol2 = 4 * edge * edge;
+      std::vector<char> seen(merged->num_halfedges(), 0);
+      for (auto h : merged->halfedges()) {
+        if (!merged->is_border(h) || seen[h.idx()]) continue;
+        std::size_t n = 0, both_near = 0;
+        for (auto x = h; !seen[x.idx()]; x = merged->next(x)) {
+          seen[x.idx()] = 1;
+          const auto& q = merged->point(merged->target(x));
+          const KdTree::Point p{q.x(), q.y(), q.z()};
+          double d2;
+          ++n;
+          both_near += near_a.nearest(p, tol2, d2) != KdTree::none && near_b.nearest(p, tol2, d2) != KdTree::none;
+        }
+        loops_in_overlap += 2 * both_near > n;
+      }
+    }
+    if (r.open_loops > want_loops || r.pieces > want_pieces || r.new_self_intersections > 0 || loops_in_overlap > 0) {
       r.status = SnapStatus::merge_flawed;
       r.message = "the merged mesh has " + std::to_string(r.open_loops) + " border loops (the parts leave " +
                   std::to_string(want_loops) + " unjoined), " + std::to_string(r.pieces) + " pieces (" +
                   std::to_string(want_pieces) + " expected) and " + std::to_string(r.new_self_intersections) +
-                  " pairs of crossing faces: the parts' borders did not zip into one seam where they overlap; try "
+                  " pairs of crossing faces; " + std::to_string(loops_in_overlap) +
+                  " border loops lie where both parts have surface: the parts' borders did not zip into one seam where they overlap; try "
                   "a wider overlap, or --no-merge to keep the snapped parts apart";
     }
     progress.report("merge", 1);
