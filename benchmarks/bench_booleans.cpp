@@ -19,6 +19,7 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Surface_mesh.h>
@@ -158,14 +159,16 @@ void Compose_vs_booleans_clip_union(benchmark::State& state) {
     united = PMP::corefine_and_compute_union(ea, eb, out);
     benchmark::DoNotOptimize(out.number_of_faces());
   }
-  // The far share with the voxel side graft's default grid has on this pair.
-  graft::ComposeResult r;
-  graft::SurfaceMesh tmp;
-  r = graft::compose(s.a, s.head, s.b, s.body, graft::ComposeOptions(), tmp);
+  // The far share with the voxel side of the grid graft's compose() uses on this pair.
+  const CGAL::Bbox_3 box = PMP::bbox(s.a) + PMP::bbox(s.b);
+  const double h =
+      graft::composition_grid({box.xmin(), box.ymin(), box.zmin(), box.xmax(), box.ymax(), box.zmax()},
+                              graft::ComposeOptions())
+          .h;
   state.SetLabel(united ? "united" : "union failed");
   state.counters["faces"] = static_cast<double>(out.number_of_faces());
   state.counters["closed"] = CGAL::is_closed(out);
-  const Away w = away_from_both(triangles_of(out), s.a, s.b, r.grid.h);
+  const Away w = away_from_both(triangles_of(out), s.a, s.b, h);
   state.counters["far_pct"] = w.pct;
   state.counters["far_max"] = w.max;
 }

@@ -310,10 +310,8 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         if (ones != 0 && ones != 8) cube_kind[d.index(x, y, z)] = surface ? 2 : 1;
       }
   std::vector<std::uint8_t> own_outside;  // bit 0: outside A, bit 1: outside B
-  if (!outside_given || outside_given->size() != g.size() || g.size() == 0) {
-    own_outside = outside_flags(raster);
-  }
-  const std::vector<std::uint8_t>& outside = own_outside.size() == g.size() ? own_outside : *outside_given;
+  if (!outside_given || outside_given->size() != g.size()) own_outside = outside_flags(raster), outside_given = &own_outside;
+  const std::vector<std::uint8_t>& outside = *outside_given;
 
   // 2. The transition surface by marching tetrahedra: vertices on the centre-to-centre edges
   // whose labels differ (at level t from the A end), triangles facing from A's side to B's.

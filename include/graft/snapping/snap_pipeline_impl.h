@@ -1125,7 +1125,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   if (opt.merge && merged) {
     r.ms_merge = ms_since(t);
     // What a merge promises, checked on the merged mesh (see snap.h).
-    const std::size_t joined = r.pairs.size(), loops_in = border_loop_count(a) + border_loop_count(b);
+    const std::size_t joined = r.pairs.size(), loops_in = pa.loops.size() + pb.loops.size();
     const std::size_t pieces_in = piece_count(a) + piece_count(b);
     const std::size_t want_loops = loops_in > 2 * joined ? loops_in - 2 * joined : 0;
     const std::size_t want_pieces = std::max<std::size_t>(1, pieces_in > joined ? pieces_in - joined : 1);
