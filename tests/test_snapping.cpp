@@ -147,7 +147,9 @@ TEST(Snap, SplitCowSnapsBackAndMerges) {
   const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
   ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
   ASSERT_EQ(r.pairs.size(), 1u);
-  EXPECT_GT(r.iterations, 3);
+  // The region fit took B back (the same surface on both sides: to rounding), Soft-ICP had
+  // nothing left to blend.
+  EXPECT_LT(r.fit_after, 1e-6 * r.fit_before);
   EXPECT_LT(r.mean_after, 0.1 * r.mean_before);
   EXPECT_LT(r.mean_after, 0.002 * s.diag);
   expect_valid_merge(r, merged, s);
@@ -392,9 +394,11 @@ TEST(Snap, WorksOnPolyhedra) {
   EXPECT_TRUE(CGAL::is_closed(pm));
   EXPECT_TRUE(CGAL::is_valid_polygon_mesh(pm));
   EXPECT_NEAR(double(num_faces(pm)), double(num_faces(sm)), 0.01 * num_faces(sm));
+  // The merges cut where each part lies on the other, found by nearest points: ties go the
+  // other way in places, so the seams differ by about an edge (measured 0.26% of the diagonal).
   SurfaceMesh pm_copy;
   CGAL::copy_face_graph(pm, pm_copy);
-  EXPECT_LT(hausdorff(pm_copy, sm), 0.002 * s.diag);
+  EXPECT_LT(hausdorff(pm_copy, sm), 0.004 * s.diag);
 }
 
 // snap.h: the outputs have "faces and vertices in the input order", and boundary_loops gives
@@ -537,11 +541,12 @@ TEST(Snap, RefiningFarAwayKeepsTheRegionsAndTheSnap) {
   EXPECT_LT(worst, 0.1 * rp.pairs[0].region_b);
 }
 
-// A merge that does not give one clean mesh says so: the cow split across its width (the split
-// crosses it near the legs of one side), B turned by 4 degrees and moved by 1% of the diagonal.
-// The merged mesh is written (status merge_flawed) with counts that are the mesh's own.
+// A merge that does not give one clean mesh says so: the cow split across its height at 50%
+// (the plane meets it in several loops), B turned by 4 degrees and moved by 1% of
+// the diagonal. The merged mesh is written (status merge_flawed) with counts that are the
+// mesh's own.
 TEST(Snap, AFlawedMergeHasItsOwnStatus) {
-  const Split s = split("cow.off", 1, 0.35, 0.01);
+  const Split s = split("cow.off", 1, 0.5, 0.01);
   SurfaceMesh moved = s.upper;
   move(moved, Transform::rotation(0.3, 1, 0.2, 4, centre_of(s.upper))
                   .then(Transform::translation(0.01 * s.diag, -0.005 * s.diag, 0.005 * s.diag)));

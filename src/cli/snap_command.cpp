@@ -80,8 +80,9 @@ void add_snap(CLI::App& app, int& status) {
     if (written) {
       std::printf(
           "loop_pairs: %zu\niterations: %d\nmean_distance_before: %.9g\nmean_distance_after: %.9g\n"
-          "max_distance_before: %.9g\nmax_distance_after: %.9g\n",
-          r.pairs.size(), r.iterations, r.mean_before, r.mean_after, r.max_before, r.max_after);
+          "max_distance_before: %.9g\nmax_distance_after: %.9g\nregion_fit: %.9g -> %.9g\n",
+          r.pairs.size(), r.iterations, r.mean_before, r.mean_after, r.max_before, r.max_after, r.fit_before,
+          r.fit_after);
       WriteOptions wo;
       wo.inputs = inputs;
       if (opt.merge) {
@@ -105,6 +106,11 @@ void add_snap(CLI::App& app, int& status) {
       j["mean_distance_after"] = r.mean_after;
       j["max_distance_before"] = r.max_before;
       j["max_distance_after"] = r.max_after;
+      j["region_fit_before"] = r.fit_before;
+      j["region_fit_after"] = r.fit_after;
+      j["region_fit_pairs"] = r.fit_pairs;
+      j["moved_a"] = r.moved_a;
+      j["moved_b"] = r.moved_b;
       Json pairs = Json::array();
       for (const auto& p : r.pairs)
         pairs.push_back({{"loop_a", p.loop_a},

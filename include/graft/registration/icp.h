@@ -21,6 +21,10 @@ struct PointCloud {
   std::vector<std::array<double, 3>> points;
   std::vector<std::array<double, 3>> normals;  ///< unit length, or empty (no normal tests, point-to-point only)
   std::vector<double> weights;                 ///< > 0, or empty (all 1)
+  /// As a target: points that stand on the border of the surface they sample, or empty. A
+  /// source point whose nearest target point is one of them lies beyond that surface (a
+  /// partial overlap) and gets no pair. Ignored in a source.
+  std::vector<char> border;
   std::size_t size() const { return points.size(); }
 };
 

@@ -161,6 +161,8 @@ IcpTarget::IcpTarget(PointCloud cloud) : cloud_(std::move(cloud)) {
       throw Error(ErrorCategory::invalid_argument, "ICP: the target has a NaN or infinite point");
   if (!cloud_.normals.empty() && cloud_.normals.size() != cloud_.points.size())
     throw Error(ErrorCategory::invalid_argument, "ICP: the target has a different number of normals and points");
+  if (!cloud_.border.empty() && cloud_.border.size() != cloud_.points.size())
+    throw Error(ErrorCategory::invalid_argument, "ICP: the target has a different number of border flags and points");
   // Stored in the kd-tree's leaf order: the points, normals and neighbour lists that nearby
   // queries read are near each other in memory.
   tree_.build(cloud_.points, false);
@@ -172,6 +174,8 @@ IcpTarget::IcpTarget(PointCloud cloud) : cloud_(std::move(cloud)) {
     for (auto i : order) sorted.normals.push_back(cloud_.normals[i]);
   if (!cloud_.weights.empty())
     for (auto i : order) sorted.weights.push_back(cloud_.weights[i]);
+  if (!cloud_.border.empty())
+    for (auto i : order) sorted.border.push_back(cloud_.border[i]);
   cloud_ = std::move(sorted);
   tree_.build(cloud_.points);
 }
@@ -366,7 +370,7 @@ IcpResult icp(const IcpTarget& target, const PointCloud& source, const Transform
       }
       match[k] = j;  // kept as the next hint even when the pair is rejected
       dist2[k] = -1;
-      bool valid = j != KdTree::none && d2 <= max_d2;
+      bool valid = j != KdTree::none && d2 <= max_d2 && (tc.border.empty() || !tc.border[j]);
       if (j != KdTree::none) previous = j;
       if (valid && normals) {
         const Eigen::Vector3d m = apply(a, sn[k]);

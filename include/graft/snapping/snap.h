@@ -109,6 +109,13 @@ struct SnapResult {
   /// Euclidean distance of each snapping-region vertex to its correspondence (§4), both ways:
   /// mean and maximum before the first iteration and after the last.
   double mean_before = 0, max_before = 0, mean_after = 0, max_after = 0;
+  /// The region fit, before Soft-ICP: median distance of B's snapping-region points to A's
+  /// region before and after the rigid registration of the regions (equal when it did not
+  /// bring them closer and was not applied). With anchor_a B takes the fit's motion, otherwise
+  /// each part goes halfway.
+  double fit_before = 0, fit_after = 0;
+  std::size_t fit_pairs = 0;  ///< B's points that found a pair on A in the fit
+  double moved_a = 0, moved_b = 0;  ///< the largest distance a point of A, of B moved
   /// The transforms that moved each part's points far from the seam (beyond
   /// (1 + rigid_distance) R): rigid, or similarities with allow_scale. Identity for a part
   /// that did not move.

@@ -334,21 +334,23 @@ inline std::vector<double> gaussian_curvature(const MeshGraph& g, const std::vec
   return K;
 }
 
+// The area-weighted normal of vertex v of p at its current position (zero when degenerate).
+inline V3 vertex_normal(const Part& p, std::uint32_t v) {
+  V3 n{0, 0, 0};
+  for (std::uint32_t i = p.vt_off[v]; i < p.vt_off[v + 1]; ++i) {
+    const auto& t = p.tris[p.vt[i]];
+    const V3 c = cross(sub(p.pos[t[1]], p.pos[t[0]]), sub(p.pos[t[2]], p.pos[t[0]]));
+    for (int k = 0; k < 3; ++k) n[k] += c[k];
+  }
+  const double l = norm(n);
+  if (l > 0)
+    for (int k = 0; k < 3; ++k) n[k] /= l;
+  return n;
+}
+
 inline void vertex_normals(const Part& p, const Zone& z, std::vector<V3>& out) {
   out.assign(z.region.size(), V3{0, 0, 0});
-  for (std::size_t r = 0; r < z.region.size(); ++r) {
-    const std::uint32_t v = z.vertex[z.region[r]];
-    V3 n{0, 0, 0};
-    for (std::uint32_t i = p.vt_off[v]; i < p.vt_off[v + 1]; ++i) {
-      const auto& t = p.tris[p.vt[i]];
-      const V3 c = cross(sub(p.pos[t[1]], p.pos[t[0]]), sub(p.pos[t[2]], p.pos[t[0]]));
-      for (int k = 0; k < 3; ++k) n[k] += c[k];
-    }
-    const double l = norm(n);
-    if (l > 0)
-      for (int k = 0; k < 3; ++k) n[k] /= l;
-    out[r] = n;
-  }
+  for (std::size_t r = 0; r < z.region.size(); ++r) out[r] = vertex_normal(p, z.vertex[z.region[r]]);
 }
 
 // One direction of the correspondence (§4): for each vertex of `p`'s snapping region, the vertex

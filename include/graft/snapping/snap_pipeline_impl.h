@@ -2,6 +2,8 @@
 // Soft-ICP snapping and merging: the pipeline (definitions; included by snap_impl.h).
 #pragma once
 
+#include <graft/snapping/internal/overlap_cut.h>
+#include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/snap_impl.h>
 
 namespace graft {
@@ -89,11 +91,13 @@ inline Probe probe(const Part& x, const std::vector<int>& lx, const Part& y, con
 }
 
 // The zone and region of part x for its loops lx, given the closest points of the probe.
-inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& pr, const SnapOptions& opt, Zone& z) {
+// `min_R`: the least region size (the region fit's floor); 0 for the regions as found.
+inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& pr, const SnapOptions& opt, Zone& z,
+                       double min_R = 0) {
   std::vector<std::pair<std::uint32_t, int>> sources;
   for (std::size_t k = 0; k < lx.size(); ++k)
     for (auto v : x.loops[lx[k]]) sources.push_back({v, static_cast<int>(k)});
-  double Rmax = 0;
+  double Rmax = min_R;
   for (double R : pr.R_plain) Rmax = std::max(Rmax, R);
   // The zone: within `bound` along the edges. The probe's growth holds it when it reached as
   // far (a bounded Dijkstra settles the same vertices, with the same distances and labels, in
@@ -161,7 +165,7 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
     const double geo = inner_of[i] != none ? bd.distance(inner_of[i]) : inf;
     z.d[i] = std::isfinite(geo) ? geo : kappa * g.dist[z.vertex[i]];
   }
-  z.R.assign(lx.size(), 0.0);
+  z.R.assign(lx.size(), min_R);
   for (std::size_t k = 0; k < lx.size(); ++k) {
     for (auto v : pr.closest[k])
       if (z.local[v] != none && std::isfinite(z.d[z.local[v]])) z.R[k] = std::max(z.R[k], z.d[z.local[v]]);
@@ -305,14 +309,59 @@ inline void build_zone(const Part& x, const std::vector<int>& lx, const Probe& p
 }
 
 struct Stats {
-  double mean = 0, max = 0;
+  double mean = 0, max = 0, median = 0;
   std::size_t count = 0;
 };
 inline Stats stats_of(const Matches& m) {
   Stats s;
+  std::vector<double> d;
   for (std::size_t i = 0; i < m.weight.size(); ++i)
-    if (m.weight[i] > 0) s.mean += m.distance[i], s.max = std::max(s.max, m.distance[i]), ++s.count;
-  if (s.count) s.mean /= static_cast<double>(s.count);
+    if (m.weight[i] > 0) s.mean += m.distance[i], s.max = std::max(s.max, m.distance[i]), d.push_back(m.distance[i]);
+  s.count = d.size();
+  if (s.count) {
+    s.mean /= static_cast<double>(s.count);
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    s.median = d[d.size() / 2];
+  }
+  return s;
+}
+
+// Scales that make D's terms comparable (see SnapOptions::weights): the regions' mean size
+// and twice the 90th percentile of their |K|.
+struct MatchScales {
+  double length = 1, curvature = 1;
+};
+inline MatchScales match_scales(const Zone& za, const Zone& zb) {
+  MatchScales m;
+  double R = 0;
+  for (double x : za.R) R += x;
+  for (double x : zb.R) R += x;
+  m.length = R / static_cast<double>(za.R.size() + zb.R.size());
+  std::vector<double> ks;
+  for (double k : za.curvature) ks.push_back(std::abs(k));
+  for (double k : zb.curvature) ks.push_back(std::abs(k));
+  if (!ks.empty()) {
+    std::nth_element(ks.begin(), ks.begin() + (ks.size() * 9) / 10, ks.end());
+    m.curvature = 2 * std::max(ks[(ks.size() * 9) / 10], 1e-12);
+  }
+  return m;
+}
+
+// The correspondence both ways (normals must be current), far matches rejected: the figures
+// SnapResult reports before and after.
+inline Stats match_stats(const Part& pa, const Zone& za, const Part& pb, const Zone& zb, const SnapOptions& opt,
+                         const MatchScales& sc, double edge) {
+  Matches mab, mba;
+  match(pa, za, pb, zb, region_tree(pb, zb), opt.weights, sc.length, sc.curvature, mab);
+  match(pb, zb, pa, za, region_tree(pa, za), opt.weights, sc.length, sc.curvature, mba);
+  reject_far(mab, 3.0, edge);
+  reject_far(mba, 3.0, edge);
+  const Stats s1 = stats_of(mab), s2 = stats_of(mba);
+  Stats s;
+  s.count = s1.count + s2.count;
+  s.mean = s.count ? (s1.mean * s1.count + s2.mean * s2.count) / static_cast<double>(s.count) : 0;
+  s.max = std::max(s1.max, s2.max);
+  s.median = std::max(s1.median, s2.median);
   return s;
 }
 
@@ -713,18 +762,101 @@ inline void crossing_faces(const SurfaceMesh& m, const std::vector<SurfaceMesh::
 // split in the middle by A's normalised distance to its loop (carried over to B by closest
 // points), with a gap of about one edge that the zipper bridges; then the band around the seam
 // is re-meshed.
-inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, const SnapOptions& opt,
-                  SurfaceMesh& out, SnapResult& r) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
+// What a merge should leave: the parts' pieces joined where they lie on each other, and the
+// border loops that the other part does not cover (at least half of their vertices).
+struct MergeTarget {
+  std::size_t pieces = 0, loops = 0;
+};
+
+inline MergeTarget merge_target(const Part& a, const Part& b, const PartCut& cut_a, const PartCut& cut_b) {
+  const std::uint32_t na = static_cast<std::uint32_t>(a.size());
+  UnionFind sets(a.size() + b.size());
+  std::vector<char> used(a.size() + b.size(), 0), covered(a.size() + b.size(), 0);
+  for (const auto* p : {&a, &b}) {
+    const std::uint32_t base = p == &a ? 0u : na;
+    for (const auto& t : p->tris) {
+      sets.unite(base + t[0], base + t[1]), sets.unite(base + t[0], base + t[2]);
+      for (auto v : t) used[base + v] = 1;
+    }
+  }
+  for (const auto& [v, w] : cut_a.touch) sets.unite(v, na + w), covered[v] = 1;
+  for (const auto& [v, w] : cut_b.touch) sets.unite(na + v, w), covered[na + v] = 1;
+  MergeTarget t;
+  for (std::uint32_t v = 0; v < used.size(); ++v) t.pieces += used[v] && sets.find(v) == v;
+  for (const auto* p : {&a, &b}) {
+    const std::uint32_t base = p == &a ? 0u : na;
+    for (const auto& loop : p->loops) {
+      std::size_t c = 0;
+      for (auto v : loop) c += covered[base + v];
+      t.loops += 2 * c < loop.size();
+    }
+  }
+  return t;
+}
+
+// What is wrong with a merged mesh against what the merge should leave (see snap.h).
+struct MergeFlaws {
+  bool flawed = false;
+  std::size_t score = 0;  // how bad: 0 for none (see merge_flaws)
+  std::string message;
+};
+
+inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Part& b, const MergeTarget& target,
+                              SnapResult& r) {
+  MergeFlaws out;
+  const double edge = 0.5 * (a.mean_edge + b.mean_edge);
+  r.pieces = piece_count(merged);
+  // A border left open where both snapped parts have surface (within two mean edges of each,
+  // for most of its points) should have been zipped, whatever the loop counts say.
+  std::size_t loops_in_overlap = 0;
+  if (r.open_loops > 0) {
+    const KdTree near_a(a.pos, false), near_b(b.pos, false);
+    const double tol2 = 4 * edge * edge;
+    std::vector<char> seen(merged.num_halfedges(), 0);
+    for (auto h : merged.halfedges()) {
+      if (!merged.is_border(h) || seen[h.idx()]) continue;
+      std::size_t n = 0, both_near = 0;
+      for (auto x = h; !seen[x.idx()]; x = merged.next(x)) {
+        seen[x.idx()] = 1;
+        const auto& q = merged.point(merged.target(x));
+        const KdTree::Point p{q.x(), q.y(), q.z()};
+        double d2;
+        ++n;
+        both_near += near_a.nearest(p, tol2, d2) != KdTree::none && near_b.nearest(p, tol2, d2) != KdTree::none;
+      }
+      loops_in_overlap += 2 * both_near > n;
+    }
+  }
+  auto excess = [](std::size_t x, std::size_t want) { return x > want ? x - want : 0; };
+  // A tear (an open loop, a piece apart) weighs more than a crossing pair, which a fold of a
+  // few faces makes by the dozen.
+  out.score = 100 * (excess(r.open_loops, target.loops) + excess(r.pieces, target.pieces) + loops_in_overlap) +
+              r.new_self_intersections;
+  out.flawed = out.score > 0;
+  if (out.flawed)
+    out.message = "the merged mesh has " + std::to_string(r.open_loops) + " border loops (the parts leave " +
+                  std::to_string(target.loops) + " unjoined), " + std::to_string(r.pieces) + " pieces (" +
+                  std::to_string(target.pieces) + " expected) and " + std::to_string(r.new_self_intersections) +
+                  " pairs of crossing faces; " + std::to_string(loops_in_overlap) +
+                  " border loops lie where both parts have surface: the parts' borders did not zip into one seam "
+                  "where they overlap; try a wider overlap, or --no-merge to keep the snapped parts apart";
+  return out;
+}
+
+// The cut of the first SnapPaste merges: A kept beyond the middle of its snapping regions
+// (its distance to the paired loop in units of R), B where its foot on A's region lies
+// before that middle. Only the paired loops' regions are cut. It leaves the parts where they
+// do not lie on each other (a bent overlap) cut on one line, where the overlap cut keeps both.
+inline void region_cut(const Part& a, const Zone& za, const Part& b, const Zone& zb, PartCut& ca, PartCut& cb) {
   const double h = 0.5 * (a.mean_edge + b.mean_edge);
   std::vector<double> phi(za.vertex.size());  // A's distance to its loop in units of its region
   for (std::size_t i = 0; i < za.vertex.size(); ++i) phi[i] = za.d[i] / std::max(za.R[za.pair[i]], 1e-300);
   double Rmin = inf;
   for (double R : za.R) Rmin = std::min(Rmin, R);
   const double delta = 0.5 * h / Rmin;
-  std::vector<double> fa(a.size(), 1e30), fb(b.size(), 1e30);
+  ca.f.assign(a.size(), 1e30), cb.f.assign(b.size(), 1e30);
   for (std::size_t i = 0; i < za.vertex.size(); ++i)
-    fa[za.vertex[i]] = std::isfinite(phi[i]) ? phi[i] - (0.5 + delta) : 1e30;
+    ca.f[za.vertex[i]] = std::isfinite(phi[i]) ? phi[i] - (0.5 + delta) : 1e30;
   const KdTree atree = region_tree(a, za);
   std::vector<double> phi_b(zb.region.size());
   for_blocks(zb.region.size(), 512, [&](std::size_t begin, std::size_t end) {
@@ -733,9 +865,7 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
       phi_b[q] = interpolate_at(a, za, atree, phi, b.pos[zb.vertex[zb.region[q]]], d);
     }
   });
-  for (std::size_t q = 0; q < zb.region.size(); ++q) fb[zb.vertex[zb.region[q]]] = (0.5 - delta) - phi_b[q];
-  // Only the triangles near the overlap go through clipping and zipping (the rest of each part
-  // is copied as it is), so that their cost follows the overlap.
+  for (std::size_t q = 0; q < zb.region.size(); ++q) cb.f[zb.vertex[zb.region[q]]] = (0.5 - delta) - phi_b[q];
   auto near_of = [&](const Part& p, const Zone& z) {
     std::vector<char> near(p.tris.size(), 0);
     for (std::size_t t = 0; t < p.tris.size(); ++t) {
@@ -748,7 +878,17 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
     }
     return near;
   };
-  const std::vector<char> near_a = near_of(a, za), near_b = near_of(b, zb);
+  ca.near = near_of(a, za), cb.near = near_of(b, zb);
+}
+
+// Cuts both parts as `cut_a` and `cut_b` say, zips the cut borders, re-meshes the band around
+// the seam and unfolds crossings (see merge()).
+inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& zb, const SnapOptions& opt,
+                      const PartCut& cut_a, const PartCut& cut_b, SurfaceMesh& out, SnapResult& r) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  const double h = 0.5 * (a.mean_edge + b.mean_edge);
+  const std::vector<double>&fa = cut_a.f, &fb = cut_b.f;
+  const std::vector<char>&near_a = cut_a.near, &near_b = cut_b.near;
   std::vector<std::uint32_t> src_a, src_b;
   const ClippedPart ca = clip_positive(a, fa, near_a, src_a), cb = clip_positive(b, fb, near_b, src_b);
   StitchOptions so;
@@ -904,6 +1044,39 @@ inline void merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, 
   r.new_self_intersections = pairs.size();
 }
 
+// The merge (§6): both parts cut where they overlap, the cut borders zipped, the band around
+// the seam re-meshed and crossings unfolded. First by the overlap cut (internal/
+// overlap_cut.h: each point of the overlap goes to the part it lies deeper in, whatever the
+// loops); when that leaves flaws (the parts bent onto each other lie apart by more than its
+// tolerance), by the region cut, and the result with fewer flaws is kept. Only the
+// triangles near the overlap are clipped and zipped (the rest of each part is copied), so
+// the cost follows the overlap.
+inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, const SnapOptions& opt,
+                        SurfaceMesh& out, SnapResult& r) {
+  const double h = 0.5 * (a.mean_edge + b.mean_edge);
+  double Rmax = 0;
+  for (double R : za.R) Rmax = std::max(Rmax, R);
+  for (double R : zb.R) Rmax = std::max(Rmax, R);
+  PartCut cut_a, cut_b;
+  overlap_cut(a, b, 2 * Rmax + 4 * h, std::max(4 * r.mean_after, 0.5 * h), cut_a, cut_b);
+  const MergeTarget target = merge_target(a, b, cut_a, cut_b);
+  merge_cut(a, za, b, zb, opt, cut_a, cut_b, out, r);
+  MergeFlaws flaws = merge_flaws(out, a, b, target, r);
+  if (!flaws.flawed) return flaws;
+  PartCut region_a, region_b;
+  region_cut(a, za, b, zb, region_a, region_b);
+  SurfaceMesh other;
+  SnapResult s = r;
+  merge_cut(a, za, b, zb, opt, region_a, region_b, other, s);
+  const MergeFlaws other_flaws = merge_flaws(other, a, b, target, s);
+  if (other_flaws.score < flaws.score) {
+    out = std::move(other);
+    r = std::move(s);
+    flaws = other_flaws;
+  }
+  return flaws;
+}
+
 inline void to_mesh(const SurfaceMesh& in, const Part& p, SurfaceMesh& out) {
   out = in;
   std::size_t i = 0;
@@ -994,37 +1167,79 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   }
   Plan plan = pair_loops(pa, pb, opt);
 
+  // Stage 1, regions: probe, drop the pairs that do not overlap, and probe again until every
+  // pair left passes (dropping a loop changes which points the others reach). `wide` also
+  // asks for regions at least two edges wide on both parts.
   Probe qa, qb;
   std::string why;
-  // Probe, drop the pairs that do not overlap, and probe again until every pair left passes
-  // (dropping a loop changes which points the others reach, so the probe is redone).
-  while (!plan.loop_a.empty()) {
-    both([&] { qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt); },
-         [&] { qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt); });
-    Plan kept;
-    for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
-      const int i = plan.loop_a[k], j = plan.loop_b[k];
-      const bool gap_ok = qa.gap[k] <= opt.max_gap * pb.loop_radius[j] && qb.gap[k] <= opt.max_gap * pa.loop_radius[i];
-      const bool wide = qa.R_plain[k] >= 2 * pa.mean_edge && qb.R_plain[k] >= 2 * pb.mean_edge;
-      if (gap_ok && wide) {
-        kept.loop_a.push_back(i), kept.loop_b.push_back(j);
-      } else if (why.empty()) {
-        why = !gap_ok ? "loop " + std::to_string(i) + " of A and loop " + std::to_string(j) +
-                            " of B are too far from the other part (median gap " +
-                            std::to_string(std::max(qa.gap[k], qb.gap[k])) + ")"
-                      : "the parts overlap by less than two edges at loop " + std::to_string(i) + " of A";
+  auto select_pairs = [&](Plan plan, bool wide_needed) {
+    while (!plan.loop_a.empty()) {
+      both([&] { qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt); },
+           [&] { qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt); });
+      Plan kept;
+      for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
+        const int i = plan.loop_a[k], j = plan.loop_b[k];
+        const bool gap_ok =
+            qa.gap[k] <= opt.max_gap * pb.loop_radius[j] && qb.gap[k] <= opt.max_gap * pa.loop_radius[i];
+        const bool wide = qa.R_plain[k] >= 2 * pa.mean_edge && qb.R_plain[k] >= 2 * pb.mean_edge;
+        if (gap_ok && (wide || !wide_needed)) {
+          kept.loop_a.push_back(i), kept.loop_b.push_back(j);
+        } else if (why.empty()) {
+          why = !gap_ok ? "loop " + std::to_string(i) + " of A and loop " + std::to_string(j) +
+                              " of B are too far from the other part (median gap " +
+                              std::to_string(std::max(qa.gap[k], qb.gap[k])) + ")"
+                        : "the parts overlap by less than two edges at loop " + std::to_string(i) + " of A";
+        }
+      }
+      if (kept.loop_a.size() == plan.loop_a.size()) break;
+      plan = kept;
+    }
+    return plan;
+  };
+  const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
+  Zone za, zb;
+  // Stage 2, region fit (internal/region_fit.h): register the regions rigidly, on regions at
+  // least three edges wide (a placement that barely overlaps still has a strip to fit), then
+  // find the regions again where the parts now lie.
+  Affine pre_a, pre_b;  // applied to the parts before Soft-ICP
+  bool fitted = false;  // the correspondence before the snap was measured on the fit's regions
+  plan = select_pairs(plan, false);
+  if (!plan.loop_a.empty()) {
+    const double floor_a = 3 * pa.mean_edge, floor_b = 3 * pb.mean_edge;
+    both([&] { build_zone(pa, plan.loop_a, qa, opt, za, floor_a); },
+         [&] { build_zone(pb, plan.loop_b, qb, opt, zb, floor_b); });
+    vertex_normals(pa, za, za.normal);
+    vertex_normals(pb, zb, zb.normal);
+    const Stats placed = match_stats(pa, za, pb, zb, opt, match_scales(za, zb), edge);
+    r.mean_before = placed.mean, r.max_before = placed.max;
+    const RegionFit fit = fit_regions(pa, za, pb, zb, edge);
+    fitted = true;
+    r.fit_before = fit.before, r.fit_after = fit.after, r.fit_pairs = fit.pairs;
+
+    if (fit.improved) {
+      if (opt.anchor_a) {
+        pre_b = fit.motion;
+      } else {  // both move, halfway each
+        pre_b = half_of(fit.motion);
+        pre_a = inverse(pre_b);
+      }
+      for (auto* pp : {&pa, &pb}) {
+        const Affine& m = pp == &pa ? pre_a : pre_b;
+        for_blocks(pp->size(), 4096, [&](std::size_t begin, std::size_t end) {
+          for (std::size_t v = begin; v < end; ++v) pp->rest[v] = m(pp->rest[v]), pp->pos[v] = pp->rest[v];
+        });
+        for (auto& c : pp->loop_centre) c = m(c);
       }
     }
-    if (kept.loop_a.size() == plan.loop_a.size()) break;
-    plan = kept;
   }
+  why.clear();
+  plan = select_pairs(plan, true);
   if (plan.loop_a.empty()) {
     r.status = SnapStatus::not_enough_overlap;
     r.message = (why.empty() ? std::string("no loop of A faces a loop of B") : why) +
                 ": drag the parts so that their open ends overlap";
     return r;
   }
-  Zone za, zb;
   both([&] { build_zone(pa, plan.loop_a, qa, opt, za); }, [&] { build_zone(pb, plan.loop_b, qb, opt, zb); });
   for (std::size_t k = 0; k < plan.loop_a.size(); ++k)
     if (!(za.R[k] >= pa.mean_edge) || !(zb.R[k] >= pb.mean_edge)) {
@@ -1047,34 +1262,12 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   r.ms_regions = ms_since(t);
   if (!progress.report("regions", 1)) return cancelled();
 
-  // Scales that make D's terms comparable (see SnapOptions::weights).
-  double Rmean = 0;
-  for (double R : za.R) Rmean += R;
-  for (double R : zb.R) Rmean += R;
-  Rmean /= static_cast<double>(za.R.size() + zb.R.size());
-  double kscale;
-  {
-    std::vector<double> ks;
-    for (double k : za.curvature) ks.push_back(std::abs(k));
-    for (double k : zb.curvature) ks.push_back(std::abs(k));
-    std::nth_element(ks.begin(), ks.begin() + (ks.size() * 9) / 10, ks.end());
-    kscale = 2 * std::max(ks[(ks.size() * 9) / 10], 1e-12);
-  }
+  MatchScales scales = match_scales(za, zb);
   vertex_normals(pa, za, za.normal);
   vertex_normals(pb, zb, zb.normal);
-  const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
-  Matches mab, mba;
-  auto measure = [&](double& mean, double& max) {
-    match(pa, za, pb, zb, region_tree(pb, zb), opt.weights, Rmean, kscale, mab);
-    match(pb, zb, pa, za, region_tree(pa, za), opt.weights, Rmean, kscale, mba);
-    reject_far(mab, 3.0, edge);
-    reject_far(mba, 3.0, edge);
-    const Stats s1 = stats_of(mab), s2 = stats_of(mba);
-    const std::size_t c = s1.count + s2.count;
-    mean = c ? (s1.mean * s1.count + s2.mean * s2.count) / static_cast<double>(c) : 0;
-    max = std::max(s1.max, s2.max);
-  };
-  measure(r.mean_before, r.max_before);
+  const Stats settled = match_stats(pa, za, pb, zb, opt, scales, edge);
+  if (!fitted) r.mean_before = settled.mean, r.max_before = settled.max;
+  const double Rmean = scales.length, kscale = scales.curvature;
   const double tol = opt.tolerance * edge;
   for (int it = 1; it <= opt.iterations; ++it) {
     const bool move_a = !opt.anchor_a && (it % 2 == 1);
@@ -1091,7 +1284,9 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     r.ms_correspondence += ms_since(t);
     const Stats st = stats_of(m);
     if (st.count == 0) break;
-    if (st.mean <= tol) break;
+    // Converged when most matches have met: the median, not the mean, which a few matches
+    // beyond the overlap keep up (Soft-ICP would chase them and drift).
+    if (st.median <= tol) break;
     t = std::chrono::steady_clock::now();
     soft_icp_step(p, zp, m, static_cast<double>(it) / opt.iterations, opt.elasticity, opt);
     r.ms_transforms += ms_since(t);
@@ -1100,7 +1295,10 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   }
   vertex_normals(pa, za, za.normal);
   vertex_normals(pb, zb, zb.normal);
-  measure(r.mean_after, r.max_after);
+  {
+    const Stats st = match_stats(pa, za, pb, zb, opt, scales, edge);
+    r.mean_after = st.mean, r.max_after = st.max;
+  }
   // Points outside the zones take their part's global transform.
   for (auto* pz : {&za, &zb}) {
     Part& p = pz == &za ? pa : pb;
@@ -1109,62 +1307,36 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
         if (pz->local[v] == none) p.pos[v] = pz->global(p.rest[v]);
     });
   }
-  r.rigid_a = to_transform(za.global);
-  r.rigid_b = to_transform(zb.global);
+  // How far each part moved from where it was put, against how far apart the parts were.
+  for (auto* pp : {&pa, &pb}) {
+    const SurfaceMesh& m = pp == &pa ? a : b;
+    double moved = 0;
+    std::size_t i = 0;
+    for (auto v : m.vertices()) {
+      const auto& q = m.point(v);
+      moved = std::max(moved, dist(pp->pos[i++], V3{q.x(), q.y(), q.z()}));
+    }
+    (pp == &pa ? r.moved_a : r.moved_b) = moved;
+  }
+  r.rigid_a = to_transform(pre_a.then(za.global));
+  r.rigid_b = to_transform(pre_b.then(zb.global));
   // The deformed parts are written while the merge runs (it reads the parts, not the outputs).
   t = std::chrono::steady_clock::now();
+  MergeFlaws flaws;
   if (opt.merge && merged)
     both(
         [&] {
           to_mesh(a, pa, out_a);
           to_mesh(b, pb, out_b);
         },
-        [&] { merge(pa, za, pb, zb, opt, *merged, r); });
+        [&] { flaws = merge(pa, za, pb, zb, opt, *merged, r); });
   else
     both([&] { to_mesh(a, pa, out_a); }, [&] { to_mesh(b, pb, out_b); });
   if (opt.merge && merged) {
     r.ms_merge = ms_since(t);
-    // What a merge promises, checked on the merged mesh (see snap.h).
-    const std::size_t joined = r.pairs.size(), loops_in = pa.loops.size() + pb.loops.size();
-    const std::size_t pieces_in = piece_count(a) + piece_count(b);
-    const std::size_t want_loops = loops_in > 2 * joined ? loops_in - 2 * joined : 0;
-    const std::size_t want_pieces = std::max<std::size_t>(1, pieces_in > joined ? pieces_in - joined : 1);
-    r.pieces = piece_count(*merged);
-    // A border left open where both snapped parts have surface (within two mean edges of each,
-    // for most of its points) should have been zipped, whatever the loop counts say.
-    std::size_t loops_in_overlap = 0;
-    if (r.open_loops > 0) {
-      auto points_of = [](const SurfaceMesh& m) {
-        std::vector<KdTree::Point> p;
-        p.reserve(m.number_of_vertices());
-        for (auto v : m.vertices()) p.push_back({m.point(v).x(), m.point(v).y(), m.point(v).z()});
-        return p;
-      };
-      const KdTree near_a(points_of(out_a), false), near_b(points_of(out_b), false);
-      const double tol2 = 4 * edge * edge;
-      std::vector<char> seen(merged->num_halfedges(), 0);
-      for (auto h : merged->halfedges()) {
-        if (!merged->is_border(h) || seen[h.idx()]) continue;
-        std::size_t n = 0, both_near = 0;
-        for (auto x = h; !seen[x.idx()]; x = merged->next(x)) {
-          seen[x.idx()] = 1;
-          const auto& q = merged->point(merged->target(x));
-          const KdTree::Point p{q.x(), q.y(), q.z()};
-          double d2;
-          ++n;
-          both_near += near_a.nearest(p, tol2, d2) != KdTree::none && near_b.nearest(p, tol2, d2) != KdTree::none;
-        }
-        loops_in_overlap += 2 * both_near > n;
-      }
-    }
-    if (r.open_loops > want_loops || r.pieces > want_pieces || r.new_self_intersections > 0 || loops_in_overlap > 0) {
+    if (flaws.flawed) {
       r.status = SnapStatus::merge_flawed;
-      r.message = "the merged mesh has " + std::to_string(r.open_loops) + " border loops (the parts leave " +
-                  std::to_string(want_loops) + " unjoined), " + std::to_string(r.pieces) + " pieces (" +
-                  std::to_string(want_pieces) + " expected) and " + std::to_string(r.new_self_intersections) +
-                  " pairs of crossing faces; " + std::to_string(loops_in_overlap) +
-                  " border loops lie where both parts have surface: the parts' borders did not zip into one seam where they overlap; try "
-                  "a wider overlap, or --no-merge to keep the snapped parts apart";
+      r.message = flaws.message;
     }
     progress.report("merge", 1);
   }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <graft/core/internal/parallel.h>
+#include <graft/core/internal/union_find.h>
 #include <graft/core/types.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -152,17 +153,11 @@ inline std::size_t border_loop_count(const SurfaceMesh& m) {
 
 // Connected components of a mesh (faces joined through shared vertices).
 inline std::size_t piece_count(const SurfaceMesh& m) {
-  std::vector<std::size_t> parent(m.number_of_vertices() + m.number_of_removed_vertices());
-  std::iota(parent.begin(), parent.end(), std::size_t(0));
-  auto find = [&](std::size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (auto e : m.edges())
-    parent[find(m.source(m.halfedge(e)).idx())] = find(m.target(m.halfedge(e)).idx());
+  UnionFind sets(m.number_of_vertices() + m.number_of_removed_vertices());
+  for (auto e : m.edges()) sets.unite(m.source(m.halfedge(e)).idx(), m.target(m.halfedge(e)).idx());
   std::size_t n = 0;
   for (auto v : m.vertices())
-    if (!m.is_isolated(v) && find(v.idx()) == v.idx()) ++n;
+    if (!m.is_isolated(v) && sets.find(v.idx()) == v.idx()) ++n;
   return n;
 }
 
