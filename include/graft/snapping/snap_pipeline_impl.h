@@ -6,6 +6,8 @@
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/snap_impl.h>
 
+#include <CGAL/Polygon_mesh_processing/shape_predicates.h>
+
 namespace graft {
 namespace internal {
 namespace snapping {
@@ -608,6 +610,15 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
       return;
     }
   }
+  // CGAL 5.5's tangential relaxation fails on degenerate triangles (a zero-area sliver the
+  // zip made): such a band is left as it is.
+  bool clean = CGAL::is_valid_polygon_mesh(sub);
+  for (auto f : sub.faces()) clean = clean && !PMP::is_degenerate_triangle_face(f, sub);
+  if (!clean) {
+    soup_to_mesh(points, tris, out);
+    if (out.number_of_faces() == tris.size()) marked = mark;
+    return;
+  }
   PMP::isotropic_remeshing(sub.faces(), h, sub,
                            CGAL::parameters::number_of_iterations(static_cast<unsigned>(iterations))
                                .collapse_constraints(false)
@@ -802,9 +813,69 @@ struct MergeFlaws {
 };
 
 inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Part& b, const MergeTarget& target,
+                              const std::vector<std::uint32_t>& check_a, const std::vector<std::uint32_t>& check_b,
                               SnapResult& r) {
   MergeFlaws out;
   const double edge = 0.5 * (a.mean_edge + b.mean_edge);
+  // Surface lost: points of the parts near the overlap (`check_a`, `check_b`) farther from
+  // every vertex of the merged mesh than from the other part, by more than an edge (a cut that took away more than the other
+  // part gives back).
+  std::size_t lost = 0;
+  {
+    CGAL::Bbox_3 box;
+    for (auto v : check_a) box += CGAL::Bbox_3(a.pos[v][0], a.pos[v][1], a.pos[v][2], a.pos[v][0], a.pos[v][1], a.pos[v][2]);
+    for (auto v : check_b) box += CGAL::Bbox_3(b.pos[v][0], b.pos[v][1], b.pos[v][2], b.pos[v][0], b.pos[v][1], b.pos[v][2]);
+    const double reach = edge;
+    std::vector<KdTree::Point> pts;
+    std::vector<SurfaceMesh::Vertex_index> handle;
+    for (auto v : merged.vertices()) {
+      const auto& q = merged.point(v);
+      if (q.x() >= box.xmin() - reach && q.x() <= box.xmax() + reach && q.y() >= box.ymin() - reach &&
+          q.y() <= box.ymax() + reach && q.z() >= box.zmin() - reach && q.z() <= box.zmax() + reach)
+        pts.push_back({q.x(), q.y(), q.z()}), handle.push_back(v);
+    }
+    if (!pts.empty()) {
+      const KdTree tree(pts, false);
+      auto points_of = [&](const Part& p) {  // all of the part's points in the box
+        std::vector<KdTree::Point> q;
+        for (const auto& x : p.pos)
+          if (x[0] >= box.xmin() - reach && x[0] <= box.xmax() + reach && x[1] >= box.ymin() - reach &&
+              x[1] <= box.ymax() + reach && x[2] >= box.zmin() - reach && x[2] <= box.zmax() + reach)
+            q.push_back(x);
+        return q;
+      };
+      const KdTree tree_a(points_of(a), false), tree_b(points_of(b), false);
+      for (const auto* side : {&check_a, &check_b}) {
+        const Part& p = side == &check_a ? a : b;
+        const KdTree& other = side == &check_a ? tree_b : tree_a;
+        for (auto v : *side) {
+          // A point cut from its part may lie as far from the merged mesh as from the other
+          // part (the parts bent onto each other keep a gap), and a quarter edge more; the
+          // distance to the merged surface: to the triangles around its nearest vertex.
+          double d2, o2 = 0;
+          if (other.size() > 0) other.nearest(p.pos[v], inf, o2);
+          const double allowed = std::sqrt(o2) + 0.25 * reach;
+          const auto k = tree.nearest(p.pos[v], inf, d2);
+          if (k == KdTree::none) {
+            ++lost;
+            continue;
+          }
+          const Point_3 x(p.pos[v][0], p.pos[v][1], p.pos[v][2]);
+          double best = d2;
+          for (auto f : CGAL::faces_around_target(merged.halfedge(handle[k]), merged)) {
+            if (f == SurfaceMesh::null_face()) continue;
+            const auto h0 = merged.halfedge(f);
+            const Kernel::Triangle_3 t(merged.point(merged.source(h0)), merged.point(merged.target(h0)),
+                                       merged.point(merged.target(merged.next(h0))));
+            best = std::min(best, CGAL::to_double(CGAL::squared_distance(x, t)));
+          }
+          lost += best > allowed * allowed;
+        }
+      }
+    } else {
+      lost = check_a.size() + check_b.size();
+    }
+  }
   r.pieces = piece_count(merged);
   // A border left open where both snapped parts have surface (within two mean edges of each,
   // for most of its points) should have been zipped, whatever the loop counts say.
@@ -831,15 +902,19 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
   // A tear (an open loop, a piece apart) weighs more than a crossing pair, which a fold of a
   // few faces makes by the dozen.
   out.score = 100 * (excess(r.open_loops, target.loops) + excess(r.pieces, target.pieces) + loops_in_overlap) +
-              r.new_self_intersections;
+              r.new_self_intersections + lost;
   out.flawed = out.score > 0;
+  r.lost_points = lost;
   if (out.flawed)
     out.message = "the merged mesh has " + std::to_string(r.open_loops) + " border loops (the parts leave " +
                   std::to_string(target.loops) + " unjoined), " + std::to_string(r.pieces) + " pieces (" +
                   std::to_string(target.pieces) + " expected) and " + std::to_string(r.new_self_intersections) +
                   " pairs of crossing faces; " + std::to_string(loops_in_overlap) +
                   " border loops lie where both parts have surface: the parts' borders did not zip into one seam "
-                  "where they overlap; try a wider overlap, or --no-merge to keep the snapped parts apart";
+                  "where they overlap; " +
+                  std::to_string(lost) +
+                  " points of the parts lie farther from the merged mesh than from the other part, by more than an edge; try a wider overlap, or "
+                  "--no-merge to keep the snapped parts apart";
   return out;
 }
 
@@ -893,6 +968,8 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
   const ClippedPart ca = clip_positive(a, fa, near_a, src_a), cb = clip_positive(b, fb, near_b, src_b);
   StitchOptions so;
   so.pair_distance = std::max(6 * h, 4 * r.mean_after);
+  // No pin-hole is filled: a fan over a loop of cut points can fold, and CGAL 5.5's
+  // tangential relaxation fails on the band around it.
   so.fill_perimeter = 0;
   so.smooth_iterations = 2;
   so.smooth_distance = 2 * h;
@@ -900,7 +977,7 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
   r.seam_loops = s.paired_loops;
   // The whole mesh: the zipped overlap, then the far triangles of A and of B, sharing the
   // points where they meet.
-  const std::size_t near_triangles = s.triangles.size();
+  std::size_t near_triangles = s.triangles.size();
   std::vector<char> seam(s.triangles.size(), 0);
   for (std::size_t t = 0; t < s.triangles.size(); ++t) seam[t] = s.origin[t] == FaceOrigin::seam;
   std::size_t far_b_start = 0;  // the first far triangle of B
@@ -938,6 +1015,46 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
         bent = bent || (i != none && z.d[i] < z.D[z.pair[i]]);
       }
       far_bent.push_back(bent);
+    }
+  }
+  // Islands: small pieces of only near triangles that the cut made (a corner on a cut line),
+  // every corner from the parts lying on the other part: slivers where the cut lines of the
+  // two parts wove across each other, with the other part's surface there. They go.
+  {
+    UnionFind sets(s.points.size());
+    for (const auto& t : s.triangles) sets.unite(t[0], t[1]), sets.unite(t[0], t[2]);
+    std::vector<std::uint32_t> faces(s.points.size(), 0);
+    std::vector<char> far(s.points.size(), 0), cut(s.points.size(), 0), bare(s.points.size(), 0);
+    for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+      const std::uint32_t root = sets.find(s.triangles[t][0]);
+      ++faces[root];
+      if (t >= near_triangles) far[root] = 1;
+    }
+    std::vector<char> covered_a(a.size(), 0), covered_b(b.size(), 0);
+    for (const auto& [v, w] : cut_a.touch) covered_a[v] = 1;
+    for (const auto& [v, w] : cut_b.touch) covered_b[v] = 1;
+    const std::uint32_t na = static_cast<std::uint32_t>(ca.points.size()), nb = static_cast<std::uint32_t>(cb.points.size());
+    for (std::uint32_t v = 0; v < na + nb && v < s.points.size(); ++v) {
+      const bool on_cut = v < na ? ca.on_cut[v] : cb.on_cut[v - na];
+      const std::uint32_t from = v < na ? src_a[v] : src_b[v - na];
+      if (on_cut) cut[sets.find(v)] = 1;
+      if (!on_cut && from != none && !(v < na ? covered_a[from] : covered_b[from])) bare[sets.find(v)] = 1;
+    }
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < near_triangles; ++t) {
+      const std::uint32_t root = sets.find(s.triangles[t][0]);
+      if (!far[root] && cut[root] && !bare[root] && faces[root] <= 64) continue;
+      s.triangles[kept] = s.triangles[t], seam[kept] = seam[t];
+      if (t < s.origin.size()) s.origin[kept] = s.origin[t];
+      ++kept;
+    }
+    const std::size_t dropped = near_triangles - kept;
+    if (dropped > 0) {
+      s.triangles.erase(s.triangles.begin() + kept, s.triangles.begin() + near_triangles);
+      seam.erase(seam.begin() + kept, seam.begin() + near_triangles);
+      if (s.origin.size() >= near_triangles) s.origin.erase(s.origin.begin() + kept, s.origin.begin() + near_triangles);
+      near_triangles = kept;
+      far_b_start -= dropped;
     }
   }
   // Per triangle: 1 made near the overlap or moved other than rigidly, 2 a far face of A that
@@ -1060,15 +1177,27 @@ inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone
   PartCut cut_a, cut_b;
   overlap_cut(a, b, 2 * Rmax + 4 * h, std::max(4 * r.mean_after, 0.5 * h), cut_a, cut_b);
   const MergeTarget target = merge_target(a, b, cut_a, cut_b);
+  // The points whose surface the merge must keep: the corners of the triangles it clips.
+  std::vector<std::uint32_t> check_a, check_b;
+  for (const auto* side : {&a, &b}) {
+    const PartCut& c = side == &a ? cut_a : cut_b;
+    std::vector<char> in(side->size(), 0);
+    for (std::size_t t = 0; t < side->tris.size(); ++t)
+      if (c.near[t])
+        for (auto v : side->tris[t]) in[v] = 1;
+    auto& list = side == &a ? check_a : check_b;
+    for (std::uint32_t v = 0; v < in.size(); ++v)
+      if (in[v]) list.push_back(v);
+  }
   merge_cut(a, za, b, zb, opt, cut_a, cut_b, out, r);
-  MergeFlaws flaws = merge_flaws(out, a, b, target, r);
+  MergeFlaws flaws = merge_flaws(out, a, b, target, check_a, check_b, r);
   if (!flaws.flawed) return flaws;
   PartCut region_a, region_b;
   region_cut(a, za, b, zb, region_a, region_b);
   SurfaceMesh other;
   SnapResult s = r;
   merge_cut(a, za, b, zb, opt, region_a, region_b, other, s);
-  const MergeFlaws other_flaws = merge_flaws(other, a, b, target, s);
+  const MergeFlaws other_flaws = merge_flaws(other, a, b, target, check_a, check_b, s);
   if (other_flaws.score < flaws.score) {
     out = std::move(other);
     r = std::move(s);
@@ -1203,6 +1332,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   // find the regions again where the parts now lie.
   Affine pre_a, pre_b;  // applied to the parts before Soft-ICP
   bool fitted = false;  // the correspondence before the snap was measured on the fit's regions
+  bool held = false;  // the fit put B where the overlap says
   plan = select_pairs(plan, false);
   if (!plan.loop_a.empty()) {
     const double floor_a = 3 * pa.mean_edge, floor_b = 3 * pb.mean_edge;
@@ -1215,6 +1345,9 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     const RegionFit fit = fit_regions(pa, za, pb, zb, edge);
     fitted = true;
     r.fit_before = fit.before, r.fit_after = fit.after, r.fit_pairs = fit.pairs;
+    // Regions under two edges wide are refused below unless the fit shows that the overlap
+    // holds B: enough of B's points lie on A after it, to a tenth of an edge.
+    held = fit.pairs >= 12 && fit.after <= 0.1 * edge;
 
     if (fit.improved) {
       if (opt.anchor_a) {
@@ -1233,7 +1366,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     }
   }
   why.clear();
-  plan = select_pairs(plan, true);
+  plan = select_pairs(plan, !held);
   if (plan.loop_a.empty()) {
     r.status = SnapStatus::not_enough_overlap;
     r.message = (why.empty() ? std::string("no loop of A faces a loop of B") : why) +

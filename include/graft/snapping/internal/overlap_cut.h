@@ -17,6 +17,7 @@
 #include <graft/snapping/snap_impl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -93,12 +94,18 @@ inline Foot foot_on(const Part& q, const std::vector<std::uint32_t>& ids, const 
 /// The cut of both parts (see the file comment). `bound`: how far from its border a part's
 /// overlap can reach (its distances are computed that far, O(the strip's size)); `tolerance`:
 /// how close a point must lie to the other part to count as lying on it.
-inline void overlap_cut(const Part& a, const Part& b, double bound, double tolerance, PartCut& ca, PartCut& cb) {
+inline bool overlap_cut_within(const Part& a, const Part& b, double bound, double tolerance, PartCut& ca,
+                               PartCut& cb) {
   Growth ga, gb;
   both([&] { ga = border_distance(a, bound); }, [&] { gb = border_distance(b, bound); });
   // Distances are trusted up to 0.9 bound: beyond, a vertex counts as deep inside its part.
   const double deep = 0.9 * bound;
+  // Ties go to A (the anchor when there is one), so that no point of the overlap is cut from
+  // both parts.
+  const double tie = 1e-9 * (a.mean_edge + b.mean_edge);
+  std::atomic<bool> too_deep{false};  // a covered point deeper than `deep` in both parts
   auto cut_of = [&](const Part& p, const Growth& gp, const Part& q, const Growth& gq, PartCut& out) {
+    const double bias = &p == &a ? tie : -tie;
     // The feet are looked for among q's vertices in the box of p's strip (all of them: a piece
     // of p may lie on q far from q's border, where q counts as deep).
     const double reach = tolerance + 2 * q.mean_edge;
@@ -124,7 +131,8 @@ inline void overlap_cut(const Part& a, const Part& b, double bound, double toler
           const std::uint32_t v = gp.order[i];
           const Foot ft = foot_on(q, ids, tree, field, p.pos[v], reach);
           if (ft.border || !(ft.distance <= tolerance) || dot(vertex_normal(p, v), ft.normal) < 0.5) continue;
-          out.f[v] = std::min(gp.dist[v], deep) - ft.value;
+          out.f[v] = std::min(gp.dist[v], deep) - ft.value + bias;
+          if (ft.value >= deep && gp.dist[v] >= deep) too_deep = true;
           covered[i] = ft.vertex;
         }
       });
@@ -140,6 +148,14 @@ inline void overlap_cut(const Part& a, const Part& b, double bound, double toler
     }
   };
   both([&] { cut_of(a, ga, b, gb, ca); }, [&] { cut_of(b, gb, a, ga, cb); });
+  return !too_deep;
+}
+
+/// overlap_cut_within from `bound`, doubled (up to 16 times as far) while some point of the
+/// overlap lies deeper than the distances reach in both parts (a wide overlap: its middle
+/// line would not be found).
+inline void overlap_cut(const Part& a, const Part& b, double bound, double tolerance, PartCut& ca, PartCut& cb) {
+  for (int round = 0; !overlap_cut_within(a, b, bound, tolerance, ca, cb) && round < 4; ++round) bound *= 2;
 }
 
 }  // namespace snapping
