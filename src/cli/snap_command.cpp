@@ -111,6 +111,7 @@ void add_snap(CLI::App& app, int& status) {
       j["region_fit_pairs"] = r.fit_pairs;
       j["moved_a"] = r.moved_a;
       j["moved_b"] = r.moved_b;
+      j["lost_points"] = r.lost_points;
       Json pairs = Json::array();
       for (const auto& p : r.pairs)
         pairs.push_back({{"loop_a", p.loop_a},

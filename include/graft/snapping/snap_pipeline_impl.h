@@ -836,15 +836,12 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
     }
     if (!pts.empty()) {
       const KdTree tree(pts, false);
-      auto points_of = [&](const Part& p) {  // all of the part's points in the box
+      auto points_of = [&](const Part& p, const std::vector<std::uint32_t>& ids) {
         std::vector<KdTree::Point> q;
-        for (const auto& x : p.pos)
-          if (x[0] >= box.xmin() - reach && x[0] <= box.xmax() + reach && x[1] >= box.ymin() - reach &&
-              x[1] <= box.ymax() + reach && x[2] >= box.zmin() - reach && x[2] <= box.zmax() + reach)
-            q.push_back(x);
+        for (auto v : ids) q.push_back(p.pos[v]);
         return q;
       };
-      const KdTree tree_a(points_of(a), false), tree_b(points_of(b), false);
+      const KdTree tree_a(points_of(a, check_a), false), tree_b(points_of(b, check_b), false);
       for (const auto* side : {&check_a, &check_b}) {
         const Part& p = side == &check_a ? a : b;
         const KdTree& other = side == &check_a ? tree_b : tree_a;
@@ -1162,14 +1159,14 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
 }
 
 // The merge (§6): both parts cut where they overlap, the cut borders zipped, the band around
-// the seam re-meshed and crossings unfolded. First by the overlap cut (internal/
+// the seam re-meshed and crossings unfolded. Two cuts: the overlap cut (internal/
 // overlap_cut.h: each point of the overlap goes to the part it lies deeper in, whatever the
-// loops); when that leaves flaws (the parts bent onto each other lie apart by more than its
-// tolerance), by the region cut, and the result with fewer flaws is kept. Only the
+// loops), first when `overlap_first` (the fit laid the parts on each other), and the region
+// cut; when the first leaves flaws, the other is tried and the result with fewer is kept. Only the
 // triangles near the overlap are clipped and zipped (the rest of each part is copied), so
 // the cost follows the overlap.
 inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, const SnapOptions& opt,
-                        SurfaceMesh& out, SnapResult& r) {
+                        bool overlap_first, SurfaceMesh& out, SnapResult& r) {
   const double h = 0.5 * (a.mean_edge + b.mean_edge);
   double Rmax = 0;
   for (double R : za.R) Rmax = std::max(Rmax, R);
@@ -1189,14 +1186,18 @@ inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone
     for (std::uint32_t v = 0; v < in.size(); ++v)
       if (in[v]) list.push_back(v);
   }
-  merge_cut(a, za, b, zb, opt, cut_a, cut_b, out, r);
-  MergeFlaws flaws = merge_flaws(out, a, b, target, check_a, check_b, r);
-  if (!flaws.flawed) return flaws;
   PartCut region_a, region_b;
   region_cut(a, za, b, zb, region_a, region_b);
+  // Parts that the fit laid on each other are cut by the overlap cut first; parts bent onto
+  // each other (they keep a gap), by the region cut first.
+  const PartCut* first_a = overlap_first ? &cut_a : &region_a;
+  const PartCut* first_b = overlap_first ? &cut_b : &region_b;
+  merge_cut(a, za, b, zb, opt, *first_a, *first_b, out, r);
+  MergeFlaws flaws = merge_flaws(out, a, b, target, check_a, check_b, r);
+  if (!flaws.flawed) return flaws;
   SurfaceMesh other;
   SnapResult s = r;
-  merge_cut(a, za, b, zb, opt, region_a, region_b, other, s);
+  merge_cut(a, za, b, zb, opt, overlap_first ? region_a : cut_a, overlap_first ? region_b : cut_b, other, s);
   const MergeFlaws other_flaws = merge_flaws(other, a, b, target, check_a, check_b, s);
   if (other_flaws.score < flaws.score) {
     out = std::move(other);
@@ -1327,28 +1328,18 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   };
   const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
   Zone za, zb;
-  // Stage 2, region fit (internal/region_fit.h): register the regions rigidly, on regions at
-  // least three edges wide (a placement that barely overlaps still has a strip to fit), then
-  // find the regions again where the parts now lie.
+  // Stage 2, region fit (internal/region_fit.h): register the parts' strips along their loops
+  // rigidly (the probe's points: a placement that barely overlaps still has a strip to fit),
+  // then find the regions again where the parts now lie.
   Affine pre_a, pre_b;  // applied to the parts before Soft-ICP
-  bool fitted = false;  // the correspondence before the snap was measured on the fit's regions
-  bool held = false;  // the fit put B where the overlap says
+  bool held = false;    // the fit put B where the overlap says
   plan = select_pairs(plan, false);
   if (!plan.loop_a.empty()) {
-    const double floor_a = 3 * pa.mean_edge, floor_b = 3 * pb.mean_edge;
-    both([&] { build_zone(pa, plan.loop_a, qa, opt, za, floor_a); },
-         [&] { build_zone(pb, plan.loop_b, qb, opt, zb, floor_b); });
-    vertex_normals(pa, za, za.normal);
-    vertex_normals(pb, zb, zb.normal);
-    const Stats placed = match_stats(pa, za, pb, zb, opt, match_scales(za, zb), edge);
-    r.mean_before = placed.mean, r.max_before = placed.max;
-    const RegionFit fit = fit_regions(pa, za, pb, zb, edge);
-    fitted = true;
+    const RegionFit fit = fit_regions(pa, qa.growth, qa.R_plain, pb, qb.growth, qb.R_plain, edge);
     r.fit_before = fit.before, r.fit_after = fit.after, r.fit_pairs = fit.pairs;
     // Regions under two edges wide are refused below unless the fit shows that the overlap
     // holds B: enough of B's points lie on A after it, to a tenth of an edge.
     held = fit.pairs >= 12 && fit.after <= 0.1 * edge;
-
     if (fit.improved) {
       if (opt.anchor_a) {
         pre_b = fit.motion;
@@ -1398,8 +1389,21 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   MatchScales scales = match_scales(za, zb);
   vertex_normals(pa, za, za.normal);
   vertex_normals(pb, zb, zb.normal);
-  const Stats settled = match_stats(pa, za, pb, zb, opt, scales, edge);
-  if (!fitted) r.mean_before = settled.mean, r.max_before = settled.max;
+  {
+    // The correspondence before the snap: on these regions, with the fit undone.
+    const Affine undo_a = inverse(pre_a), undo_b = inverse(pre_b);
+    std::vector<V3> keep_a, keep_b;
+    for (auto v : za.vertex) keep_a.push_back(pa.pos[v]), pa.pos[v] = undo_a(pa.pos[v]);
+    for (auto v : zb.vertex) keep_b.push_back(pb.pos[v]), pb.pos[v] = undo_b(pb.pos[v]);
+    vertex_normals(pa, za, za.normal);
+    vertex_normals(pb, zb, zb.normal);
+    const Stats placed = match_stats(pa, za, pb, zb, opt, scales, edge);
+    r.mean_before = placed.mean, r.max_before = placed.max;
+    for (std::size_t i = 0; i < za.vertex.size(); ++i) pa.pos[za.vertex[i]] = keep_a[i];
+    for (std::size_t i = 0; i < zb.vertex.size(); ++i) pb.pos[zb.vertex[i]] = keep_b[i];
+    vertex_normals(pa, za, za.normal);
+    vertex_normals(pb, zb, zb.normal);
+  }
   const double Rmean = scales.length, kscale = scales.curvature;
   const double tol = opt.tolerance * edge;
   for (int it = 1; it <= opt.iterations; ++it) {
@@ -1462,7 +1466,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
           to_mesh(a, pa, out_a);
           to_mesh(b, pb, out_b);
         },
-        [&] { flaws = merge(pa, za, pb, zb, opt, *merged, r); });
+        [&] { flaws = merge(pa, za, pb, zb, opt, held, *merged, r); });
   else
     both([&] { to_mesh(a, pa, out_a); }, [&] { to_mesh(b, pb, out_b); });
   if (opt.merge && merged) {

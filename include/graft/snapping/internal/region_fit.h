@@ -81,34 +81,39 @@ inline std::pair<double, double> overlap_gaps(const KdTree& target, const std::v
   return {median(before), median(after)};
 }
 
-/// Registers B's zone near its loops (within the region's reach, at least four edges, off its
-/// border) onto A's, half as wide again, with a rigid, trimmed, point-to-plane ICP; a point of
+/// Registers B's points near its loops (`gb`: the probe's growth from them, labelled by pair;
+/// within 1.5 R_b, at least four edges, off its border) onto A's (`ga`), half as wide again, with a rigid, trimmed, point-to-plane ICP; a point of
 /// B whose nearest point of A is on A's border or the far edge of A's set has no pair. Pairs farther apart than 1.5 times the 90th percentile of the first
 /// distances (at least 3 mean edges) or with normals more than 45 degrees apart are not
 /// used. Normals are area-weighted vertex normals at the current positions.
 /// `improved` when the points of B that overlap A after the fit are closer by more than 1%
 /// (medians) than they were before it.
 /// Cost: O(iterations * n log m) for n and m region points.
-inline RegionFit fit_regions(const Part& a, const Zone& za, const Part& b, const Zone& zb, double edge) {
+inline RegionFit fit_regions(const Part& a, const Growth& ga, const std::vector<double>& Ra, const Part& b,
+                             const Growth& gb, const std::vector<double>& Rb, double edge) {
   RegionFit fit;
   PointCloud target, source;
-  // B: its zone within the region's reach of its loops, and at least four edges (a thin
-  // overlap on a coarse mesh holds one ring of points). A: its zone half as far again, its
-  // border and its far edge standing for surface the target does not hold, so that B's points
-  // nearest to them (beyond A's border, or beyond the overlap) have no pair.
-  for (std::uint32_t i = 0; i < zb.vertex.size(); ++i) {
-    const std::uint32_t v = zb.vertex[i];
-    if (!(zb.d[i] <= std::max(zb.reach[zb.pair[i]], 4 * b.mean_edge)) || b.on_border[v]) continue;
+  // B: its points within 1.5 R of its loops along the edges (the probe's growth), and at least
+  // four edges (a thin overlap on a coarse mesh holds one ring of points). A: half as far
+  // again, its border and the far edge of what the probe reached standing for surface the
+  // target does not hold, so that B's points nearest to them (beyond A's border, or beyond the
+  // overlap) have no pair.
+  double reach_a = 0;
+  for (auto v : ga.order) reach_a = std::max(reach_a, ga.dist[v]);
+  for (auto v : gb.order) {
+    const int k = gb.label[v];
+    if (k < 0 || !(gb.dist[v] <= std::max(1.5 * Rb[k], 4 * b.mean_edge)) || b.on_border[v]) continue;
     source.points.push_back(b.pos[v]);
     source.normals.push_back(vertex_normal(b, v));
   }
-  for (std::uint32_t i = 0; i < za.vertex.size(); ++i) {
-    const std::uint32_t v = za.vertex[i];
-    const double w = 1.5 * std::max(za.reach[za.pair[i]], 4 * a.mean_edge);
-    if (!(za.d[i] <= w)) continue;
+  for (auto v : ga.order) {
+    const int k = ga.label[v];
+    if (k < 0) continue;
+    const double w = std::min(1.5 * std::max(1.5 * Ra[k], 4 * a.mean_edge), reach_a);
+    if (!(ga.dist[v] <= w)) continue;
     target.points.push_back(a.pos[v]);
     target.normals.push_back(vertex_normal(a, v));
-    target.border.push_back(a.on_border[v] || za.d[i] > 0.9 * w);
+    target.border.push_back(a.on_border[v] || ga.dist[v] > 0.9 * w);
   }
   fit.source_points = source.size();
   if (source.size() < 6 || target.size() < 6) return fit;
