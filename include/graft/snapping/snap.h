@@ -44,7 +44,9 @@ struct SnapOptions {
   /// loop's radius (mean distance of its vertices from its centroid).
   double pair_distance = 2.0;
   /// Not enough overlap when the median distance from a loop to the other part exceeds this
-  /// many times the loop's radius, or when a snapping region is under two edges wide.
+  /// many times the loop's radius, or when a snapping region is under two edges wide and the
+  /// region fit did not lay B on A (at least 12 pairs, their median distance under a tenth of
+  /// an edge).
   double max_gap = 0.5;
   /// Where the other loop's closest points are looked for: within this many loop radii (the
   /// largest loop of the pairs) of the part's own loops, along the mesh's edges. The search
@@ -153,19 +155,25 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// (Error(invalid_mesh)), options in range and outputs that are distinct objects, none of them
 /// an input (Error(invalid_argument)). Inputs are not modified.
 /// With status snapped, `out_a` and `out_b` are the deformed parts (same connectivity, faces
-/// and vertices in the input order); with merge, `merged` (when not null) is one mesh: the parts
-/// cut in the middle of their overlap, the borders zipped and the band around the seam
-/// re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
+/// and vertices in the input order); with merge, `merged` (when not null) is one mesh: each
+/// point of the overlap kept on the part it lies deeper in (or, when that leaves flaws, the
+/// parts cut in the middle of their snapping regions), the borders zipped and the band around
+/// the seam re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
 /// are closed (open_loops counts what is left open; if a zipped soup is not a clean manifold,
 /// CGAL's soup orientation splits it, which can open it there). Faces that cross, among those the snap
 /// made or bent (and between the two parts), are smoothed locally in up to unfold_rounds
 /// rounds; new_self_intersections counts the pairs still crossing (0 in the tests; see the
 /// README's limits). Status snapped with merge promises: the merged mesh has no more border
-/// loops than the parts' loops that were not joined (loops of A and B minus two per pair), no
-/// more pieces than the parts joined make (pieces of A and B minus one per pair, at least 1),
-/// no border loop most of whose points lie within two mean edges of both snapped parts (a
-/// border left open in the overlap), and new_self_intersections is 0; a merge that breaks this is merge_flawed, its result left in
-/// the outputs with the counts. Other statuses leave the outputs empty.
+/// loops than the parts' loops the other part does not cover, no more pieces than the parts'
+/// pieces joined where they lie on each other, no border loop most of whose points lie within
+/// two mean edges of both snapped parts (a border left open in the overlap), no point of the
+/// parts near the overlap farther from it than from the other part by more than a quarter edge
+/// (lost_points: surface cut from both), and new_self_intersections is 0; a merge that breaks
+/// this is merge_flawed, its result left in the outputs with the counts. Other statuses leave
+/// the outputs empty.
+/// Before Soft-ICP the parts' strips along their loops are registered rigidly (trimmed
+/// point-to-plane ICP; fit_before, fit_after, fit_pairs): on two parts of one surface this puts
+/// the far part back to rounding.
 /// Complexity: O(n) to read and write the parts plus O(Z log Z + t_max (S + leaves * query))
 /// for Z points within the rigid distance and S in the snapping regions.
 /// Deterministic, with or without TBB.
