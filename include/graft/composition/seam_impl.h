@@ -581,11 +581,16 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     if (cut_point) J.on_cut[it->second] = 1;
     return it->second;
   };
+  // Per triangle: 1 when it comes out of a corefined mesh (a model's near part, the surface),
+  // whose faces CGAL creates in an order that changes from run to run (see 8.).
+  std::vector<std::uint8_t> corefined;
+  std::uint8_t from_corefinement = 0;
   auto add = [&](std::array<std::uint32_t, 3> tri, FaceOrigin o, bool fixed) {
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) return;
     out.triangles.push_back(tri);
     out.origin.push_back(o);
     J.fixed.push_back(fixed);
+    corefined.push_back(from_corefinement);
   };
   for (const auto* side : {&a, &b}) {
     const bool is_a = side == &a;
@@ -602,6 +607,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
       if ((side_of(q[0]) > 0) != (ours == 1)) continue;
       add({point(q[0], false), point(q[1], false), point(q[2], false)}, o, fi < fixed.size() && fixed[fi]);
     }
+    from_corefinement = 1;
     const auto& sides = is_a ? side_a : side_b;
     const auto src = p.near.template property_map<typename Mesh::Face_index, std::uint32_t>("f:graft_src").first;
     const auto& cut = is_a ? ecm_a : ecm_b;
@@ -620,6 +626,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
       const bool fixed_face = sf < fixed.size() && fixed[sf];
       add({point(q[0], on_curve[0]), point(q[1], on_curve[1]), point(q[2], on_curve[2])}, o, fixed_face);
     }
+    from_corefinement = 0;
   }
   // The surface: near faces inside exactly one solid (found by walking the refined surface
   // from its far parts or by crossing the two curves), then the far caps.
@@ -696,6 +703,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         }
       }
     }
+    from_corefinement = 1;
     for (auto f : sn.faces()) {
       if (in_a[f.idx()] == in_b[f.idx()]) continue;
       std::array<std::uint32_t, 3> idx;
@@ -705,6 +713,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
       add(idx, FaceOrigin::seam, false);
       ++J.seam_faces;
     }
+    from_corefinement = 0;
     for (const auto& tr : cap_tris) {
       add({point(s_points[tr[0]], true), point(s_points[tr[1]], true), point(s_points[tr[2]], true)}, FaceOrigin::seam,
           false);
@@ -738,9 +747,9 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         auto tri = out.triangles[i];
         for (auto& v : tri) v = rep[v];
         if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
-        out.triangles[k] = tri, out.origin[k] = out.origin[i], J.fixed[k] = J.fixed[i], ++k;
+        out.triangles[k] = tri, out.origin[k] = out.origin[i], J.fixed[k] = J.fixed[i], corefined[k] = corefined[i], ++k;
       }
-      out.triangles.resize(k), out.origin.resize(k), J.fixed.resize(k);
+      out.triangles.resize(k), out.origin.resize(k), J.fixed.resize(k), corefined.resize(k);
       // Renumber the points in use, in order.
       std::vector<std::uint32_t> number(out.points.size(), none);
       std::vector<P3> pts;
@@ -753,6 +762,50 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
       out.points.swap(pts);
       J.on_cut.swap(on);
     }
+  }
+  // 8. One order whatever the run. CGAL 5.5's corefinement ranks boxes by their addresses
+  // (Box_intersection_d::ID_FROM_BOX_ADDRESS), so the order in which it creates faces and
+  // points changes with the heap from one run to the next, though the faces do not. The
+  // triangles that come out of it follow the others, sorted by their corners (each rotated to
+  // start at its smallest), and the points are numbered in the order the triangles use them.
+  {
+    const std::size_t nt = out.triangles.size();
+    std::vector<std::array<double, 9>> key(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (!corefined[t]) continue;
+      auto& tri = out.triangles[t];
+      int first = 0;
+      for (int k = 1; k < 3; ++k)
+        if (out.points[tri[k]] < out.points[tri[first]]) first = k;
+      std::rotate(tri.begin(), tri.begin() + first, tri.end());
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) key[t][3 * k + c] = out.points[tri[k]][c];
+    }
+    std::vector<std::uint32_t> order(nt);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+      if (corefined[x] != corefined[y]) return corefined[x] < corefined[y];
+      if (!corefined[x]) return false;  // the others keep their order
+      if (key[x] != key[y]) return key[x] < key[y];
+      if (out.origin[x] != out.origin[y]) return out.origin[x] < out.origin[y];
+      return J.fixed[x] < J.fixed[y];
+    });
+    std::vector<std::array<std::uint32_t, 3>> tris(nt);
+    std::vector<FaceOrigin> origin(nt);
+    std::vector<std::uint8_t> fixed(nt);
+    for (std::size_t i = 0; i < nt; ++i)
+      tris[i] = out.triangles[order[i]], origin[i] = out.origin[order[i]], fixed[i] = J.fixed[order[i]];
+    std::vector<std::uint32_t> number(out.points.size(), none);
+    std::vector<P3> pts;
+    std::vector<std::uint8_t> on;
+    pts.reserve(out.points.size()), on.reserve(out.points.size());
+    for (auto& tri : tris)
+      for (auto& v : tri) {
+        if (number[v] == none) number[v] = static_cast<std::uint32_t>(pts.size()), pts.push_back(out.points[v]), on.push_back(J.on_cut[v]);
+        v = number[v];
+      }
+    out.triangles.swap(tris), out.origin.swap(origin), J.fixed.swap(fixed);
+    out.points.swap(pts), J.on_cut.swap(on);
   }
   // Where the second curve crosses the first, the surface has a point on the first model's cut
   // edge that the model does not: split the model's triangle there (a fan over the points).
