@@ -44,6 +44,39 @@ TEST(Progress, ThrottlesAndEndsEveryStageAtOne) {
   }
 }
 
+// A stage left below 1 (reported only at its start, or a loop that stopped early) is closed
+// with 1 when the next begins and when the Progress goes out of scope; a cancel stops that.
+TEST(Progress, ClosesStagesLeftBelowOne) {
+  std::vector<std::pair<std::string, double>> calls;
+  auto record = [&](std::string_view s, double f) {
+    calls.emplace_back(std::string(s), f);
+    return true;
+  };
+  {
+    Progress p(record);
+    EXPECT_TRUE(p.report("a", 0.0));
+    EXPECT_TRUE(p.report("a", 0.4));
+    EXPECT_TRUE(p.report("b", 0.0));
+    EXPECT_TRUE(p.report("b", 1.0));
+    EXPECT_TRUE(p.report("c", 0.3));
+  }
+  const std::vector<std::pair<std::string, double>> expected{{"a", 0.0}, {"a", 0.4}, {"a", 1.0}, {"b", 0.0},
+                                                              {"b", 1.0}, {"c", 0.3}, {"c", 1.0}};
+  EXPECT_EQ(calls, expected);
+  calls.clear();
+  {
+    Progress p([&](std::string_view s, double f) {
+      calls.emplace_back(std::string(s), f);
+      return f < 1.0;  // cancels at the first end of a stage
+    });
+    EXPECT_TRUE(p.report("a", 0.2));
+    EXPECT_FALSE(p.report("b", 0.0));  // closing "a" cancelled: "b" is not reported
+    EXPECT_TRUE(p.cancelled());
+  }
+  const std::vector<std::pair<std::string, double>> cancelled{{"a", 0.2}, {"a", 1.0}};
+  EXPECT_EQ(calls, cancelled);
+}
+
 TEST(Progress, CancelIsRememberedAndThrowsOnRequest) {
   int n = 0;
   Progress p([&](std::string_view, double f) {

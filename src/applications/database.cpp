@@ -415,7 +415,10 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
   // do: at every level a site is an exact shift of the model's voxels.
   std::array<double, 3> q0{};
   for (int k = 0; k < 3; ++k) q0[k] = std::floor(query[k] / voxel_[first]) * voxel_[first];
+  Progress progress(options.progress);
   for (std::size_t l = first; l <= finest; ++l) {
+    if (!progress.report("search", static_cast<double>(l - first) / static_cast<double>(finest - first + 1)))
+      progress.throw_if_cancelled("the database search");
     VoxelGrid qg;
     qg.h = voxel_[l];
     qg.origin = q0;

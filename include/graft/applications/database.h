@@ -7,6 +7,7 @@
 #pragma once
 
 #include <graft/composition/voxel_grid.h>
+#include <graft/core/progress.h>
 #include <graft/core/transform.h>
 #include <graft/core/types.h>
 
@@ -58,6 +59,9 @@ struct SearchOptions {
   /// Levels whose voxel is coarser than the query box's shortest side divided by this are
   /// skipped (too few voxels across the query to compare shapes).
   double min_query_voxels = 3;
+  /// Stage "search", reported at each level (from the calling thread). A cancel makes
+  /// search() throw Error(cancelled) before the next level.
+  ProgressCallback progress;
 };
 
 /// One model's best site at one level.

@@ -23,9 +23,22 @@ using ProgressCallback = std::function<bool(std::string_view stage, double fract
 ///
 /// Operations with a result struct turn a cancel into a `cancelled` status; operations that
 /// return a plain value call `throw_if_cancelled()`, which throws Error(cancelled).
+///
+/// It keeps the callback's contract for the operation: a stage that ends below 1 (a loop that
+/// converges early, a stage reported only at its start) is closed with fraction 1 when the
+/// next stage begins, by `end_stage()`, or when the Progress goes out of scope (unless the
+/// callback has cancelled).
 class Progress {
  public:
   explicit Progress(ProgressCallback callback = {}) : callback_(std::move(callback)) {}
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  ~Progress() {
+    try {
+      end_stage();
+    } catch (...) {  // the callback must not throw; a destructor does not pass it on
+    }
+  }
 
   /// Reports `fraction` of `stage`. Returns false once the callback has asked to cancel
   /// (and from then on, without calling it again).
@@ -34,12 +47,23 @@ class Progress {
     if (!callback_) return true;
     fraction = std::clamp(fraction, 0.0, 1.0);
     if (stage != stage_) {
+      if (!end_stage()) return false;
       stage_ = std::string(stage);
       last_ = -1.0;
     }
     if (fraction < 1.0 && fraction - last_ < 0.01) return true;
     last_ = fraction;
     if (!callback_(stage, fraction)) cancelled_ = true;
+    return !cancelled_;
+  }
+
+  /// Ends the current stage: reports it with fraction 1 unless its last report was 1. Returns
+  /// false once the callback has asked to cancel.
+  bool end_stage() {
+    if (cancelled_) return false;
+    if (!callback_ || stage_.empty() || last_ >= 1.0) return true;
+    last_ = 1.0;
+    if (!callback_(stage_, 1.0)) cancelled_ = true;
     return !cancelled_;
   }
 
