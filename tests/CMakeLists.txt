@@ -49,4 +49,5 @@ set_tests_properties(gallery PROPERTIES TIMEOUT 300)
 # Every status enumerator of the headers and every subcommand's exit statuses are produced by
 # a test (tests/status_coverage.txt, compared with the headers and the tests' sources).
 add_test(NAME status_coverage COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DGRAFT_COMMAND=$<TARGET_FILE:graft_cli>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_status_coverage.cmake)

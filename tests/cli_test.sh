@@ -260,14 +260,16 @@ if run snap_closed 3 snap "$tmp/leg_1.ply" "$data/cow.off" -o "$tmp/snapped.off"
   has snap_closed out "part B has no boundary loop"
 fi
 # The cow in two halves that share a band across its middle: they snap and merge into one closed mesh.
-split_cow() {  # split_cow lower|upper : the cow's faces whose centroid is below x = 0.06 / above x = -0.06
-  awk -v side="$1" 'NR == 1 { next } NR == 2 { nv = $1; next } NF == 0 { next }
-    seen < nv { X[seen] = $1; L[seen++] = $0; next }
-    { c = (X[$2] + X[$3] + X[$4]) / 3; if ((side == "lower" && c < 0.06) || (side == "upper" && c > -0.06)) F[k++] = $0 }
+# split_cow lower|upper AXIS HALF: the cow's faces whose centroid's coordinate AXIS (1 x, 2 y,
+# 3 z) is below HALF / above -HALF
+split_cow() {
+  awk -v side="$1" -v axis="$2" -v half="$3" 'NR == 1 { next } NR == 2 { nv = $1; next } NF == 0 { next }
+    seen < nv { X[seen] = $axis; L[seen++] = $0; next }
+    { c = (X[$2] + X[$3] + X[$4]) / 3; if ((side == "lower" && c < half) || (side == "upper" && c > -half)) F[k++] = $0 }
     END { printf "OFF\n%d %d 0\n", nv, k; for (i = 0; i < nv; i++) print L[i]; for (i = 0; i < k; i++) print F[i] }' "$data/cow.off"
 }
-split_cow lower >"$tmp/cow_lower.off"
-split_cow upper >"$tmp/cow_upper.off"
+split_cow lower 1 0.06 >"$tmp/cow_lower.off"
+split_cow upper 1 0.06 >"$tmp/cow_upper.off"
 if run snap_cow 0 snap "$tmp/cow_lower.off" "$tmp/cow_upper.off" -o "$tmp/cow_snapped.off" --json "$tmp/snap_cow.json"; then
   has snap_cow out "status: snapped"
   if run info_snapped 0 info "$tmp/cow_snapped.off"; then
@@ -278,6 +280,24 @@ if run snap_cow 0 snap "$tmp/cow_lower.off" "$tmp/cow_upper.off" -o "$tmp/cow_sn
 fi
 fails_cleanly snap_bad_weights "three numbers" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --weights 1,2 -o "$tmp/x.off"
 fails_cleanly snap_bad_k "elasticity" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --elasticity 20 -o "$tmp/x.off"
+# The cow cut across y = 0 with a thin shared band (0.012 wide), the upper half turned by 4
+# degrees about its box's centre and pushed by about 1% of the diagonal: the merge does not
+# zip into one closed piece. Written, exit 4, status merge_flawed, and the file is as flawed as
+# the report says.
+split_cow lower 2 0.006 >"$tmp/cow_below.off"
+split_cow upper 2 0.006 >"$tmp/cow_above.off"
+run cow_above_moved 0 transform "$tmp/cow_above.off" -o "$tmp/cow_above_moved.off" \
+  -t "translate:-0.0225,-0.1325,0;rotate:0.3,1,0.2,4;translate:0.0347,0.1264,0.0061"
+if run snap_flawed 4 snap "$tmp/cow_below.off" "$tmp/cow_above_moved.off" --anchor-a -o "$tmp/cow_flawed.off" \
+     --json "$tmp/snap_flawed.json"; then
+  has snap_flawed out "status: merge_flawed"
+  if grep -q '"status": "merge_flawed"' "$tmp/snap_flawed.json"; then ok; else ko "snap: JSON status is not merge_flawed"; fi
+  if run info_snap_flawed 0 info "$tmp/cow_flawed.off"; then
+    check "$(field info_snap_flawed border_loops) == $(field snap_flawed open_loops)" "snap: the written mesh's border loops are not the reported ones"
+    check "$(field info_snap_flawed components) == $(field snap_flawed pieces)" "snap: the written mesh's pieces are not the reported ones"
+    check "$(field info_snap_flawed border_loops) > 0 || $(field info_snap_flawed components) > 1" "snap: a flawed merge that is one closed piece"
+  fi
+fi
 
 # --- deform, fill-hole, restore, run ---
 # A capsule (radius R, cylinder from -L to L along x), closed and outward, made by awk (always
@@ -367,6 +387,22 @@ if run scene_ok 0 run "$tmp/scene_ok.json"; then
   has scene_ok out "step 3 save bent: ok"
   if run info_scene_bent 0 info "$tmp/scene_bent.off"; then has info_scene_bent out "closed: true"; fi
 fi
+# A scene whose deform step is flawed (the man turned, as deform_flawed): it goes on, saves, exits 4.
+cp "$data/man.off" "$tmp/man.off"
+cat >"$tmp/scene_flawed.json" <<'JSON'
+{"steps": [
+{"op": "load", "file": "man.off", "as": "man"},
+{"op": "deform", "mesh": "man", "keep_fixed": "box:-1,-1,-1,1,1,-0.2", "keep_moved": "box:-1,-1,0.2,1,1,1",
+ "move": "rotate:-0.46598425848416497,0.88479301016958933,0,30", "as": "turned"},
+{"op": "save", "mesh": "turned", "file": "scene_turned.off"}
+]}
+JSON
+if run scene_flawed 4 run "$tmp/scene_flawed.json" --json "$tmp/scene_flawed_report.json"; then
+  has scene_flawed out "step 2 deform turned: flawed, self_intersecting"
+  has scene_flawed out "step 3 save turned: ok"
+  if [ -s "$tmp/scene_turned.off" ]; then ok; else ko "run: the flawed step's result was not saved"; fi
+  if grep -q '"flawed": true' "$tmp/scene_flawed_report.json"; then ok; else ko "run: JSON flawed missing"; fi
+fi
 printf '{"steps": [' >"$tmp/bad_scene.json"
 fails_cleanly run_bad_json "not valid JSON" run "$tmp/bad_scene.json"
 # fill-hole and restore: a database of the bull, the hand and a copy of the cow moved by 2 mm
@@ -380,17 +416,20 @@ nearest_gap() {
     END { printf "%.9f\n", sqrt(best) }' "$1"
 }
 box=-0.19,0.11,-0.1,0.0,0.31,0.1
-# The cow with a hole in its back: the faces with all three corners in the box removed (their
-# points left, unused).
-awk -v b="$box" 'BEGIN { split(b, B, ",") }
-  NR == 1 { next } NR == 2 { nv = $1; nf = $2; next }
-  NF == 0 { next }
-  nv_seen < nv { P[nv_seen, 1] = $1; P[nv_seen, 2] = $2; P[nv_seen, 3] = $3; L[nv_seen++] = $0; next }
-  { inside = 1
-    for (c = 2; c <= 4; c++) for (k = 1; k <= 3; k++) if (P[$c, k] < B[k] || P[$c, k] > B[k + 3]) inside = 0
-    if (!inside) F[kept++] = $0 }
-  END { printf "OFF\n%d %d 0\n", nv, kept; for (i = 0; i < nv; i++) print L[i]; for (i = 0; i < kept; i++) print F[i] }' \
-  "$data/cow.off" >"$tmp/with_hole.off"
+# holed BOX FILE.off: the mesh without the faces whose three corners are in the box (their
+# points left, unused)
+holed() {
+  awk -v b="$1" 'BEGIN { split(b, B, ",") }
+    NR == 1 { next } NR == 2 { nv = $1; nf = $2; next }
+    NF == 0 { next }
+    nv_seen < nv { P[nv_seen, 1] = $1; P[nv_seen, 2] = $2; P[nv_seen, 3] = $3; L[nv_seen++] = $0; next }
+    { inside = 1
+      for (c = 2; c <= 4; c++) for (k = 1; k <= 3; k++) if (P[$c, k] < B[k] || P[$c, k] > B[k + 3]) inside = 0
+      if (!inside) F[kept++] = $0 }
+    END { printf "OFF\n%d %d 0\n", nv, kept; for (i = 0; i < nv; i++) print L[i]; for (i = 0; i < kept; i++) print F[i] }' "$2"
+}
+# The cow with a hole in its back.
+holed "$box" "$data/cow.off" >"$tmp/with_hole.off"
 if run info_hole 0 info "$tmp/with_hole.off"; then
   has info_hole out "closed: false"
   has info_hole out "border_loops: 1"
@@ -432,6 +471,36 @@ if run restore_cow 0 restore "$tmp/dented.off" --box="$rbox" --database "$tmp/db
     has info_restored out "closed: true"
     has info_restored out "components: 1"
   fi
+fi
+# A clean fill: the capsule with a hole in its top (the faces within the inner box), filled from a
+# database of the bull and a copy of the capsule moved by 2 mm, the query box around the hole.
+mkdir -p "$tmp/db_capsule" && cp "$data/bull.off" "$tmp/db_capsule/"
+run db_capsule_copy 0 transform "$tmp/body.off" -t translate:0.002,0.001,-0.001 -o "$tmp/db_capsule/body_copy.off"
+holed -0.8,0.2,-0.7,0.8,1.3,0.7 "$tmp/body.off" >"$tmp/body_holed.off"
+if run info_body_holed 0 info "$tmp/body_holed.off"; then has info_body_holed out "border_loops: 1"; fi
+if run fill_capsule 0 fill-hole "$tmp/body_holed.off" --box=-1.4,-0.2,-1.3,1.4,1.3,1.3 --database "$tmp/db_capsule" \
+     -o "$tmp/body_filled.off"; then
+  has fill_capsule out "status: repaired"
+  has fill_capsule out "model: body_copy"
+  if run info_body_filled 0 info "$tmp/body_filled.off" --self-intersections; then
+    has info_body_filled out "closed: true"
+    has info_body_filled out "components: 1"
+    has info_body_filled out "self_intersections: 0"
+    # the top is back: the surface reaches y = 1 (within the copy's 2 mm) over the hole
+    check "$(field info_body_filled bbox_max 2) > 0.99 && $(field info_body_filled bbox_max 2) < 1.01" "fill-hole: the capsule's top is not back"
+  fi
+  check "$(nearest_gap "$tmp/body_filled.off" 0 1 0) < 0.01" "fill-hole: no surface where the hole was"
+fi
+# The man, who crosses himself, restored in a box round his middle from a copy moved by 2 mm:
+# the seam cannot close where he crosses himself. Written, exit 4, status flawed, and the file
+# is open as the report says.
+mkdir -p "$tmp/db_man" && cp "$data/bull.off" "$tmp/db_man/"
+run db_man_copy 0 transform "$data/man.off" -t translate:0.002,0.001,-0.001 -o "$tmp/db_man/man_copy.off"
+if run restore_man 4 restore "$data/man.off" --box=-0.2,-0.2,-0.1,0.2,0.2,0.1 --database "$tmp/db_man" \
+     -o "$tmp/man_restored.off" --json "$tmp/restore_man.json"; then
+  has restore_man out "status: flawed"
+  if grep -q '"status": "open_seam"' "$tmp/restore_man.json"; then ok; else ko "restore: compose.status is not open_seam"; fi
+  if run info_man_restored 0 info "$tmp/man_restored.off"; then has info_man_restored out "closed: false"; fi
 fi
 # A database with nothing like the cow's back: status no_match, exit 3, no mesh written.
 mkdir -p "$tmp/db_hand" && cp "$data/hand.off" "$tmp/db_hand/"

@@ -47,10 +47,10 @@ void add_repair(CLI::App& app, int& status, bool fill) {
     bool no_cache = false;
   };
   auto x = std::make_shared<Args>();
-  cmd->footer(
-      "Exit status: 0 for a clean repair; 4 when a result was written but its seam is open or has new crossing\n"
-      "faces (status flawed; compose.status in the JSON says which); 3 when nothing was made (no_match,\n"
-      "no_constraint, not_composed); 1 for bad input.");
+  exit_statuses(cmd, {{0, "a clean repair (closed when the input is, no new crossing faces)"},
+                      {4, "a result was written but its seam is open or has new crossing faces (status flawed; compose.status in the JSON says which)"},
+                      {3, "nothing was made (no_match, no_constraint, not_composed)"},
+                      {1, bad_input}});
   cmd->add_option("MESH", x->mesh, "the mesh to repair")->required();
   cmd->add_option("--box", x->box, "the box around the hole or flaw: x0,y0,z0,x1,y1,z1")->required();
   cmd->add_option("--database", x->database, "a folder of meshes (.off .obj .ply .stl), aligned with MESH")->required();
@@ -131,9 +131,10 @@ void add_deform(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("deform",
                                  "Piecewise-rigid deformation: move a clone of the mesh and join the kept part of the "
                                  "original to the kept part of the clone (a bent arm, a turned head)");
-  cmd->footer(
-      "Exit status: 0 for a clean result; 4 when a result was written but is not closed or has new crossing\n"
-      "faces (the status says which); 3 when no result was made; 1 for bad input.");
+  exit_statuses(cmd, {{0, "a clean result (closed, no new crossing faces)"},
+                      {4, "a result was written but is not closed or has new crossing faces (the status says which)"},
+                      {3, "no result was made (the status says why)"},
+                      {1, bad_input}});
   struct Args {
     std::string mesh, fixed, moved, move, out, json;
   };
@@ -184,7 +185,7 @@ void add_run(CLI::App& app, int& status) {
       "run",
       "Run a scene: a JSON file of steps (load, move, align, compose, snap, cut, deform, fill, restore, save) whose "
       "meshes feed later steps (the format is below)");
-  cmd->footer(
+  const std::string format =
       "Scene format: {\"steps\": [ {\"op\": ..., fields}, ... ]}; meshes are named by \"as\", paths are\n"
       "relative to the scene file, a keep selection may be a list (their union):\n"
       "  load    file, as\n"
@@ -196,9 +197,14 @@ void add_run(CLI::App& app, int& status) {
       "  deform  mesh, keep_fixed, keep_moved, move, as\n"
       "  fill | restore   mesh, box: [x0,y0,z0,x1,y1,z1], database: FOLDER, as\n"
       "  save    mesh, file\n"
-      "The first failing step stops the scene (exit status 3); files saved before it stay. A compose, deform,\n"
-      "fill or restore step whose result breaks its guarantee (open seam, new crossings) keeps the result and\n"
-      "the scene goes on; it then exits 4.");
+      "The first failing step stops the scene; files saved before it stay. A compose, deform, fill or restore\n"
+      "step whose result breaks its guarantee (open seam, new crossings) keeps the result and the scene goes on.";
+  exit_statuses(cmd,
+                {{0, "every step ran and every result is clean"},
+                 {4, "every step ran, but a compose, deform, fill or restore result breaks its guarantee"},
+                 {3, "a step failed (bad fields, an unknown mesh, an unreadable file, no result): the scene stopped there"},
+                 {1, "the scene cannot be read, is not valid JSON or has no steps array"}},
+                format);
   struct Args {
     std::string scene, json;
   };

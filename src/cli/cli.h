@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace graft::cli {
@@ -33,6 +34,16 @@ void print_fields(const Json& j);
 
 /// The `--json FILE` option every subcommand has.
 void add_json_option(CLI::App* cmd, std::string& path);
+
+/// Exit status 1, as every subcommand's help says it.
+inline const std::string bad_input =
+    "bad input (a file that cannot be read or written, a bad option); one line on stderr says what was wrong";
+
+/// Ends the subcommand's help with its exit statuses: `before` (if any), a blank line, then
+/// "Exit status:" and one line per status, "  N  meaning". tests/check_status_coverage.cmake
+/// reads these lines from `graft SUBCOMMAND --help`: every status listed there needs a test.
+void exit_statuses(CLI::App* cmd, const std::vector<std::pair<int, std::string>>& statuses,
+                   const std::string& before = {});
 
 /// Throws Error(io) when one of the (non-empty) outputs is one of the inputs: checked before
 /// any work is done, so that nothing is written when one output is refused.

@@ -102,6 +102,14 @@ void add_json_option(CLI::App* cmd, std::string& path) {
   cmd->add_option("--json", path, "also write the figures to this JSON file");
 }
 
+void exit_statuses(CLI::App* cmd, const std::vector<std::pair<int, std::string>>& statuses, const std::string& before) {
+  std::string text = before;
+  if (!text.empty()) text += "\n\n";
+  text += "Exit status:";
+  for (const auto& [code, meaning] : statuses) text += "\n  " + std::to_string(code) + "  " + meaning;
+  cmd->footer(text);
+}
+
 void write_both(const std::string& path_1, const SurfaceMesh& mesh_1, const std::string& path_2,
                 const SurfaceMesh& mesh_2, const WriteOptions& options) {
   write_mesh(path_1, mesh_1, options);
@@ -141,6 +149,7 @@ void add_info(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("info",
                                  "Print what a mesh file holds: counts, closed, border loops, components, "
                                  "manifoldness, degenerate faces, optionally self-intersections");
+  exit_statuses(cmd, {{0, "the report was printed"}, {1, bad_input}});
   struct Args {
     std::string mesh, json;
     bool self_intersections = false;
@@ -169,6 +178,7 @@ void add_info(CLI::App& app, int& status) {
 
 void add_render(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("render", "Draw one or more meshes, shaded, into a PNG picture (headless)");
+  exit_statuses(cmd, {{0, "the picture was written"}, {1, bad_input}});
   struct Args {
     std::vector<std::string> meshes;
     std::string out, view = "iso", json;
@@ -219,6 +229,7 @@ void add_select(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("select",
                                  "Resolve a face selection on a mesh: count it, write its face indices, "
                                  "or write the mesh with the selection coloured");
+  exit_statuses(cmd, {{0, "the selection was resolved (and written)"}, {1, "bad input (a file that cannot be read or written, a bad option, an empty selection); one line on stderr says what was wrong"}});
   struct Args {
     std::string mesh, selection, out, faces_out, json;
   };
@@ -274,6 +285,7 @@ void add_transform(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("transform",
                                  "Move a mesh (translate, rotate, scale, mirror, matrix; composed left "
                                  "to right) and write the copy; also converts between formats");
+  exit_statuses(cmd, {{0, "the moved copy was written"}, {1, bad_input}});
   struct Args {
     std::string mesh, transform, out, json;
   };
@@ -314,6 +326,7 @@ void add_transform(CLI::App& app, int& status) {
 
 void add_align(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("align", "Place mesh B so that a part of it lies on a part of mesh A (PCA, then ICP)");
+  exit_statuses(cmd, {{0, "B was placed (the JSON's converged and rms say how well ICP fitted)"}, {1, bad_input}});
   struct Args {
     std::string a, b, part_a, part_b, out, json;
     bool scale = false, mirror = false;
@@ -401,10 +414,10 @@ void add_compose(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("compose",
                                  "Compose two placed meshes: keep the selected parts, join them where the "
                                  "models are closest (minimal cut in a voxel grid), stitch one mesh");
-  cmd->footer(
-      "Exit status: 0 for a clean result (closed when both models are, no new crossing\n"
-      "faces, over 99% of its vertices on the models); 4 when a result was written but breaks that (status\n"
-      "open_seam, self_intersecting or capped, with the counts); 3 when no result was made (no_overlap, no_keep_a, no_keep_b, conflict); 1 for bad input.");
+  exit_statuses(cmd, {{0, "a clean result: closed when both models are, no new crossing faces, over 99% of its vertices on the models"},
+                      {4, "a result was written but breaks that (status open_seam, self_intersecting or capped, with the counts)"},
+                      {3, "no result was made (no_overlap, no_keep_a, no_keep_b, conflict)"},
+                      {1, bad_input}});
   struct Args {
     std::string a, b, keep_a, keep_b, move_a, move_b, volume, out, labels_out, surface_out, json, format = "off";
     std::uint32_t resolution = 0;

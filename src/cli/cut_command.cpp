@@ -18,6 +18,9 @@ void add_cut(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("cut",
                                  "Cut a mesh in two along a rough stroke drawn across one side of a neck or a limb: "
                                  "the cut goes round, along concave creases");
+  exit_statuses(cmd, {{0, "the two parts were written"},
+                      {3, "no cut was made (stroke_off_surface, stroke_too_short, no_loop, not_separating)"},
+                      {1, bad_input}});
   struct Args {
     std::string mesh, stroke, out, json, format = "off";
     int width = 4;

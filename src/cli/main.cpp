@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The `graft` command. Exit status: 0 on success, 1 on bad input or any failure, with one
-// line on stderr saying what was wrong; 3 for an expected outcome without a result (no
-// overlap, no match, not converged: the status says which); 4 (compose, deform, snap) for a
-// result that was written but breaks the guarantee (open_seam, self_intersecting, capped;
-// merge_flawed).
+// The `graft` command. Each subcommand's help ends with its exit statuses (see exit_statuses in
+// cli.h): 0 success; 1 bad input, with one line on stderr saying what was wrong; 3 an expected
+// outcome without a result (no overlap, no match: the status says which); 4 a result that was
+// written but breaks the guarantee (compose, deform, snap, fill-hole, restore, run).
 #include "cli.h"
 
 #include <graft/core/config.h>

@@ -16,11 +16,10 @@ namespace graft::cli {
 void add_snap(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand(
       "snap", "Snap part B onto part A where their open ends overlap (Soft-ICP) and merge them into one mesh");
-  cmd->footer(
-      "Exit status: 0 for a clean result (with merging: one mesh with no more border loops or pieces than the\n"
-      "parts leave, no crossing faces); 4 when the merged mesh was written but breaks that (status\n"
-      "merge_flawed, with the counts); 3 when nothing was snapped (not_enough_overlap, no_boundary_loop);\n"
-      "1 for bad input.");
+  exit_statuses(cmd, {{0, "a clean result (with merging: one mesh with no more border loops or pieces than the parts leave, no crossing faces)"},
+                      {4, "the merged mesh was written but breaks that (status merge_flawed, with the counts)"},
+                      {3, "nothing was snapped (not_enough_overlap, no_boundary_loop)"},
+                      {1, bad_input}});
   struct Args {
     std::string a, b, out, json, weights, format = "off";
     double elasticity = SnapOptions().elasticity;
