@@ -72,12 +72,10 @@ TEST(ReadWrite, RoundTripsEveryFormatExactly) {
   }
 }
 
-// OFF's per-face colours, written by hand as other tools write them (RGB 0-255 after the
-// indices). DISABLED: read_mesh returns no colours for this file (ReadReport::face_colors is
-// empty, `graft info` says face_colors: false), though the README says OFF per-face colours
-// are kept; the soup is read by CGAL::IO::read_OFF with face_color_output_iterator
-// (read_mesh_impl.h), which leaves `colors` empty here.
-TEST(ReadWrite, DISABLED_OffFaceColoursAreRead) {
+// OFF's per-face colours after a plain "OFF" header, written by hand as other tools write them
+// (CGAL reads them only after "COFF"): RGB 0-255, reals 0-1 and an alpha; a file whose faces
+// are not all coloured has no colours.
+TEST(ReadWrite, OffFaceColoursAreRead) {
   const fs::path dir = test::scratch_dir();
   test::write_text(dir / "coloured.off",
                    "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
@@ -93,6 +91,29 @@ TEST(ReadWrite, DISABLED_OffFaceColoursAreRead) {
   EXPECT_EQ(r.face_colors[1], (Rgb{0, 128, 255}));
   EXPECT_EQ(r.face_colors[2], (Rgb{0, 255, 0}));
   EXPECT_EQ(r.face_colors[3], (Rgb{10, 20, 30}));
+  // Reals in [0, 1] (an alpha after them), counts on their own line, comments.
+  test::write_text(dir / "reals.off",
+                   "OFF\n# a comment\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+                   "3 0 2 1 1.0 0.0 0.0 1.0\n"
+                   "3 0 1 3 0.0 0.5 1.0 1.0 # blue\n"
+                   "3 0 3 2 0 1.0 0 0.5\n"
+                   "3 1 2 3 0.2 0.4 0.6 1\n");
+  const ReadReport reals = read_mesh(dir / "reals.off", m);
+  ASSERT_EQ(reals.face_colors.size(), 4u);
+  EXPECT_EQ(reals.face_colors[0], (Rgb{255, 0, 0}));
+  EXPECT_EQ(reals.face_colors[1], (Rgb{0, 128, 255}));
+  EXPECT_EQ(reals.face_colors[2], (Rgb{0, 255, 0}));
+  EXPECT_EQ(reals.face_colors[3], (Rgb{51, 102, 153}));
+  // One face without a colour: none.
+  test::write_text(dir / "partly.off",
+                   "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+                   "3 0 2 1\n"
+                   "3 0 1 3 0 128 255\n"
+                   "3 0 3 2 0 255 0\n"
+                   "3 1 2 3 10 20 30\n");
+  EXPECT_TRUE(read_mesh(dir / "partly.off", m).face_colors.empty());
+  // Without colours (the sample meshes): none.
+  EXPECT_TRUE(read_mesh(test::sample("cow.off"), m).face_colors.empty());
 }
 
 TEST(ReadWrite, FaceColoursSurviveWritingReadingAndTriangulation) {

@@ -17,12 +17,17 @@
 #include <CGAL/boost/graph/helpers.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <limits>
 #include <numeric>
+#include <sstream>
+#include <string>
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
@@ -79,6 +84,90 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
   }
   is.clear();
   is.seekg(0);
+}
+
+/// Per-face colours of an ASCII OFF file whose header is plain "OFF": CGAL reads face colours
+/// only after a "COFF" header, but many tools write them after the indices of "OFF" faces
+/// ("3 a b c r g b", integers 0-255 or reals 0-1, an optional alpha ignored). Returns one
+/// colour per face when every face line has one, nothing otherwise. The file's last line is
+/// looked at first: without a colour there, the file is not read again.
+inline std::vector<Rgb> plain_off_face_colors(std::istream& is, std::size_t faces) {
+  {
+    is.seekg(0, std::ios::end);
+    const std::streamoff size = is.tellg();
+    const std::streamoff tail = std::min<std::streamoff>(size, 4096);
+    std::string end(static_cast<std::size_t>(tail), '\0');
+    is.seekg(size - tail);
+    is.read(end.data(), tail);
+    std::istringstream lines(end);
+    std::string last, l;
+    while (std::getline(lines, l)) {
+      const auto hash = l.find('#');
+      if (hash != std::string::npos) l.resize(hash);
+      if (l.find_first_not_of(" \t\r") != std::string::npos) last = l;
+    }
+    std::istringstream face(last);
+    std::size_t n = 0, tokens = 0;
+    face >> n;
+    for (std::string t; face >> t;) ++tokens;
+    is.clear();
+    is.seekg(0);
+    if (tokens != n + 3 && tokens != n + 4) return {};
+  }
+  std::vector<Rgb> out;
+  std::string line;
+  // The lines that hold data: comments cut, blank lines skipped.
+  auto next_line = [&](std::string& data) {
+    while (std::getline(is, line)) {
+      const auto hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      if (line.find_first_not_of(" \t\r") != std::string::npos) {
+        data = line;
+        return true;
+      }
+    }
+    return false;
+  };
+  std::string data;
+  if (!next_line(data)) return {};
+  std::istringstream head(data);
+  std::string word;
+  head >> word;
+  if (word != "OFF") return {};
+  unsigned long long nv = 0, nf = 0;
+  if (!(head >> nv >> nf)) {  // the counts on the next line
+    if (!next_line(data)) return {};
+    std::istringstream counts(data);
+    if (!(counts >> nv >> nf)) return {};
+  }
+  if (nf != faces || nf == 0) return {};
+  for (unsigned long long v = 0; v < nv; ++v)
+    if (!next_line(data)) return {};
+  out.reserve(faces);
+  for (unsigned long long f = 0; f < nf; ++f) {
+    if (!next_line(data)) return {};
+    std::istringstream face(data);
+    std::size_t n = 0;
+    if (!(face >> n)) return {};
+    for (std::size_t k = 0; k < n; ++k) {
+      std::size_t index;
+      if (!(face >> index)) return {};
+    }
+    std::vector<std::string> extra;
+    for (std::string t; face >> t;) extra.push_back(t);
+    if (extra.size() != 3 && extra.size() != 4) return {};
+    bool real = false;
+    for (const auto& t : extra) real = real || t.find_first_of(".eE") != std::string::npos;
+    std::array<std::uint8_t, 3> c{};
+    for (int k = 0; k < 3; ++k) {
+      char* end = nullptr;
+      const double x = std::strtod(extra[k].c_str(), &end);
+      if (end == extra[k].c_str() || *end != '\0' || !std::isfinite(x)) return {};
+      c[k] = static_cast<std::uint8_t>(std::clamp(std::lround(real ? 255 * x : x), 0L, 255L));
+    }
+    out.push_back(Rgb{c[0], c[1], c[2]});
+  }
+  return out;
 }
 
 /// Reads the soup of `path`, throwing Error(io) for unreadable or unparsable files.
@@ -150,6 +239,10 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   if (colors.size() == s.polygons.size() && !colors.empty()) {
     s.colors.reserve(colors.size());
     for (const auto& c : colors) s.colors.push_back(Rgb{c.red(), c.green(), c.blue()});
+  } else if (format == "off" && !s.polygons.empty()) {
+    is.clear();
+    is.seekg(0);
+    s.colors = plain_off_face_colors(is, s.polygons.size());
   }
   return s;
 }
