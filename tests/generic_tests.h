@@ -7,6 +7,9 @@
 
 #include "test_support.h"
 
+#include <graft/applications/database.h>
+#include <graft/applications/repair.h>
+#include <graft/composition/compose.h>
 #include <graft/composition/rasterize.h>
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
@@ -17,16 +20,19 @@
 #include <graft/registration/align.h>
 #include <graft/render/render.h>
 #include <graft/render/render_mesh.h>
+#include <graft/snapping/snap.h>
 
 #include <CGAL/boost/graph/copy_face_graph.h>
 
 #include <CGAL/boost/graph/helpers.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <numeric>
+#include <set>
 
 namespace generic_test {
 
@@ -105,6 +111,88 @@ graft::Kernel::Triangle_3 triangle(const Mesh& m, typename boost::graph_traits<M
   const auto h = halfedge(f, m);
   return {get(CGAL::vertex_point, m, source(h, m)), get(CGAL::vertex_point, m, target(h, m)),
           get(CGAL::vertex_point, m, target(next(h, m), m))};
+}
+
+// Face indices (in the order of faces(m)) whose corners all satisfy keep(p).
+template <class Mesh, class Keep>
+std::vector<std::size_t> faces_with_corners(const Mesh& m, Keep keep) {
+  std::vector<std::size_t> out;
+  std::size_t i = 0;
+  for (auto f : faces(m)) {
+    bool all = true;
+    for (auto v : CGAL::vertices_around_face(halfedge(f, m), m)) all = all && keep(get(CGAL::vertex_point, m, v));
+    if (all) out.push_back(i);
+    ++i;
+  }
+  return out;
+}
+
+// The corners of the given faces (indices in the order of faces(m)), each once.
+template <class Mesh>
+std::vector<graft::Point_3> corners_of(const Mesh& m, const std::vector<std::size_t>& selected) {
+  std::vector<typename boost::graph_traits<Mesh>::face_descriptor> fds(faces(m).begin(), faces(m).end());
+  std::set<std::array<double, 3>> seen;
+  std::vector<graft::Point_3> out;
+  for (std::size_t f : selected)
+    for (auto v : CGAL::vertices_around_face(halfedge(fds[f], m), m)) {
+      const auto& p = get(CGAL::vertex_point, m, v);
+      if (seen.insert({p.x(), p.y(), p.z()}).second) out.push_back(p);
+    }
+  return out;
+}
+
+// How many of `points` are not exactly a vertex of `m`.
+template <class Mesh>
+std::size_t missing_from(const std::vector<graft::Point_3>& points, const Mesh& m) {
+  std::set<std::array<double, 3>> at;
+  for (auto v : vertices(m)) {
+    const auto& p = get(CGAL::vertex_point, m, v);
+    at.insert({p.x(), p.y(), p.z()});
+  }
+  std::size_t missing = 0;
+  for (const auto& p : points) missing += !at.count({p.x(), p.y(), p.z()});
+  return missing;
+}
+
+template <class Mesh>
+graft::SurfaceMesh as_surface_mesh(const Mesh& m) {
+  graft::SurfaceMesh s;
+  CGAL::copy_face_graph(m, s);
+  return s;
+}
+
+// The scenes of the pipelines' tests, made once (test_generic_surface_mesh.cpp):
+// - the cow cut across its middle into two parts that share a band, the upper one turned by 3
+//   degrees about a point of the band;
+struct SnapScene {
+  graft::SurfaceMesh cow, lower, upper, upper_in_place;
+  double diag = 0;
+};
+const SnapScene& snap_scene();
+// - the cow dented on its back (a box around the dent) and a database of the bull and a
+//   re-meshed, perturbed copy of the cow ("cow_copy").
+struct RepairScene {
+  graft::SurfaceMesh cow, dented;
+  std::array<double, 6> box{};
+  double diag = 0;
+  graft::ModelDatabase db;
+};
+const RepairScene& repair_scene();
+// - a closed capsule along x, radius 1, its cylinder from -3 to 3;
+const graft::SurfaceMesh& capsule();
+// - that capsule with a hole in its top (the faces whose centroid lies in the hole's box), the
+//   query box around it, and a database of the bull and the capsule moved by about 2 mm
+//   ("capsule_copy").
+struct FillScene {
+  graft::SurfaceMesh holed;
+  std::array<double, 6> hole{}, box{};
+  graft::ModelDatabase db;
+};
+const FillScene& fill_scene();
+// The distance from p to the capsule's surface.
+inline double off_capsule(const graft::Point_3& p) {
+  const double x = std::clamp(p.x(), -3.0, 3.0);
+  return std::abs(std::sqrt((p.x() - x) * (p.x() - x) + p.y() * p.y() + p.z() * p.z()) - 1.0);
 }
 
 }  // namespace generic_test
@@ -367,6 +455,165 @@ TYPED_TEST_P(Generic, AlignAndIcpRecoverAKnownMotion) {
   expect_identity(near.then(ri.transform), "icp_meshes");
 }
 
+// Composition of two overlapping unit spheres, against the spheres themselves: one closed
+// sphere-like piece (genus 0) without crossings, every kept face's corners where they were,
+// every vertex within a voxel of one of the two spheres.
+TYPED_TEST_P(Generic, ComposeTwoSpheresAgainstTheSpheres) {
+  using namespace graft;
+  const std::array<double, 3> cb{1.2, 0.1, 0.0};
+  const TypeParam a = generic_test::mesh_of<TypeParam>(test::sphere_soup(1.0, {0, 0, 0}, 32, 64));
+  const TypeParam b = generic_test::mesh_of<TypeParam>(test::sphere_soup(1.0, cb, 32, 64));
+  const auto keep_a = generic_test::faces_with_corners(a, [](const Point_3& p) { return p.x() < -0.5; });
+  const auto keep_b = generic_test::faces_with_corners(b, [](const Point_3& p) { return p.x() > 1.7; });
+  ASSERT_GT(keep_a.size(), 100u);
+  ASSERT_GT(keep_b.size(), 100u);
+  TypeParam out;
+  const ComposeResult r = compose(a, keep_a, b, keep_b, ComposeOptions(), out);
+  ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(out));
+  EXPECT_EQ(static_cast<long>(num_vertices(out)) - static_cast<long>(num_edges(out)) + static_cast<long>(num_faces(out)),
+            2);  // one sphere-like piece
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(out));
+  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(a, keep_a), out), 0u);
+  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(b, keep_b), out), 0u);
+  double worst = 0;
+  bool left = false, right = false;
+  for (auto v : vertices(out)) {
+    const auto& p = get(CGAL::vertex_point, out, v);
+    const double da = std::abs(std::sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z()) - 1);
+    const double db = std::abs(
+        std::sqrt(std::pow(p.x() - cb[0], 2) + std::pow(p.y() - cb[1], 2) + std::pow(p.z() - cb[2], 2)) - 1);
+    worst = std::max(worst, std::min(da, db));
+    left |= p.x() < -0.99, right |= p.x() > 2.19;
+  }
+  EXPECT_LT(worst, r.grid.h);
+  EXPECT_TRUE(left && right);  // both far ends are there
+}
+
+// Snapping the cow's two turned halves with A anchored, against the cow: A comes back vertex for
+// vertex, B's vertices go back where the cow has them (the motion undone), and the merged mesh
+// is one closed piece on the cow's surface, crossing itself no more than the cow does.
+TYPED_TEST_P(Generic, SnapPutsTheTurnedHalfBackOnTheCow) {
+  using namespace graft;
+  const generic_test::SnapScene& s = generic_test::snap_scene();
+  TypeParam a, b, oa, ob, merged;
+  CGAL::copy_face_graph(s.lower, a);
+  CGAL::copy_face_graph(s.upper, b);
+  SnapOptions opt;
+  opt.anchor_a = true;
+  const SnapResult r = snap(a, b, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  ASSERT_EQ(num_vertices(oa), num_vertices(a));
+  ASSERT_EQ(num_vertices(ob), num_vertices(s.upper_in_place));
+  auto pa = vertices(a).begin();
+  for (auto v : vertices(oa)) EXPECT_EQ(get(CGAL::vertex_point, oa, v), get(CGAL::vertex_point, a, *pa++));
+  // B in place, copied as B was (copy_face_graph numbers the vertices its own way).
+  TypeParam b_in_place;
+  CGAL::copy_face_graph(s.upper_in_place, b_in_place);
+  ASSERT_EQ(num_vertices(b_in_place), num_vertices(ob));
+  double back = 0;
+  auto pb = vertices(b_in_place).begin();
+  for (auto v : vertices(ob))
+    back = std::max(back, std::sqrt(CGAL::squared_distance(get(CGAL::vertex_point, ob, v),
+                                                           get(CGAL::vertex_point, b_in_place, *pb++))));
+  EXPECT_LT(back, 1e-3 * s.diag) << "B was turned by 3 degrees, " << 0.02 * s.diag << " at its far end";
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(merged));
+  const SurfaceMesh m = generic_test::as_surface_mesh(merged);
+  // The cow crosses itself (101 pairs of faces, away from the cut): no more than that.
+  auto crossings = [](const SurfaceMesh& x) {
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+    CGAL::Polygon_mesh_processing::self_intersections(x, std::back_inserter(pairs));
+    return pairs.size();
+  };
+  EXPECT_LE(crossings(m), crossings(s.cow));
+  EXPECT_EQ(inspect_mesh(m).components, 1u);
+  EXPECT_LT(test::hausdorff_distance(m, s.cow), 0.005 * s.diag);
+}
+
+// Restoring the dented cow from the database, against the cow: the dent is gone, the vertices
+// outside the box are where they were, one closed piece.
+TYPED_TEST_P(Generic, RestoreTakesTheDentOut) {
+  using namespace graft;
+  const generic_test::RepairScene& s = generic_test::repair_scene();
+  TypeParam input, out;
+  CGAL::copy_face_graph(s.dented, input);
+  ASSERT_GT(test::one_sided_distance(s.dented, s.cow), 0.01 * s.diag);  // the dent is there
+  EXPECT_EQ(s.db.search(input, s.box).name, "cow_copy");
+  const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.match.name, "cow_copy");
+  EXPECT_TRUE(CGAL::is_closed(out));
+  const SurfaceMesh back = generic_test::as_surface_mesh(out);
+  EXPECT_EQ(inspect_mesh(back).components, 1u);
+  EXPECT_LT(test::one_sided_distance(back, s.cow), 0.005 * s.diag);
+  const auto outside = generic_test::faces_with_corners(input, [&](const Point_3& p) {
+    return p.x() < s.box[0] || p.x() > s.box[3] || p.y() < s.box[1] || p.y() > s.box[4] || p.z() < s.box[2] ||
+           p.z() > s.box[5];
+  });
+  ASSERT_GT(outside.size(), num_faces(input) / 2);
+  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(input, outside), out), 0u);
+}
+
+// Filling the hole in the capsule's top from the database, against the capsule itself: one closed
+// piece without crossings, every vertex on the capsule's surface (within the copy's offset and
+// the facets' chords), the top back over the hole, the faces away from the box where they were.
+TYPED_TEST_P(Generic, FillHoleClosesTheCapsule) {
+  using namespace graft;
+  const generic_test::FillScene& s = generic_test::fill_scene();
+  TypeParam input, out;
+  CGAL::copy_face_graph(s.holed, input);
+  ASSERT_FALSE(CGAL::is_closed(input));
+  const RepairResult r = fill_hole(input, s.box, s.db, RepairOptions(), out);
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.match.name, "capsule_copy");
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(out));
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(out));
+  EXPECT_EQ(inspect_mesh(generic_test::as_surface_mesh(out)).components, 1u);
+  double worst = 0, top = -1;
+  for (auto v : vertices(out)) {
+    const auto& p = get(CGAL::vertex_point, out, v);
+    worst = std::max(worst, generic_test::off_capsule(p));
+    if (std::abs(p.x()) < 0.2 && std::abs(p.z()) < 0.2) top = std::max(top, p.y());
+  }
+  EXPECT_LT(worst, 0.02);
+  EXPECT_GT(top, 0.97);  // the hole's middle is covered again
+  const auto away = generic_test::faces_with_corners(input, [&](const Point_3& p) {
+    return p.x() < s.box[0] || p.x() > s.box[3] || p.y() < s.box[1] || p.y() > s.box[4] || p.z() < s.box[2] ||
+           p.z() > s.box[5];
+  });
+  ASSERT_GT(away.size(), num_faces(input) / 2);
+  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(input, away), out), 0u);
+}
+
+// The piecewise-rigid deformer bends a capsule by 60 degrees, against the motion done by hand:
+// the fixed half's corners where they were, the moving half's where the rotation puts them.
+TYPED_TEST_P(Generic, DeformerBendsACapsuleAsTheMotionSays) {
+  using namespace graft;
+  TypeParam m;
+  CGAL::copy_face_graph(generic_test::capsule(), m);
+  const auto fixed = generic_test::faces_with_corners(m, [](const Point_3& p) { return p.x() < -1.5; });
+  const auto moving = generic_test::faces_with_corners(m, [](const Point_3& p) { return p.x() > 1.5; });
+  const Transform move = Transform::rotation(0, 0, 1, 60);
+  const RigidDeformer deformer(m, fixed, moving);
+  TypeParam out;
+  const ComposeResult r = deformer.apply(move, ComposeOptions(), out);
+  ASSERT_EQ(r.status, ComposeStatus::composed) << r.message;
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(out));
+  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(m, fixed), out), 0u);
+  std::vector<Point_3> moved;
+  for (const auto& p : generic_test::corners_of(m, moving)) {
+    const auto q = move.apply({p.x(), p.y(), p.z()});
+    moved.emplace_back(q[0], q[1], q[2]);
+  }
+  EXPECT_EQ(generic_test::missing_from(moved, out), 0u);
+}
+
 REGISTER_TYPED_TEST_SUITE_P(Generic, ReadInspectMatchTheFiles, SelectTransformWriteMatchReferences, TransformInPlace,
                             BoxFaceListAndSegmentSelections, RasterizeMatchesBruteForce, MeshGraphOfACube, RenderACube,
-                            AlignAndIcpRecoverAKnownMotion);
+                            AlignAndIcpRecoverAKnownMotion, ComposeTwoSpheresAgainstTheSpheres,
+                            SnapPutsTheTurnedHalfBackOnTheCow, RestoreTakesTheDentOut, FillHoleClosesTheCapsule,
+                            DeformerBendsACapsuleAsTheMotionSays);

@@ -25,6 +25,7 @@ namespace graft {
 namespace {
 
 using test::sample;
+using test::one_sided_distance;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 bool inside(const Point_3& p, const std::array<double, 6>& b) {
@@ -45,11 +46,6 @@ SurfaceMesh part_in(const SurfaceMesh& m, const std::array<double, 6>& b) {
   return out;
 }
 
-// The largest distance from points sampled on `x` to the surface `y`.
-double one_sided(const SurfaceMesh& x, const SurfaceMesh& y) {
-  return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
-      x, y, CGAL::parameters::number_of_points_per_area_unit(20000 / PMP::area(x)));
-}
 
 // How many vertices of `a` lying outside the box (farther than `margin`) have no vertex of `b`
 // at exactly their place.
@@ -201,8 +197,8 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   expect_flawed_today(r, out);
   // Inside the box: near the original, both ways.
   const SurfaceMesh got = part_in(out, s.box), want = part_in(s.original, s.box);
-  EXPECT_LT(one_sided(got, s.original), 0.01 * s.diag);
-  EXPECT_LT(one_sided(want, out), 0.01 * s.diag);
+  EXPECT_LT(one_sided_distance(got, s.original), 0.01 * s.diag);
+  EXPECT_LT(one_sided_distance(want, out), 0.01 * s.diag);
   // Outside the box: the input itself.
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
@@ -210,10 +206,9 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
 // A database model that is the input itself (the undamaged original of a mesh with a hole,
 // made here as `graft fill-hole`'s users would: the faces with all corners in the box
 // removed): the hole is filled with one closed surface that has no face twice.
-// DISABLED: fill_hole reports repaired and a closed mesh, but 6 of its faces repeat the
-// corners of other faces (the input's and the model's identical faces both kept, beside
-// vertices at the same places), so the written file reads back open, in 6 components
-// (`graft fill-hole` with cow.off itself in the database shows the same).
+// DISABLED: measured 2026-12-21, fill_hole returns flawed (self_intersecting: 3254 pairs of
+// faces cross where the model's surface lies exactly on the input's) after 110 s; an earlier
+// build reported repaired with repeated faces. Coincident surfaces are issue 16's and 18's.
 TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
   const CowScene& s = cow_scene();
   const std::array<double, 6> box{-0.19, 0.11, -0.1, 0.0, 0.31, 0.1};  // the README's fill-hole example
@@ -284,48 +279,18 @@ TEST(HoleFilling, TakesAPolyhedron) {
 
 TEST(Restoration, ReplacesADentedPatch) {
   const CowScene& s = cow_scene();
-  std::array<double, 3> centre{};
-  for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (s.box[k] + s.box[k + 3]);
-  const double half = 0.5 * (s.box[3] - s.box[0]);
-  // The surface point nearest the box's centre is the dent's centre.
-  double best = 1e300;
-  std::array<double, 3> at{};
-  for (auto v : s.original.vertices()) {
-    const auto p = s.original.point(v);
-    const double d = CGAL::squared_distance(p, Point_3(centre[0], centre[1], centre[2]));
-    if (d < best) best = d, at = {p.x(), p.y(), p.z()};
-  }
-  const SurfaceMesh input = scenes::dented(s.original, at, 0.4 * half, 0.025 * s.diag, 0.002 * s.diag, 3);
+  const SurfaceMesh input = scenes::dented_in_box(s.original, s.box);
   const SurfaceMesh input_part = part_in(input, s.box);
-  ASSERT_GT(one_sided(input_part, s.original), 0.01 * s.diag);  // the flaw is there
+  ASSERT_GT(one_sided_distance(input_part, s.original), 0.01 * s.diag);  // the flaw is there
   SurfaceMesh out;
   const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
+  EXPECT_EQ(r.status, RepairStatus::repaired);
   expect_repaired(r, out);
-  EXPECT_LT(one_sided(part_in(out, s.box), s.original), 0.005 * s.diag);
+  EXPECT_LT(one_sided_distance(part_in(out, s.box), s.original), 0.005 * s.diag);
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
 
-TEST(Restoration, TakesAPolyhedron) {
-  const CowScene& s = cow_scene();
-  double best = 1e300;
-  std::array<double, 3> at{};
-  const Point_3 centre(0.5 * (s.box[0] + s.box[3]), 0.5 * (s.box[1] + s.box[4]), 0.5 * (s.box[2] + s.box[5]));
-  for (auto v : s.original.vertices())
-    if (CGAL::squared_distance(s.original.point(v), centre) < best)
-      best = CGAL::squared_distance(s.original.point(v), centre), at = {s.original.point(v).x(), s.original.point(v).y(), s.original.point(v).z()};
-  const double half = 0.5 * (s.box[3] - s.box[0]);
-  using Polyhedron = CGAL::Polyhedron_3<Kernel>;
-  Polyhedron input, out;
-  CGAL::copy_face_graph(scenes::dented(s.original, at, 0.4 * half, 0.025 * s.diag, 0.002 * s.diag, 3), input);
-  const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
-  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
-  EXPECT_EQ(r.match.name, "cow_copy");
-  EXPECT_TRUE(CGAL::is_closed(out));
-  SurfaceMesh back;
-  CGAL::copy_face_graph(out, back);
-  EXPECT_EQ(inspect_mesh(back).components, 1u);
-  EXPECT_LT(one_sided(part_in(back, s.box), s.original), 0.005 * s.diag);  // the dent is gone
-}
+// (Restoration on a Polyhedron_3: Generic.RestoreTakesTheDentOut.)
 
 TEST(Deformation, BendsACapsuleAtItsMiddle) {
   const SurfaceMesh m = scenes::capsule(1.0, 3.0);
@@ -362,13 +327,7 @@ TEST(Deformation, BendsACapsuleAtItsMiddle) {
     EXPECT_EQ(lost_fixed, 0u);
     EXPECT_EQ(lost_moving, 0u);
   }
-  // The same for a Polyhedron_3.
-  CGAL::Polyhedron_3<Kernel> poly, bent;
-  CGAL::copy_face_graph(m, poly);
-  const RigidDeformer from_poly(poly, fixed, moving);
-  ASSERT_EQ(from_poly.apply(Transform::rotation(0, 0, 1, 45), ComposeOptions(), bent).status, ComposeStatus::composed);
-  EXPECT_TRUE(CGAL::is_closed(bent));
-  EXPECT_FALSE(PMP::does_self_intersect(bent));
+  // (on a Polyhedron_3: Generic.DeformerBendsACapsuleAsTheMotionSays)
   SurfaceMesh sink;
   test::expect_error([&] { deformer.apply(Transform::mirror(1, 0, 0), ComposeOptions(), sink); },
                      ErrorCategory::invalid_argument, {"mirrors"});

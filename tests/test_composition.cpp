@@ -557,26 +557,6 @@ TEST(Compose, WithoutStitchingGivesTheTwoClippedModels) {
   EXPECT_EQ(contains_all(b, t.b, t.right_b()), t.right_b().size());
 }
 
-TEST(Compose, PolyhedronGivesTheSameMesh) {
-  const Tori t;
-  ComposeOptions opt;
-  opt.resolution = 40;
-  SurfaceMesh out;
-  const ComposeResult r = compose(t.a, t.left_a(), t.b, t.right_b(), opt, out);
-  using Polyhedron = CGAL::Polyhedron_3<Kernel>;
-  Polyhedron pa, pb, pout;
-  CGAL::copy_face_graph(t.a, pa);
-  CGAL::copy_face_graph(t.b, pb);
-  const ComposeResult rp = compose(pa, t.left_a(), pb, t.right_b(), opt, pout);
-  ASSERT_EQ(rp.status, ComposeStatus::composed) << rp.message;
-  EXPECT_EQ(rp.cut_cost, r.cut_cost);
-  const MeshReport rep = inspect_mesh(pout);
-  EXPECT_EQ(rep.faces, out.number_of_faces());
-  EXPECT_TRUE(rep.closed);
-  EXPECT_EQ(rep.genus.value_or(-1), 1);
-  EXPECT_DOUBLE_EQ(rep.area, inspect_mesh(out).area);
-}
-
 namespace {
 // Pairs of intersecting faces of a composition that the inputs did not have: any pair with a
 // seam face, or a face of A against a face of B.

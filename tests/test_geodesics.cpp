@@ -195,29 +195,20 @@ GeodesicErrors geodesic_errors(const char* name) {
 }
 }  // namespace
 
-// The README's figures: with fast-marching updates the mean error against CGAL's exact
-// geodesics is 0.5-0.6% (held here below 0.8%), where plain Dijkstra is 5-8% long.
+// The README's figures (geodesics row, measured 2026-12-21 from these 4 sources): with
+// fast-marching updates the mean error against CGAL's exact geodesics is 0.63% on camel and
+// 0.94% on cow (held below 0.7% and 1%), where plain Dijkstra is 5-8% long (5.0% and 7.2%).
 TEST(BoundedDijkstra, UnfoldingIsCloseToExactGeodesics) {
   const GeodesicErrors camel = geodesic_errors("camel.off");
-  EXPECT_LT(camel.unfolded, 0.008);
-  EXPECT_GT(camel.plain, 0.04);
-  EXPECT_LT(camel.plain, 0.09);
+  EXPECT_LT(camel.unfolded, 0.007);
+  EXPECT_GT(camel.plain, 0.045);
+  EXPECT_LT(camel.plain, 0.08);
   EXPECT_LT(camel.plain_shorter, 1e-6);  // a path along the edges is never shorter than the geodesic
-  // The cow: measured 0.86-0.94% (4 to 12 sources), not the README's 0.5-0.6%; held here at
-  // 1.2% against regressions, and at the README's figure by the disabled test below.
   const GeodesicErrors cow = geodesic_errors("cow.off");
-  EXPECT_LT(cow.unfolded, 0.012);
-  EXPECT_GT(cow.plain, 0.05);
-  EXPECT_LT(cow.plain, 0.09);
+  EXPECT_LT(cow.unfolded, 0.010);
+  EXPECT_GT(cow.plain, 0.045);
+  EXPECT_LT(cow.plain, 0.08);
   EXPECT_LT(cow.plain_shorter, 1e-6);
-}
-
-// DISABLED: the README (geodesics row, and the GeoTree paragraph of the benchmarks) and
-// mesh_graph.h claim a mean error of 0.5-0.6% on cow and camel; on cow.off it is 0.94% from
-// these 4 sources (0.86% from 12). Either the claim was measured another way or the unfolding
-// lost accuracy on the cow: the sentence, or the code, must change before this is enabled.
-TEST(BoundedDijkstra, DISABLED_UnfoldingOnTheCowIsAsCloseAsTheReadmeSays) {
-  EXPECT_LT(geodesic_errors("cow.off").unfolded, 0.008);
 }
 
 TEST(GeoTree, NeighbourhoodsMatchExactGeodesics) {

@@ -250,6 +250,39 @@ TEST(Threads, SnapGivesTheSameMeshes) {
   EXPECT_GT(d.size(), 3 * s.lower.number_of_vertices());
 }
 
+// Runs of one process give the same output whatever the heap holds: CGAL 5.5's corefinement and
+// self-intersection search rank boxes by their memory addresses, so the order of what they
+// produce changes with the heap unless the pipeline puts it in an order of its own. Each run
+// here follows allocations of another size.
+TEST(Determinism, RepeatedRunsGiveTheSameMeshes) {
+  auto runs = [](auto&& f) {
+    std::vector<std::vector<double>> d;
+    for (int k = 0; k < 4; ++k) {
+      std::vector<std::unique_ptr<char[]>> churn;
+      for (int i = 0; i < 50 * (k + 1); ++i) churn.emplace_back(new char[64 + 997 * ((i * 7 + k) % 13)]);
+      d.push_back(f());
+    }
+    for (int k = 1; k < 4; ++k) EXPECT_TRUE(d[k] == d[0]) << "run " << k << " differs from run 0";
+    return d[0];
+  };
+  const Tori t;
+  const auto c = runs([&] {
+    ComposeOptions opt;
+    opt.resolution = 48;
+    SurfaceMesh out;
+    EXPECT_EQ(compose(t.a, t.left_a(), t.b, t.right_b(), opt, out).status, ComposeStatus::composed);
+    return mesh_data(out);
+  });
+  EXPECT_GT(c.size(), 1000u);
+  const SplitCow s;
+  const auto m = runs([&] {
+    SurfaceMesh oa, ob, merged;
+    EXPECT_EQ(snap(s.lower, s.upper, SnapOptions(), oa, ob, &merged).status, SnapStatus::snapped);
+    return mesh_data(merged);
+  });
+  EXPECT_GT(m.size(), 1000u);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Cancelling through the progress callback at the first, a middle and the last report.
 
@@ -407,6 +440,40 @@ Outcome repair_outcome(const RepairResult& r, const SurfaceMesh& out) {
 }
 }  // namespace
 
+// The database (its rasterizations are made in parallel, its search scores models in
+// parallel) and restore, which adds the composition: the same with 1, 2 and 4 threads.
+TEST(Threads, DatabaseAndRestoreGiveTheSameResults) {
+  GRAFT_SKIP_WITHOUT_TBB();
+  const RepairScene& s = repair_scene();
+  const SurfaceMesh holed = scenes::with_hole(s.cow, s.box, 0.5);
+  const auto d = expect_same_with_1_2_4_threads([&] {
+    auto models = scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, s.cow, "cow", 2);
+    const ModelDatabase db(std::move(models.models), std::move(models.names));
+    std::vector<double> d;
+    for (std::size_t m = 0; m < db.size(); ++m)
+      for (std::size_t l = 0; l < db.voxel_sizes().size(); ++l) {
+        const OccupancyGrid& g = db.occupancy(m, l);
+        d.push_back(static_cast<double>(g.occupied));
+        for (std::uint64_t w : g.words) d.push_back(static_cast<double>(w >> 32)), d.push_back(static_cast<double>(w & 0xffffffffu));
+      }
+    const SearchResult r = db.search(holed, s.box);
+    EXPECT_EQ(r.name, "cow_copy");
+    append(d, r.placement);
+    for (const auto& level : r.levels)
+      for (const auto& score : level.scores) d.push_back(score.score), d.push_back(static_cast<double>(score.model));
+    return d;
+  });
+  EXPECT_GT(d.size(), 1000u);
+  const SurfaceMesh dented = scenes::dented_in_box(s.cow, s.box);
+  const auto r = expect_same_with_1_2_4_threads([&] {
+    SurfaceMesh out;
+    const RepairResult rr = restore(dented, s.box, s.db, RepairOptions(), out);
+    EXPECT_EQ(rr.status, RepairStatus::repaired) << rr.message;
+    return mesh_data(out);
+  });
+  EXPECT_GT(r.size(), 3 * s.cow.number_of_vertices());
+}
+
 // fill_hole and restore report progress through their composition (the search and the ICP
 // are short); a cancel there is the status not_composed, compose.status cancelled.
 TEST(Cancel, FillHoleAndRestore) {
@@ -420,13 +487,7 @@ TEST(Cancel, FillHoleAndRestore) {
     return repair_outcome(r, out);
   });
   // A dent at the surface point nearest the box's centre.
-  const Point_3 centre(0.5 * (s.box[0] + s.box[3]), 0.5 * (s.box[1] + s.box[4]), 0.5 * (s.box[2] + s.box[5]));
-  Point_3 at = s.cow.point(*s.cow.vertices().begin());
-  for (auto v : s.cow.vertices())
-    if (CGAL::squared_distance(s.cow.point(v), centre) < CGAL::squared_distance(at, centre)) at = s.cow.point(v);
-  const double diag = scenes::diagonal(scenes::box_of(s.cow)), half = 0.5 * (s.box[3] - s.box[0]);
-  const SurfaceMesh dented =
-      scenes::dented(s.cow, {at.x(), at.y(), at.z()}, 0.4 * half, 0.025 * diag, 0.002 * diag, 3);
+  const SurfaceMesh dented = scenes::dented_in_box(s.cow, s.box);
   expect_cancellable("restore", [&](ProgressCallback cb) {
     RepairOptions opt;
     opt.compose.progress = std::move(cb);
@@ -451,6 +512,43 @@ TEST(Cancel, Deformation) {
     o.empty = out.is_empty();
     o.data = mesh_data(out);
     return o;
+  });
+}
+
+// The database search reports each level; a cancel throws Error(cancelled) before the next.
+TEST(Cancel, DatabaseSearch) {
+  const RepairScene& s = repair_scene();
+  const SurfaceMesh holed = scenes::with_hole(s.cow, s.box, 0.5);
+  expect_cancellable("database search", [&](ProgressCallback cb) {
+    return outcome_or_cancelled([&] {
+      SearchOptions opt;
+      opt.progress = std::move(cb);
+      const SearchResult r = s.db.search(holed, s.box, opt);
+      EXPECT_EQ(r.name, "cow_copy");
+      Outcome o;
+      o.empty = false;
+      o.data.push_back(static_cast<double>(r.model));
+      append(o.data, r.placement);
+      for (const auto& level : r.levels)
+        for (const auto& score : level.scores) o.data.push_back(score.score);
+      return o;
+    });
+  });
+}
+
+// The segment selection runs CGAL's SDF and segmentation; a cancel throws Error(cancelled).
+TEST(Cancel, SegmentSelection) {
+  const SurfaceMesh m = scenes::capsule(1.0, 3.0);
+  expect_cancellable("segment selection", [&](ProgressCallback cb) {
+    return outcome_or_cancelled([&] {
+      SelectionOptions opt;
+      opt.progress = std::move(cb);
+      const std::vector<std::size_t> faces = select_faces(m, SegmentSelection{{2.5, 0, 0}}, opt);
+      Outcome o;
+      o.empty = faces.empty();
+      o.data.assign(faces.begin(), faces.end());
+      return o;
+    });
   });
 }
 
@@ -504,9 +602,7 @@ TEST(ProgressContract, AlignIcpAndCutEndEveryStageAtOne) {
   }
 }
 
-// DISABLED: compose() reports each stage once, at its start ("rasterize" 0.5, "cut" 0,
-// "clip" 0, "stitch" 0) and never with fraction 1, against progress.h's contract.
-TEST(ProgressContract, DISABLED_ComposeEndsEveryStageAtOne) {
+TEST(ProgressContract, ComposeEndsEveryStageAtOne) {
   const auto p = std::make_shared<CancelProbe>();
   const Tori t;
   ComposeOptions opt;
@@ -517,9 +613,7 @@ TEST(ProgressContract, DISABLED_ComposeEndsEveryStageAtOne) {
   expect_stages_end_at_one(*p);
 }
 
-// DISABLED: the GeoTree's "geotree clustering" stage ends at (depth + 1) / (depth + 2), never 1
-// (geotree_impl.h), against progress.h's contract.
-TEST(ProgressContract, DISABLED_GeoTreeEndsEveryStageAtOne) {
+TEST(ProgressContract, GeoTreeEndsEveryStageAtOne) {
   const auto p = std::make_shared<CancelProbe>();
   GeoTreeOptions opt;
   opt.progress = probe_callback(p);
@@ -527,10 +621,7 @@ TEST(ProgressContract, DISABLED_GeoTreeEndsEveryStageAtOne) {
   expect_stages_end_at_one(*p);
 }
 
-// DISABLED: snap()'s "soft-icp" stage reports it / t_max after each iteration and stops
-// reporting when the matches are within tolerance, so a snap that converges early ends the
-// stage below 1 (snap_pipeline_impl.h), against progress.h's contract.
-TEST(ProgressContract, DISABLED_SnapEndsEveryStageAtOne) {
+TEST(ProgressContract, SnapEndsEveryStageAtOne) {
   const auto p = std::make_shared<CancelProbe>();
   const SplitCow s;
   SnapOptions opt;

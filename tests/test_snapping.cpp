@@ -67,15 +67,6 @@ std::array<double, 3> centre_of(const SurfaceMesh& m) {
   return {0.5 * (c.xmin() + c.xmax()), 0.5 * (c.ymin() + c.ymax()), 0.5 * (c.zmin() + c.zmax())};
 }
 
-// Two-sided approximate Hausdorff distance.
-double hausdorff(const SurfaceMesh& x, const SurfaceMesh& y) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
-  auto one = [](const SurfaceMesh& a, const SurfaceMesh& b) {
-    return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
-        a, b, CGAL::parameters::number_of_points_per_area_unit(20000 / PMP::area(a)));
-  };
-  return std::max(one(x, y), one(y, x));
-}
 
 // Pairs of intersecting faces among those with a vertex within `reach` of the plane at s.z0.
 std::size_t intersections_near_cut(const SurfaceMesh& m, const Split& s, double reach) {
@@ -153,7 +144,7 @@ TEST(Snap, SplitCowSnapsBackAndMerges) {
   EXPECT_LT(r.mean_after, 0.1 * r.mean_before);
   EXPECT_LT(r.mean_after, 0.002 * s.diag);
   expect_valid_merge(r, merged, s);
-  EXPECT_LT(hausdorff(merged, s.original), 0.005 * s.diag);
+  EXPECT_LT(hausdorff_distance(merged, s.original), 0.005 * s.diag);
   // A is the anchor: untouched. B's far half moved rigidly, back to where it was.
   auto ia = oa.vertices().begin();
   for (auto v : s.lower.vertices()) ASSERT_EQ(s.lower.point(v), oa.point(*ia++));
@@ -196,7 +187,7 @@ TEST(Snap, SymmetricSnapMovesBothPartsRigidlyFarAway) {
   EXPECT_NEAR(scale, 1.0, 1e-9);
   SurfaceMesh where = s.original;  // where A's rigid motion took the original
   move(where, r.rigid_a);
-  EXPECT_LT(hausdorff(merged, where), 0.005 * s.diag);
+  EXPECT_LT(hausdorff_distance(merged, where), 0.005 * s.diag);
 }
 
 // A 5% scale on top of the motion: the similarity recovers it.
@@ -216,7 +207,7 @@ TEST(Snap, RecoversAScaledPart) {
                 moved, ob, [&](const Point_3& p) { return s.frac(p) > 0.9; }, scale),
             1e-9);
   EXPECT_NEAR(scale, 1 / 1.05, 0.01);
-  EXPECT_LT(hausdorff(merged, s.original), 0.01 * s.diag);
+  EXPECT_LT(hausdorff_distance(merged, s.original), 0.01 * s.diag);
 }
 
 TEST(Snap, PartsThatDoNotOverlapAreLeftAlone) {
@@ -364,45 +355,7 @@ double largest_gap(const std::vector<Point_3>& x, const std::vector<Point_3>& y)
   return worst;
 }
 
-// Any FaceGraph: Polyhedron_3 parts give the same snap as Surface_mesh ones, compared through
-// the faces, which keep their order: every face of each snapped part lands where the
-// Surface_mesh run put it.
-TEST(Snap, WorksOnPolyhedra) {
-  const Split s = split("cow.off", 0, 0.5, 0.06);
-  SurfaceMesh moved = s.upper;
-  move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)));
-  using Poly = CGAL::Polyhedron_3<Kernel>;
-  Poly pa, pb, oa, ob, pm;
-  CGAL::copy_face_graph(s.lower, pa);
-  CGAL::copy_face_graph(moved, pb);
-  const SnapResult r = snap(pa, pb, SnapOptions(), oa, ob, &pm);
-  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  SurfaceMesh sa, sb, sm;
-  const SnapResult q = snap(s.lower, moved, SnapOptions(), sa, sb, &sm);
-  ASSERT_EQ(q.status, SnapStatus::snapped) << q.message;
-  // The snap did move B's faces (so agreeing below is not agreeing on doing nothing) ...
-  const double motion = largest_gap(face_centroids(moved), face_centroids(sb));
-  EXPECT_GT(motion, 0.005 * s.diag);
-  // ... and the polyhedra's faces went where the Surface_mesh run put them.
-  // (within a tenth of the motion: the copies' halfedges are in another order, so ties between
-  // equally close matches can go the other way; measured 4% of it)
-  EXPECT_LT(largest_gap(face_centroids(oa), face_centroids(sa)), 0.1 * motion);
-  EXPECT_LT(largest_gap(face_centroids(ob), face_centroids(sb)), 0.1 * motion);
-  EXPECT_LT(r.mean_after, 0.2 * r.mean_before);
-  EXPECT_NEAR(r.mean_after, q.mean_after, 0.2 * q.mean_after);
-  // The merged polyhedron: closed, valid, and the same surface as the Surface_mesh merge.
-  EXPECT_TRUE(CGAL::is_closed(pm));
-  EXPECT_TRUE(CGAL::is_valid_polygon_mesh(pm));
-  // The merges cut where each part lies on the other, found by nearest points: ties go the
-  // other way in places (the copies number their halfedges differently), so the seams differ
-  // by about an edge and the re-meshed bands by a few faces (measured 1.6% of the faces and
-  // 0.45% of the diagonal).
-  EXPECT_NEAR(double(num_faces(pm)), double(num_faces(sm)), 0.03 * num_faces(sm));
-  SurfaceMesh pm_copy;
-  CGAL::copy_face_graph(pm, pm_copy);
-  EXPECT_LT(hausdorff(pm_copy, sm), 0.006 * s.diag);
-}
-
+// (Snapping on Polyhedron_3 against the cow: Generic.SnapPutsTheTurnedHalfBackOnTheCow.)
 // snap.h: the outputs have "faces and vertices in the input order", and boundary_loops gives
 // "vertex indices (in the order of vertices(mesh))", for any FaceGraph. With A anchored, A's
 // output is A itself, vertex for vertex and face for face; every index of its loop is a

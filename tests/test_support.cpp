@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "test_support.h"
 
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -100,6 +103,16 @@ SurfaceMesh to_mesh(const Soup& s) {
     if (m.add_face(poly) == SurfaceMesh::null_face()) ADD_FAILURE() << "to_mesh: a face could not be added";
   }
   return m;
+}
+
+double one_sided_distance(const SurfaceMesh& x, const SurfaceMesh& y) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
+      x, y, CGAL::parameters::number_of_points_per_area_unit(20000 / PMP::area(x)));
+}
+
+double hausdorff_distance(const SurfaceMesh& x, const SurfaceMesh& y) {
+  return std::max(one_sided_distance(x, y), one_sided_distance(y, x));
 }
 
 }  // namespace graft::test

@@ -39,6 +39,12 @@ std::string to_off(const Soup& s);
 /// Builds a SurfaceMesh from a soup (must be a valid oriented polygon mesh).
 SurfaceMesh to_mesh(const Soup& s);
 
+/// The largest distance from about 20000 points sampled on `x` to the surface `y` (CGAL's
+/// approximate one-sided Hausdorff distance).
+double one_sided_distance(const SurfaceMesh& x, const SurfaceMesh& y);
+/// The larger of the two one-sided distances.
+double hausdorff_distance(const SurfaceMesh& x, const SurfaceMesh& y);
+
 /// Runs `f` and checks that it throws graft::Error of `category` whose message contains
 /// every string of `parts`.
 template <class F>

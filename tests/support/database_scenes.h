@@ -119,6 +119,17 @@ inline SurfaceMesh dented(SurfaceMesh m, const std::array<double, 3>& centre, do
   return m;
 }
 
+// `m` dented in the box: at its vertex nearest the box's centre, within 0.4 of half the box's
+// x side, 2.5% of m's diagonal deep, roughened by 0.2% of it (dented(), seed 3).
+inline SurfaceMesh dented_in_box(const SurfaceMesh& m, const std::array<double, 6>& box) {
+  const Point_3 centre(0.5 * (box[0] + box[3]), 0.5 * (box[1] + box[4]), 0.5 * (box[2] + box[5]));
+  Point_3 at = m.point(*m.vertices().begin());
+  for (auto v : m.vertices())
+    if (CGAL::squared_distance(m.point(v), centre) < CGAL::squared_distance(at, centre)) at = m.point(v);
+  const double diag = diagonal(box_of(m)), half = 0.5 * (box[3] - box[0]);
+  return dented(m, {at.x(), at.y(), at.z()}, 0.4 * half, 0.025 * diag, 0.002 * diag, 3);
+}
+
 // A closed capsule along x: a cylinder of `radius` from -half_length to half_length with
 // hemispherical ends, `rings` rings per end cap, `segments` around.
 inline SurfaceMesh capsule(double radius, double half_length, int rings = 8, int cylinder_rings = 24,

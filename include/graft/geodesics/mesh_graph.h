@@ -78,7 +78,7 @@ MeshGraph mesh_graph(const FaceGraph& mesh) {
 /// settled: the two corners' distances place a virtual point source in the triangle's plane,
 /// and when the straight line from it to the vertex crosses the opposite edge that line's
 /// length is a candidate (a fast-marching update, exact for a point source on a planar
-/// region). Distances then follow the surface instead of its edges: a mean error of 0.6-0.9%
+/// region). Distances then follow the surface instead of its edges: a mean error of 0.6-0.95%
 /// against exact geodesics on camel and cow, where plain Dijkstra is 5-8% long. About 3x the
 /// work.
 class BoundedDijkstra {
