@@ -128,7 +128,7 @@ struct SnapResult {
   std::size_t open_loops = 0;              ///< border loops of the merged mesh
   std::size_t new_self_intersections = 0;  ///< pairs of intersecting faces near the seam, after unfolding
   std::size_t pieces = 0;                  ///< connected pieces of the merged mesh
-  std::size_t lost_points = 0;             ///< points of the parts near the overlap farther from the merged mesh than from the other part, by more than an edge
+  std::size_t lost_points = 0;             ///< points of the parts near the overlap farther from the merged mesh than from the other part, by more than a quarter edge
   int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
   double ms_regions = 0, ms_correspondence = 0, ms_transforms = 0, ms_merge = 0, ms_total = 0;
 };

@@ -817,9 +817,9 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
                               SnapResult& r) {
   MergeFlaws out;
   const double edge = 0.5 * (a.mean_edge + b.mean_edge);
-  // Surface lost: points of the parts near the overlap (`check_a`, `check_b`) farther from
-  // every vertex of the merged mesh than from the other part, by more than an edge (a cut that took away more than the other
-  // part gives back).
+  // Surface lost: points of the parts near the overlap (`check_a`, `check_b`) farther from the
+  // merged surface than from the other part, by more than a quarter edge (a cut that took away
+  // more than the other part gives back).
   std::size_t lost = 0;
   {
     CGAL::Bbox_3 box;
@@ -910,7 +910,8 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
                   " border loops lie where both parts have surface: the parts' borders did not zip into one seam "
                   "where they overlap; " +
                   std::to_string(lost) +
-                  " points of the parts lie farther from the merged mesh than from the other part, by more than an edge; try a wider overlap, or "
+                  " points of the parts lie farther from the merged mesh than from the other part, by more than a quarter "
+                  "edge; try a wider overlap, or "
                   "--no-merge to keep the snapped parts apart";
   return out;
 }
@@ -1186,15 +1187,17 @@ inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone
     for (std::uint32_t v = 0; v < in.size(); ++v)
       if (in[v]) list.push_back(v);
   }
-  PartCut region_a, region_b;
-  region_cut(a, za, b, zb, region_a, region_b);
   // Parts that the fit laid on each other are cut by the overlap cut first; parts bent onto
-  // each other (they keep a gap), by the region cut first.
+  // each other (they keep a gap), by the region cut first. The region cut is made only when
+  // it is tried.
+  PartCut region_a, region_b;
+  if (!overlap_first) region_cut(a, za, b, zb, region_a, region_b);
   const PartCut* first_a = overlap_first ? &cut_a : &region_a;
   const PartCut* first_b = overlap_first ? &cut_b : &region_b;
   merge_cut(a, za, b, zb, opt, *first_a, *first_b, out, r);
   MergeFlaws flaws = merge_flaws(out, a, b, target, check_a, check_b, r);
   if (!flaws.flawed) return flaws;
+  if (overlap_first) region_cut(a, za, b, zb, region_a, region_b);
   SurfaceMesh other;
   SnapResult s = r;
   merge_cut(a, za, b, zb, opt, overlap_first ? region_a : cut_a, overlap_first ? region_b : cut_b, other, s);
