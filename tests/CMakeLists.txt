@@ -16,6 +16,7 @@ add_executable(graft_tests
   test_geodesics.cpp
   test_cutting.cpp
   test_snapping.cpp
+  test_snap_stages.cpp
   test_applications.cpp
   test_pipelines.cpp
   test_generic_surface_mesh.cpp
