@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Composition stages, each alone: joint rasterization, the voxel min cut.
+#include "support/compose_scenes.h"
 #include "support/database_scenes.h"
 #include "support/reference_min_cut.h"
 #include "test_support.h"
@@ -42,33 +43,10 @@ constexpr double pi = 3.14159265358979323846;
 
 // A closed torus about the z axis through `centre` (major radius R, minor r), outward.
 SurfaceMesh torus(double R, double r, std::array<double, 3> centre, int nu = 48, int nv = 24) {
-  test::Soup s;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv;
-      s.points.push_back({centre[0] + (R + r * std::cos(v)) * std::cos(u),
-                          centre[1] + (R + r * std::cos(v)) * std::sin(u), centre[2] + r * std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return static_cast<std::size_t>((i % nu) * nv + (j % nv)); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      s.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      s.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return test::to_mesh(s);
+  return test::to_mesh(test::torus_soup(R, r, centre, nu, nv));
 }
 
-// Faces whose centroid satisfies `pred`.
-template <class P>
-std::vector<std::size_t> faces_where(const SurfaceMesh& m, P pred) {
-  std::vector<std::size_t> out;
-  for (auto f : m.faces()) {
-    auto h = m.halfedge(f);
-    const auto c = CGAL::centroid(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
-    if (pred(c)) out.push_back(f.idx());
-  }
-  return out;
-}
+using test::faces_where;
 
 VoxelRaster make_raster(std::array<double, 3> lo, std::array<double, 3> hi, std::uint32_t longest) {
   VoxelRaster r;
@@ -374,21 +352,7 @@ class SurfaceDistance {
 
 // Two tori of the same shape, one shifted by a quarter of its tube radius and meshed
 // differently: overlapping surfaces that cross each other, as two scans of one object would.
-struct Tori {
-  SurfaceMesh a = torus(1.0, 0.2, {0, 0, 0}, 48, 24), b = torus(1.0, 0.2, {0.05, 0.02, 0}, 40, 20);
-  std::vector<std::size_t> left_a() const {
-    return faces_where(a, [](const Point_3& p) { return p.x() < -0.7; });
-  }
-  std::vector<std::size_t> right_a() const {
-    return faces_where(a, [](const Point_3& p) { return p.x() > 0.7; });
-  }
-  std::vector<std::size_t> left_b() const {
-    return faces_where(b, [](const Point_3& p) { return p.x() < -0.7; });
-  }
-  std::vector<std::size_t> right_b() const {
-    return faces_where(b, [](const Point_3& p) { return p.x() > 0.7; });
-  }
-};
+using test::Tori;
 
 // Checks what compose() guarantees for closed inputs; returns the report.
 MeshReport expect_valid_composition(const SurfaceMesh& out, const ComposeResult& r, const SurfaceMesh& a,

@@ -2,6 +2,7 @@
 // What every pipeline promises beyond its own results: the same output with 1, 2 and 4
 // threads, a prompt and clean stop when the progress callback cancels, and each documented
 // status produced by an input made for it (see status_coverage.txt).
+#include "support/compose_scenes.h"
 #include "support/database_scenes.h"
 #include "support/pipeline_checks.h"
 #include "support/snap_scenes.h"
@@ -37,23 +38,6 @@ SurfaceMesh load(const char* name) {
   return m;
 }
 
-Soup torus_soup(double R, double r, std::array<double, 3> c, int nu, int nv) {
-  Soup s;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv;
-      s.points.push_back({c[0] + (R + r * std::cos(v)) * std::cos(u), c[1] + (R + r * std::cos(v)) * std::sin(u),
-                          c[2] + r * std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return static_cast<std::size_t>(((i + nu) % nu) * nv + (j + nv) % nv); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      s.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      s.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return s;
-}
-
 // Two soups as one (the second's indices shifted).
 Soup joined(Soup a, const Soup& b) {
   const std::size_t base = a.points.size();
@@ -63,17 +47,6 @@ Soup joined(Soup a, const Soup& b) {
     a.faces.push_back(f);
   }
   return a;
-}
-
-template <class P>
-std::vector<std::size_t> faces_where(const SurfaceMesh& m, P pred) {
-  std::vector<std::size_t> out;
-  for (auto f : m.faces()) {
-    Kernel::Vector_3 c(0, 0, 0);
-    for (auto v : m.vertices_around_face(m.halfedge(f))) c = c + (m.point(v) - CGAL::ORIGIN) / 3.0;
-    if (pred(CGAL::ORIGIN + c)) out.push_back(f.idx());
-  }
-  return out;
 }
 
 void append(std::vector<double>& d, const std::vector<double>& more) { d.insert(d.end(), more.begin(), more.end()); }
@@ -90,16 +63,6 @@ std::vector<double> registration_figures(const R& r) {
 }
 
 // Two tori of the same shape, one shifted and meshed differently: they cross everywhere.
-struct Tori {
-  SurfaceMesh a = to_mesh(torus_soup(1.0, 0.2, {0, 0, 0}, 48, 24)), b = to_mesh(torus_soup(1.0, 0.2, {0.05, 0.02, 0}, 40, 20));
-  std::vector<std::size_t> left_a() const {
-    return faces_where(a, [](const Point_3& p) { return p.x() < -0.7; });
-  }
-  std::vector<std::size_t> right_b() const {
-    return faces_where(b, [](const Point_3& p) { return p.x() > 0.7; });
-  }
-};
-
 // The cow and the bull of the README's example: the cow's head on the bull's rear.
 struct CowBull {
   SurfaceMesh cow = load("cow.off"), bull = load("bull.off");

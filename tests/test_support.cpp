@@ -55,6 +55,24 @@ Soup cube_soup(bool quads) {
   return s;
 }
 
+Soup torus_soup(double R, double r, std::array<double, 3> c, int nu, int nv) {
+  const double pi = 3.14159265358979323846;
+  Soup s;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv;
+      s.points.push_back({c[0] + (R + r * std::cos(v)) * std::cos(u), c[1] + (R + r * std::cos(v)) * std::sin(u),
+                          c[2] + r * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::size_t>((i % nu) * nv + (j % nv)); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      s.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
 Soup sphere_soup(double r, std::array<double, 3> c, int rings, int segments) {
   Soup s;
   const double pi = 3.14159265358979323846;

@@ -34,6 +34,9 @@ struct Soup {
 Soup cube_soup(bool quads = false);
 /// A UV sphere with `rings` x `segments` cells, closed, outward.
 Soup sphere_soup(double radius, std::array<double, 3> centre, int rings = 16, int segments = 32);
+/// A torus about the z axis through `centre` (major radius R, minor r), nu x nv cells, closed,
+/// outward.
+Soup torus_soup(double R, double r, std::array<double, 3> centre, int nu = 48, int nv = 24);
 /// The soup as an OFF text.
 std::string to_off(const Soup& s);
 /// Builds a SurfaceMesh from a soup (must be a valid oriented polygon mesh).
