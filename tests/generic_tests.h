@@ -154,6 +154,17 @@ std::size_t missing_from(const std::vector<graft::Point_3>& points, const Mesh& 
   return missing;
 }
 
+// How many corners of m's faces that lie wholly outside `box` are not exactly a vertex of
+// `out`; `share` gets those faces' share of m's faces.
+template <class Mesh>
+std::size_t moved_outside_box(const Mesh& m, const Mesh& out, const std::array<double, 6>& box, double& share) {
+  const auto outside = faces_with_corners(m, [&](const graft::Point_3& p) {
+    return p.x() < box[0] || p.x() > box[3] || p.y() < box[1] || p.y() > box[4] || p.z() < box[2] || p.z() > box[5];
+  });
+  share = static_cast<double>(outside.size()) / static_cast<double>(num_faces(m));
+  return missing_from(corners_of(m, outside), out);
+}
+
 template <class Mesh>
 graft::SurfaceMesh as_surface_mesh(const Mesh& m) {
   graft::SurfaceMesh s;
@@ -181,7 +192,7 @@ const RepairScene& repair_scene();
 // - a closed capsule along x, radius 1, its cylinder from -3 to 3;
 const graft::SurfaceMesh& capsule();
 // - that capsule with a hole in its top (the faces whose centroid lies in the hole's box), the
-//   query box around it, and a database of the bull and the capsule moved by about 2 mm
+//   query box around it, and a database of the bull and the capsule moved by about 0.002
 //   ("capsule_copy").
 struct FillScene {
   graft::SurfaceMesh holed;
@@ -548,12 +559,10 @@ TYPED_TEST_P(Generic, RestoreTakesTheDentOut) {
   const SurfaceMesh back = generic_test::as_surface_mesh(out);
   EXPECT_EQ(inspect_mesh(back).components, 1u);
   EXPECT_LT(test::one_sided_distance(back, s.cow), 0.005 * s.diag);
-  const auto outside = generic_test::faces_with_corners(input, [&](const Point_3& p) {
-    return p.x() < s.box[0] || p.x() > s.box[3] || p.y() < s.box[1] || p.y() > s.box[4] || p.z() < s.box[2] ||
-           p.z() > s.box[5];
-  });
-  ASSERT_GT(outside.size(), num_faces(input) / 2);
-  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(input, outside), out), 0u);
+  double share = 0;
+  const std::size_t moved = generic_test::moved_outside_box(input, out, s.box, share);
+  ASSERT_GT(share, 0.5);
+  EXPECT_EQ(moved, 0u);
 }
 
 // Filling the hole in the capsule's top from the database, against the capsule itself: one closed
@@ -580,12 +589,10 @@ TYPED_TEST_P(Generic, FillHoleClosesTheCapsule) {
   }
   EXPECT_LT(worst, 0.02);
   EXPECT_GT(top, 0.97);  // the hole's middle is covered again
-  const auto away = generic_test::faces_with_corners(input, [&](const Point_3& p) {
-    return p.x() < s.box[0] || p.x() > s.box[3] || p.y() < s.box[1] || p.y() > s.box[4] || p.z() < s.box[2] ||
-           p.z() > s.box[5];
-  });
-  ASSERT_GT(away.size(), num_faces(input) / 2);
-  EXPECT_EQ(generic_test::missing_from(generic_test::corners_of(input, away), out), 0u);
+  double share = 0;
+  const std::size_t moved = generic_test::moved_outside_box(input, out, s.box, share);
+  ASSERT_GT(share, 0.5);
+  EXPECT_EQ(moved, 0u);
 }
 
 // The piecewise-rigid deformer bends a capsule by 60 degrees, against the motion done by hand:

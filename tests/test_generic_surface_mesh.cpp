@@ -52,7 +52,7 @@ const FillScene& fill_scene() {
     c.box = {-1.4, -0.2, -1.3, 1.4, 1.3, 1.3};
     // with_hole takes the faces whose centroid lies in the box shrunk by the factor: 1, the hole's box
     c.holed = scenes::with_hole(capsule(), c.hole, 1.0);
-    // The bull scaled into the capsule's box, and the capsule moved by about 2 mm (a re-meshed,
+    // The bull scaled into the capsule's box, and the capsule moved by about 0.002 (a re-meshed,
     // perturbed copy fills it with 200 new crossing pairs today: see the README's limits).
     auto d = scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, capsule(), "capsule", 1);
     d.models.back() = capsule();

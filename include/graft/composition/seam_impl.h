@@ -750,24 +750,15 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         out.triangles[k] = tri, out.origin[k] = out.origin[i], J.fixed[k] = J.fixed[i], corefined[k] = corefined[i], ++k;
       }
       out.triangles.resize(k), out.origin.resize(k), J.fixed.resize(k), corefined.resize(k);
-      // Renumber the points in use, in order.
-      std::vector<std::uint32_t> number(out.points.size(), none);
-      std::vector<P3> pts;
-      std::vector<std::uint8_t> on;
-      for (auto& tri : out.triangles)
-        for (auto& v : tri) {
-          if (number[v] == none) number[v] = static_cast<std::uint32_t>(pts.size()), pts.push_back(out.points[v]), on.push_back(J.on_cut[v]);
-          v = number[v];
-        }
-      out.points.swap(pts);
-      J.on_cut.swap(on);
+      // (the points no triangle uses any more go with the renumbering of 8.)
     }
   }
   // 8. One order whatever the run. CGAL 5.5's corefinement ranks boxes by their addresses
   // (Box_intersection_d::ID_FROM_BOX_ADDRESS), so the order in which it creates faces and
   // points changes with the heap from one run to the next, though the faces do not. The
   // triangles that come out of it follow the others, sorted by their corners (each rotated to
-  // start at its smallest), and the points are numbered in the order the triangles use them.
+  // start at its smallest), and the points in use are numbered in the order the triangles use
+  // them.
   {
     const std::size_t nt = out.triangles.size();
     std::vector<std::array<double, 9>> key(nt);

@@ -92,6 +92,12 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
 /// colour per face when every face line has one, nothing otherwise. The file's last line is
 /// looked at first: without a colour there, the file is not read again.
 inline std::vector<Rgb> plain_off_face_colors(std::istream& is, std::size_t faces) {
+  // A line's data: the comment cut off; false when nothing is left.
+  auto holds_data = [](std::string& l) {
+    const auto hash = l.find('#');
+    if (hash != std::string::npos) l.resize(hash);
+    return l.find_first_not_of(" \t\r") != std::string::npos;
+  };
   {
     is.seekg(0, std::ios::end);
     const std::streamoff size = is.tellg();
@@ -101,11 +107,8 @@ inline std::vector<Rgb> plain_off_face_colors(std::istream& is, std::size_t face
     is.read(end.data(), tail);
     std::istringstream lines(end);
     std::string last, l;
-    while (std::getline(lines, l)) {
-      const auto hash = l.find('#');
-      if (hash != std::string::npos) l.resize(hash);
-      if (l.find_first_not_of(" \t\r") != std::string::npos) last = l;
-    }
+    while (std::getline(lines, l))
+      if (holds_data(l)) last = l;
     std::istringstream face(last);
     std::size_t n = 0, tokens = 0;
     face >> n;
@@ -116,16 +119,13 @@ inline std::vector<Rgb> plain_off_face_colors(std::istream& is, std::size_t face
   }
   std::vector<Rgb> out;
   std::string line;
-  // The lines that hold data: comments cut, blank lines skipped.
+  // The next line that holds data.
   auto next_line = [&](std::string& data) {
-    while (std::getline(is, line)) {
-      const auto hash = line.find('#');
-      if (hash != std::string::npos) line.resize(hash);
-      if (line.find_first_not_of(" \t\r") != std::string::npos) {
+    while (std::getline(is, line))
+      if (holds_data(line)) {
         data = line;
         return true;
       }
-    }
     return false;
   };
   std::string data;
