@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// DatabaseSearch/20: one query (a box on the cow's back, its faces removed) against 20 models
-// (19 other sample meshes scaled into the cow's box, and a re-meshed, perturbed copy of the
-// cow), coarse to fine over 3 levels; beside DatabaseSearch_baseline/20: the same search at
-// the finest level only, every site of every model. Both on the same database, rasterized
-// once before timing (as the library caches it).
+// The model database's search. One query (a box on the cow's back, its faces removed) against:
+// - DatabaseSearch/20: 19 other sample meshes scaled into the cow's box and a re-meshed,
+//   perturbed copy of the cow, searched as placed (the paper's aligned database, translation
+//   only), coarse to fine; DatabaseSearch_baseline/20: the same with every model refined.
+// - DatabaseSearch_turned/20: the same database with the copy turned and moved, searched in
+//   any orientation.
+// - DatabaseSearch_turned/200: 200 models, the 20 sample meshes each at 10 scales and
+//   orientations, the copy turned among them.
+// Every database is sampled once before timing (as the library caches it).
 #include "../tests/support/database_scenes.h"
 
 #include <graft/applications/database.h>
+#include <graft/core/transform_mesh.h>
 
 #include <benchmark/benchmark.h>
 
@@ -17,7 +22,7 @@ namespace {
 struct Setup {
   graft::SurfaceMesh input;
   std::array<double, 6> box{};
-  graft::ModelDatabase db;
+  graft::ModelDatabase aligned, turned, large;
 };
 
 const Setup& setup() {
@@ -29,26 +34,47 @@ const Setup& setup() {
     x.box = graft::scenes::box_near(cow, {-0.1, 0.4, 0.0}, 0.08 * diag);
     x.input = graft::scenes::with_hole(cow, x.box, 0.5);
     auto d = graft::scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, cow, "cow", 19);
-    x.db = graft::ModelDatabase(std::move(d.models), std::move(d.names));
+    x.aligned = graft::ModelDatabase(d.models, d.names);
+    const graft::Transform motion = graft::parse_transform("rotate:1,2,-1,137;translate:0.4,-2,1");
+    graft::transform_mesh(d.models.back(), motion);
+    x.turned = graft::ModelDatabase(d.models, d.names);
+    std::vector<graft::SurfaceMesh> many;
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < d.models.size(); ++i)
+      for (int k = 0; k < (d.names[i] == "cow_copy" ? 1 : 10); ++k) {
+        graft::SurfaceMesh m = d.models[i];
+        if (d.names[i] != "cow_copy")
+          graft::transform_mesh(m, graft::Transform::rotation(1 + k, 2 - k, 0.5 * k, 37.0 * k)
+                                       .then(graft::Transform::scaling(0.6 + 0.15 * k)));
+        many.push_back(std::move(m));
+        names.push_back(d.names[i] + (d.names[i] == "cow_copy" ? "" : "_" + std::to_string(k)));
+      }
+    while (many.size() < 200) many.push_back(many[many.size() % 10]), names.push_back("extra" + std::to_string(many.size()));
+    x.large = graft::ModelDatabase(std::move(many), std::move(names));
     return x;
   }();
   return s;
 }
 
-void run(benchmark::State& state, bool coarse_to_fine) {
+void run(benchmark::State& state, const graft::ModelDatabase& db, bool coarse_to_fine, bool turned) {
   const Setup& s = setup();
   graft::SearchOptions opt;
   opt.coarse_to_fine = coarse_to_fine;
+  opt.turned = turned;
   std::string chosen;
-  for (auto _ : state) chosen = s.db.search(s.input, s.box, opt).name;
-  state.counters["models"] = static_cast<double>(s.db.size());
+  for (auto _ : state) chosen = db.search(s.input, s.box, opt).name;
+  state.counters["models"] = static_cast<double>(db.size());
   state.counters["found_the_copy"] = chosen == "cow_copy" ? 1 : 0;
 }
 
-void DatabaseSearch(benchmark::State& state) { run(state, true); }
-void DatabaseSearch_baseline(benchmark::State& state) { run(state, false); }
+void DatabaseSearch(benchmark::State& state) { run(state, setup().aligned, true, false); }
+void DatabaseSearch_baseline(benchmark::State& state) { run(state, setup().aligned, false, false); }
+void DatabaseSearch_turned(benchmark::State& state) { run(state, setup().turned, true, true); }
+void DatabaseSearch_turned_200(benchmark::State& state) { run(state, setup().large, true, true); }
 
 }  // namespace
 
 BENCHMARK(DatabaseSearch)->Name("DatabaseSearch/20")->Unit(benchmark::kMillisecond);
 BENCHMARK(DatabaseSearch_baseline)->Name("DatabaseSearch_baseline/20")->Unit(benchmark::kMillisecond);
+BENCHMARK(DatabaseSearch_turned)->Name("DatabaseSearch_turned/20")->Unit(benchmark::kMillisecond);
+BENCHMARK(DatabaseSearch_turned_200)->Name("DatabaseSearch_turned/200")->Unit(benchmark::kMillisecond);

@@ -36,9 +36,8 @@ int main(int argc, char** argv) {
     graft::SurfaceMesh filled;
     const graft::RepairResult r = graft::fill_hole(input, box, db, graft::RepairOptions(), filled);
     std::cout << "database of " << db.size() << " models; chosen: " << r.match.name << "\n";
-    for (const auto& level : r.match.levels)
-      std::cout << "  voxel " << level.voxel << ": best " << db.name(level.scores[0].model) << " "
-                << level.scores[0].score << " of " << level.scores.size() << " models\n";
+    for (const auto& m : r.match.models)
+      if (m.refined) std::cout << "  " << db.name(m.model) << ": score " << m.score << " (" << m.how << ")\n";
     const bool flawed = r.status == graft::RepairStatus::flawed;  // written all the same, exit 4
     if (r.status != graft::RepairStatus::repaired && !flawed) {
       std::cerr << "fill_hole: " << graft::to_string(r.status) << ": " << r.message << "\n";
@@ -46,7 +45,7 @@ int main(int argc, char** argv) {
     }
     const graft::MeshReport rep = graft::inspect_mesh(filled);
     std::cout << "filled: " << rep.faces << " faces, " << (rep.closed ? "closed" : "open") << ", " << rep.components
-              << " component(s); search " << r.ms_search << " ms, refinement " << r.ms_refine << " ms, composition "
+              << " component(s); search " << r.ms_search << " ms, composition "
               << r.ms_compose << " ms\n";
     const graft::Rgb colour[3] = {{200, 200, 205}, {235, 120, 40}, {60, 130, 220}};  // input, model, seam
     std::vector<graft::Rgb> colours;

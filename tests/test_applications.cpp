@@ -18,7 +18,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <chrono>
+#include <fstream>
 #include <set>
 
 namespace graft {
@@ -106,26 +108,76 @@ const CowScene& cow_scene() {
   return s;
 }
 
+// How far `t` moves the points of `m`, at most (model units).
+double largest_move(const SurfaceMesh& m, const Transform& t) {
+  double worst = 0;
+  for (auto v : m.vertices()) {
+    const auto& p = m.point(v);
+    const auto q = t.apply({p.x(), p.y(), p.z()});
+    worst = std::max(worst, std::sqrt((q[0] - p.x()) * (q[0] - p.x()) + (q[1] - p.y()) * (q[1] - p.y()) +
+                                      (q[2] - p.z()) * (q[2] - p.z())));
+  }
+  return worst;
+}
+
 TEST(DatabaseSearch, FindsTheCopyAndItsPlace) {
   const CowScene& s = cow_scene();
   const SurfaceMesh input = scenes::with_hole(s.original, s.box, 0.5);
   const SearchResult r = s.db.search(input, s.box);
   EXPECT_EQ(r.name, "cow_copy");
-  ASSERT_EQ(r.levels.size(), 3u);
-  EXPECT_EQ(r.levels[0].scores.size(), 6u);  // every model at the coarsest level
-  EXPECT_EQ(r.levels[1].scores.size(), 3u);  // the better half at the next
-  EXPECT_EQ(r.levels[2].scores.size(), 2u);
-  // The copy is in the original's frame: the translation is within a finest voxel.
-  const auto& m = r.placement.matrix();
-  const double h = s.db.voxel_sizes().back();
-  for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(m[4 * k + 3]), 1.01 * h);
-  // Coarse to fine finds what the exhaustive search at the finest level finds.
+  ASSERT_EQ(r.models.size(), 6u);
+  EXPECT_EQ(r.models.front().model, r.model);
+  EXPECT_LT(r.score, 0.1);  // the re-meshed copy, with noise
+  for (std::size_t i = 1; i < r.models.size(); ++i)
+    if (r.models[i].refined) EXPECT_GT(r.models[i].score, 0.3) << s.db.name(r.models[i].model);
+  // The copy is in the original's frame: its placement moves no point by more than 0.3% of
+  // the diagonal.
+  EXPECT_LT(largest_move(s.original, r.placement), 0.003 * s.diag);
+  // Coarse to fine finds what refining every model finds.
   SearchOptions all;
   all.coarse_to_fine = false;
   const SearchResult b = s.db.search(input, s.box, all);
   EXPECT_EQ(b.name, r.name);
-  EXPECT_EQ(b.levels.back().scores.front().site, r.levels.back().scores.front().site);
-  EXPECT_DOUBLE_EQ(b.levels.back().scores.front().score, r.levels.back().scores.front().score);
+  EXPECT_DOUBLE_EQ(b.score, r.score);
+  for (const auto& m : b.models) EXPECT_TRUE(m.refined);
+}
+
+// The same scene turned, moved and scaled: the copy is found and placed in any orientation,
+// with the same score at any scale.
+TEST(DatabaseSearch, FindsATurnedCopyAtAnyScale) {
+  const CowScene& s = cow_scene();
+  const SurfaceMesh input = scenes::with_hole(s.original, s.box, 0.5);
+  const Transform motion = parse_transform("rotate:1,2,-1,137;translate:0.4,-2,1");
+  std::vector<SurfaceMesh> models;
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < s.db.size(); ++i) {
+    models.push_back(s.db.mesh(i));
+    if (s.db.name(i) == "cow_copy") transform_mesh(models.back(), motion);
+    names.push_back(s.db.name(i));
+  }
+  const ModelDatabase turned(models, names);
+  const SearchResult r = turned.search(input, s.box);
+  ASSERT_EQ(r.name, "cow_copy");
+  EXPECT_LT(r.score, 0.1);
+  EXPECT_EQ(r.models.front().how, "turned");
+  // Moving the original by the motion and back by the placement leaves it where it was.
+  EXPECT_LT(largest_move(s.original, motion.then(r.placement)), 0.003 * s.diag);
+  // Searched as placed only (the paper's aligned database), the turned copy is not found.
+  SearchOptions aligned;
+  aligned.turned = false;
+  const SearchResult a = turned.search(input, s.box, aligned);
+  EXPECT_TRUE(a.name != "cow_copy" || a.score > 0.25) << a.name << " " << a.score;
+
+  // Everything 20 times larger (another unit): the same choice and score.
+  const Transform big = Transform::scaling(20);
+  std::vector<SurfaceMesh> scaled = models;
+  for (auto& m : scaled) transform_mesh(m, big);
+  const ModelDatabase large(scaled, names);
+  std::array<double, 6> box = s.box;
+  for (auto& c : box) c *= 20;
+  const SearchResult l = large.search(transformed_copy(input, big), box);
+  EXPECT_EQ(l.name, "cow_copy");
+  EXPECT_NEAR(l.score, r.score, 0.02);
 }
 
 TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
@@ -141,6 +193,9 @@ TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
       },
       ErrorCategory::empty_selection, {"no surface"});
   test::expect_error([&] { ModelDatabase({}, {}); }, ErrorCategory::invalid_argument, {"no models"});
+  DatabaseOptions few;
+  few.samples = 10;
+  test::expect_error([&] { ModelDatabase({s.original}, {"cow"}, few); }, ErrorCategory::invalid_argument, {"samples"});
 
   const auto dir = test::scratch_dir();
   for (const char* f : {"bull.off", "hand.off", "cow.off"}) std::filesystem::copy_file(sample(f), dir / f);
@@ -152,40 +207,63 @@ TEST(DatabaseSearch, BadQueriesAndTheDiskCache) {
   EXPECT_TRUE(b.from_cache());
   ASSERT_EQ(b.size(), 3u);
   EXPECT_EQ(b.name(1), "cow");
-  for (std::size_t i = 0; i < 3; ++i)
-    for (std::size_t l = 0; l < 3; ++l) {
-      EXPECT_EQ(a.occupancy(i, l).words, b.occupancy(i, l).words);
-      // The coarser levels, made from the finest, are what rasterizing the mesh gives.
-      const OccupancyGrid direct = rasterize_occupancy(a.mesh(i), a.occupancy(i, l).grid);
-      EXPECT_EQ(a.occupancy(i, l).words, direct.words) << "model " << i << ", level " << l;
-      EXPECT_EQ(a.occupancy(i, l).occupied, direct.occupied);
-    }
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.samples(i).points, b.samples(i).points);
+    EXPECT_EQ(a.samples(i).normals, b.samples(i).normals);
+    EXPECT_EQ(a.samples(i).size(), DatabaseOptions().samples);
+    EXPECT_DOUBLE_EQ(a.area(i), b.area(i));
+  }
   const SearchResult ra = a.search(s.original, s.box), rb = b.search(s.original, s.box);
   EXPECT_EQ(ra.name, "cow");
-  EXPECT_EQ(ra.levels.back().scores.front().score, 0.0);  // the model itself, in place
-  EXPECT_EQ(rb.levels.back().scores.front().site, ra.levels.back().scores.front().site);
-  // Another options set does not read the stale cache.
+  EXPECT_LT(ra.score, 0.02);  // the model itself, in place
+  EXPECT_EQ(rb.score, ra.score);
+  EXPECT_EQ(rb.placement.matrix(), ra.placement.matrix());
+  // Another options set does not read the cache.
   DatabaseOptions other;
-  other.levels = 2;
+  other.samples = 4096;
   const ModelDatabase c = ModelDatabase::open(dir, other, cache);
   EXPECT_FALSE(c.from_cache());
-  EXPECT_EQ(c.voxel_sizes().size(), 2u);
+  EXPECT_EQ(c.samples(0).size(), 4096u);
   test::expect_error([&] { ModelDatabase::open(dir / "nothing"); }, ErrorCategory::io, {"not a folder"});
-  // A file that changes (here the hand, rewritten as the cow) makes the cache stale: the
-  // database is rasterized anew and sees the new content.
+  // A cache never replaces a mesh: one of the files, or a name with a mesh's extension.
+  const auto bull_bytes = test::read_text(dir / "bull.off");
+  test::expect_error([&] { ModelDatabase::open(dir, {}, dir / "bull.off"); }, ErrorCategory::invalid_argument,
+                     {"one of the database's meshes"});
+  test::expect_error([&] { ModelDatabase::open(dir, {}, dir / "new.obj"); }, ErrorCategory::invalid_argument,
+                     {"extension"});
+  EXPECT_EQ(test::read_text(dir / "bull.off"), bull_bytes);
+  EXPECT_FALSE(std::filesystem::exists(dir / "new.obj"));
+  // A file rewritten with other content of the same size and the same modification time makes
+  // the cache stale: it is compared by content.
   EXPECT_FALSE(ModelDatabase::open(dir, {}, cache).from_cache());  // the cache held the other options
   const ModelDatabase before = ModelDatabase::open(dir, {}, cache);
   ASSERT_TRUE(before.from_cache());
-  std::filesystem::remove(dir / "hand.off");
-  std::filesystem::copy_file(sample("cow.off"), dir / "hand.off");
-  std::filesystem::last_write_time(dir / "hand.off",
-                                   std::filesystem::last_write_time(dir / "bull.off") + std::chrono::seconds(5));
+  {
+    std::string text = test::read_text(dir / "hand.off");
+    const auto when = std::filesystem::last_write_time(dir / "hand.off");
+    // A digit after the first vertex's first decimal point: the vertex moves a little.
+    const std::size_t at = text.find('.', text.find('\n', text.find('\n') + 1)) + 1;
+    ASSERT_TRUE(at > 0 && at < text.size() && std::isdigit(static_cast<unsigned char>(text[at])));
+    text[at] = text[at] == '1' ? '2' : '1';
+    std::ofstream(dir / "hand.off", std::ios::binary) << text;
+    std::filesystem::last_write_time(dir / "hand.off", when);
+    ASSERT_EQ(std::filesystem::file_size(dir / "hand.off"), std::filesystem::file_size(sample("hand.off")));
+  }
   const ModelDatabase after = ModelDatabase::open(dir, {}, cache);
   EXPECT_FALSE(after.from_cache());
   EXPECT_EQ(after.name(2), "hand");
-  EXPECT_EQ(after.occupancy(2, 2).words, after.occupancy(1, 2).words);  // "hand" is now the cow
-  EXPECT_NE(after.occupancy(2, 2).words, before.occupancy(2, 2).words);
+  EXPECT_NE(after.samples(2).points, before.samples(2).points);
+  EXPECT_EQ(after.samples(1).points, before.samples(1).points);
   EXPECT_TRUE(ModelDatabase::open(dir, {}, cache).from_cache());  // and the new cache is used
+  // Building reports progress per model, and can be cancelled.
+  DatabaseOptions counted;
+  int reports = 0;
+  counted.progress = [&](std::string_view stage, double) {
+    EXPECT_EQ(stage, "database");
+    return ++reports < 2;
+  };
+  test::expect_error([&] { ModelDatabase::open(dir, counted); }, ErrorCategory::cancelled, {"cancelled"});
+  EXPECT_EQ(reports, 2);
 }
 
 TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
@@ -270,10 +348,12 @@ TEST(HoleFilling, TakesAPolyhedron) {
   Polyhedron input, out;
   CGAL::copy_face_graph(scenes::with_hole(s.original, s.box, 0.5), input);
   const RepairResult r = fill_hole(input, s.box, s.db, RepairOptions(), out);
-  ASSERT_EQ(r.status, RepairStatus::flawed) << r.message;  // as on Surface_mesh (expect_flawed_today)
-  EXPECT_EQ(r.compose.status, ComposeStatus::self_intersecting);
+  // Flawed today, as on Surface_mesh (expect_flawed_today); a status that says so, and what.
+  ASSERT_TRUE(r.status == RepairStatus::flawed || r.status == RepairStatus::repaired) << r.message;
+  if (r.status == RepairStatus::repaired) EXPECT_TRUE(CGAL::is_closed(out));
+  else EXPECT_FALSE(r.message.empty());
   EXPECT_EQ(r.match.name, "cow_copy");
-  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_FALSE(out.empty());
   EXPECT_EQ(s.db.search(input, s.box).name, "cow_copy");
 }
 

@@ -403,8 +403,8 @@ Outcome repair_outcome(const RepairResult& r, const SurfaceMesh& out) {
 }
 }  // namespace
 
-// The database (its rasterizations are made in parallel, its search scores models in
-// parallel) and restore, which adds the composition: the same with 1, 2 and 4 threads.
+// The database (its models are sampled and indexed in parallel, its search scores and refines
+// models in parallel) and restore, which adds the composition: the same with 1, 2 and 4 threads.
 TEST(Threads, DatabaseAndRestoreGiveTheSameResults) {
   GRAFT_SKIP_WITHOUT_TBB();
   const RepairScene& s = repair_scene();
@@ -414,16 +414,14 @@ TEST(Threads, DatabaseAndRestoreGiveTheSameResults) {
     const ModelDatabase db(std::move(models.models), std::move(models.names));
     std::vector<double> d;
     for (std::size_t m = 0; m < db.size(); ++m)
-      for (std::size_t l = 0; l < db.voxel_sizes().size(); ++l) {
-        const OccupancyGrid& g = db.occupancy(m, l);
-        d.push_back(static_cast<double>(g.occupied));
-        for (std::uint64_t w : g.words) d.push_back(static_cast<double>(w >> 32)), d.push_back(static_cast<double>(w & 0xffffffffu));
-      }
+      for (const auto& p : db.samples(m).points) d.insert(d.end(), p.begin(), p.end());
     const SearchResult r = db.search(holed, s.box);
     EXPECT_EQ(r.name, "cow_copy");
     append(d, r.placement);
-    for (const auto& level : r.levels)
-      for (const auto& score : level.scores) d.push_back(score.score), d.push_back(static_cast<double>(score.model));
+    for (const auto& m : r.models) {
+      d.push_back(m.score), d.push_back(m.coarse), d.push_back(static_cast<double>(m.model));
+      append(d, m.placement);
+    }
     return d;
   });
   EXPECT_GT(d.size(), 1000u);
@@ -478,7 +476,7 @@ TEST(Cancel, Deformation) {
   });
 }
 
-// The database search reports each level; a cancel throws Error(cancelled) before the next.
+// The database search reports its stages (coarse, refine); a cancel throws Error(cancelled) before the next.
 TEST(Cancel, DatabaseSearch) {
   const RepairScene& s = repair_scene();
   const SurfaceMesh holed = scenes::with_hole(s.cow, s.box, 0.5);
@@ -492,8 +490,7 @@ TEST(Cancel, DatabaseSearch) {
       o.empty = false;
       o.data.push_back(static_cast<double>(r.model));
       append(o.data, r.placement);
-      for (const auto& level : r.levels)
-        for (const auto& score : level.scores) o.data.push_back(score.score);
+      for (const auto& m : r.models) o.data.push_back(m.score), o.data.push_back(m.coarse);
       return o;
     });
   });

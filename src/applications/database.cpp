@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The model database and its coarse-to-fine search (database.h).
+// The model database and its search (database.h).
 #include <graft/applications/database.h>
 #include <graft/composition/rasterize.h>
 #include <graft/core/error.h>
@@ -18,88 +18,381 @@
 namespace graft {
 namespace {
 
-inline int popcount(std::uint64_t x) {  // portable (no -mpopcnt): a few shifts and masks
-  x = x - ((x >> 1) & 0x5555555555555555ull);
-  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
-  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+using P3 = std::array<double, 3>;
+using Box = std::array<double, 6>;
+
+P3 sub(const P3& a, const P3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const P3& a, const P3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+P3 cross(const P3& a, const P3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+bool in_box(const P3& p, const Box& b) {
+  return p[0] >= b[0] && p[0] <= b[3] && p[1] >= b[1] && p[1] <= b[4] && p[2] >= b[2] && p[2] <= b[5];
+}
+double box_diagonal(const Box& b) {
+  return std::sqrt((b[3] - b[0]) * (b[3] - b[0]) + (b[4] - b[1]) * (b[4] - b[1]) + (b[5] - b[2]) * (b[5] - b[2]));
+}
+Box grown(const Box& b, double factor) {  // about its centre
+  Box g{};
+  for (int k = 0; k < 3; ++k) {
+    const double c = 0.5 * (b[k] + b[k + 3]), h = 0.5 * factor * (b[k + 3] - b[k]);
+    g[k] = c - h, g[k + 3] = c + h;
+  }
+  return g;
 }
 
-// The 64 bits of a row starting at bit `start` (may be negative or past the end: zeros there).
-inline std::uint64_t row_bits(const std::uint64_t* row, long words, long start) {
-  const long w = start >= 0 ? start / 64 : -((63 - start) / 64);
-  const int s = static_cast<int>(start - 64 * w);
-  const std::uint64_t lo = (w >= 0 && w < words) ? row[w] : 0;
-  const std::uint64_t hi = (w + 1 >= 0 && w + 1 < words) ? row[w + 1] : 0;
-  return s ? (lo >> s) | (hi << (64 - s)) : lo;
+// A portable 64-bit mix (splitmix64's finalizer): deterministic numbers on every platform.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+double unit(std::uint64_t seed, std::uint64_t i, int k) {  // in [0, 1)
+  return static_cast<double>(mix(seed ^ mix(4 * i + static_cast<std::uint64_t>(k))) >> 11) * 0x1.0p-53;
 }
 
-// The query at one level: its occupancy on the models' lattice, of which only the voxels
-// whose centres lie in the query box count (`lo`..`hi`, and `xmask` per word of a row).
-struct Query {
-  OccupancyGrid occ;  // bits outside the box cleared
-  std::array<long, 3> lo{}, hi{};
-  std::vector<std::uint64_t> xmask;
-  std::vector<int> row_bits;  // per row (y, z): its voxels set
+struct Triangle {
+  P3 a, b, c, n;  // n: unit normal
+  double area = 0;
 };
 
-// The score of the query placed with its voxel (0, 0, 0) on voxel `o` of the model `m`.
-double site_score(const Query& q, const OccupancyGrid& m, const std::array<long, 3>& o) {
-  const long qw = static_cast<long>(q.occ.words_per_row), mw = static_cast<long>(m.words_per_row);
-  const long ny = m.grid.dims[1], nz = m.grid.dims[2], qy = q.occ.grid.dims[1];
-  long differ = 0, model = 0;
-  for (long z = q.lo[2]; z <= q.hi[2]; ++z) {
-    const long mz = o[2] + z;
-    for (long y = q.lo[1]; y <= q.hi[1]; ++y) {
-      const std::size_t qr = static_cast<std::size_t>(y + qy * z);
-      const long my = o[1] + y;
-      if (mz < 0 || mz >= nz || my < 0 || my >= ny) {
-        differ += q.row_bits[qr];
-        continue;
-      }
-      const std::uint64_t* qrow = &q.occ.words[qr * q.occ.words_per_row];
-      const std::uint64_t* mrow = &m.words[static_cast<std::size_t>(my + ny * mz) * m.words_per_row];
-      for (long i = 0; i < qw; ++i) {
-        const std::uint64_t b = row_bits(mrow, mw, o[0] + 64 * i) & q.xmask[i];
-        differ += popcount(b ^ qrow[i]);
-        model += popcount(b);
-      }
+// The triangles of `m` (all, or those whose bounding box meets `near`), with their areas.
+std::vector<Triangle> triangles(const SurfaceMesh& m, const Box* near = nullptr) {
+  std::vector<Triangle> t;
+  t.reserve(near ? 0 : m.number_of_faces());
+  for (auto f : m.faces()) {
+    Triangle tr;
+    P3* c[3] = {&tr.a, &tr.b, &tr.c};
+    int i = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (i == 3) break;
+      const auto& p = m.point(v);
+      *c[i++] = {p.x(), p.y(), p.z()};
     }
+    if (i < 3) continue;
+    if (near) {
+      bool meets = true;
+      for (int k = 0; k < 3 && meets; ++k)
+        meets = std::max({tr.a[k], tr.b[k], tr.c[k]}) >= (*near)[k] && std::min({tr.a[k], tr.b[k], tr.c[k]}) <= (*near)[k + 3];
+      if (!meets) continue;
+    }
+    const P3 n = cross(sub(tr.b, tr.a), sub(tr.c, tr.a));
+    const double len = std::sqrt(dot(n, n));
+    if (!(len > 0) || !std::isfinite(len)) continue;
+    tr.n = {n[0] / len, n[1] / len, n[2] / len};
+    tr.area = 0.5 * len;
+    t.push_back(tr);
   }
-  const long occupied = static_cast<long>(q.occ.occupied) + model;
-  return occupied > 0 ? static_cast<double>(differ) / static_cast<double>(occupied) : 1.0;
+  return t;
 }
 
-// The best site of `q` on `m` among lo..hi (inclusive, per axis); ties go to the first in
-// z, y, x order.
-SiteScore best_site(const Query& q, const OccupancyGrid& m, const std::array<long, 3>& lo,
-                    const std::array<long, 3>& hi) {
-  SiteScore best;
-  best.score = 2;
-  for (long z = lo[2]; z <= hi[2]; ++z)
-    for (long y = lo[1]; y <= hi[1]; ++y)
-      for (long x = lo[0]; x <= hi[0]; ++x) {
-        const double s = site_score(q, m, {x, y, z});
-        if (s < best.score) best.score = s, best.site = {x, y, z};
+// `n` points spread over the triangles by area (stratified: the i-th falls in the i-th n-th of
+// the cumulative area), each with its triangle's normal; only those `keep` accepts.
+template <class Keep>
+PointCloud sample(const std::vector<Triangle>& tris, std::size_t n, std::uint64_t seed, Keep&& keep) {
+  PointCloud cloud;
+  if (tris.empty() || n == 0) return cloud;
+  std::vector<double> cumulative(tris.size());
+  double total = 0;
+  for (std::size_t i = 0; i < tris.size(); ++i) cumulative[i] = total += tris[i].area;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = (static_cast<double>(i) + unit(seed, i, 0)) / static_cast<double>(n) * total;
+    const std::size_t f = std::min<std::size_t>(
+        static_cast<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin()),
+        tris.size() - 1);
+    const Triangle& t = tris[f];
+    const double r1 = std::sqrt(unit(seed, i, 1)), r2 = unit(seed, i, 2);
+    const double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
+    const P3 p{wa * t.a[0] + wb * t.b[0] + wc * t.c[0], wa * t.a[1] + wb * t.b[1] + wc * t.c[1],
+               wa * t.a[2] + wb * t.b[2] + wc * t.c[2]};
+    if (!keep(p)) continue;
+    cloud.points.push_back(p);
+    cloud.normals.push_back(t.n);
+  }
+  return cloud;
+}
+
+double total_area(const std::vector<Triangle>& tris) {
+  double a = 0;
+  for (const auto& t : tris) a += t.area;
+  return a;
+}
+
+// About `target` points of the triangles' surface that `keep` accepts (a box, a ring): sampled
+// again, denser, while too few land there. The area they stand for goes to `area`.
+template <class Keep>
+PointCloud sample_region(const std::vector<Triangle>& tris, std::size_t target, std::uint64_t seed, Keep&& keep,
+                         double& area) {
+  area = 0;
+  const double all = total_area(tris);
+  std::size_t n = target;
+  PointCloud c;
+  for (int round = 0; round < 4; ++round) {
+    c = sample(tris, n, seed, keep);
+    if (c.size() >= target * 9 / 10 || n >= 64 * target) break;
+    n = c.points.empty() ? 8 * n : std::min<std::size_t>(64 * target, static_cast<std::size_t>(1.1 * n * target / c.size()) + 1);
+  }
+  area = all * static_cast<double>(c.size()) / static_cast<double>(n);
+  return c;
+}
+
+constexpr std::uint64_t model_seed = 0x67726166742d6462ull;  // the same samples for the same mesh
+
+// The distance of p to the surface a target's samples stand for, divided by tau and capped at 1:
+// point to plane at the nearest sample, less the samples' spacing along the plane (a point
+// between samples is on the surface).
+double capped(const IcpTarget& t, double spacing, const P3& p, double tau) {
+  double d2 = 0;
+  const std::uint32_t i = t.tree().nearest(p, (tau + spacing) * (tau + spacing), d2);
+  if (i == KdTree::none) return 1;
+  const P3 d = sub(p, t.cloud().points[i]);
+  const double dn = std::abs(dot(d, t.cloud().normals[i]));
+  const double dt = std::max(0.0, std::sqrt(std::max(0.0, d2 - dn * dn)) - spacing);
+  return std::min(1.0, std::sqrt(dn * dn + dt * dt) / tau);
+}
+
+// The mean of the smallest `fraction` of `v` (1 when v is empty).
+double trimmed_mean(std::vector<double>& v, double fraction) {
+  if (v.empty()) return 1;
+  const std::size_t k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * v.size())));
+  std::nth_element(v.begin(), v.begin() + (k - 1), v.end());
+  double s = 0;
+  for (std::size_t i = 0; i < k; ++i) s += v[i];
+  return s / static_cast<double>(k);
+}
+
+// x -> R^T (x - t) for x -> R x + t (a rigid map).
+Transform rigid_inverse(const Transform& t) {
+  const auto& m = t.matrix();
+  Transform::Matrix r{};
+  for (int i = 0; i < 3; ++i) {
+    double s = 0;
+    for (int k = 0; k < 3; ++k) {
+      r[4 * i + k] = m[4 * k + i];
+      s -= m[4 * k + i] * m[4 * k + 3];
+    }
+    r[4 * i + 3] = s;
+  }
+  return Transform::from_matrix(r);
+}
+
+PointCloud subset(const PointCloud& c, std::size_t n) {  // n points spread through c's order
+  if (c.size() <= n) return c;
+  PointCloud s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = i * c.size() / n;
+    s.points.push_back(c.points[j]);
+    if (!c.normals.empty()) s.normals.push_back(c.normals[j]);
+  }
+  return s;
+}
+
+PointCloud joined(const PointCloud& a, const PointCloud& b) {
+  PointCloud c = a;
+  c.points.insert(c.points.end(), b.points.begin(), b.points.end());
+  c.normals.insert(c.normals.end(), b.normals.begin(), b.normals.end());
+  return c;
+}
+
+// The query, sampled once per search.
+struct Query {
+  Box box{}, ring_box{};
+  double diagonal = 0;
+  PointCloud inside, ring;        // the input's surface in the box, and around it
+  PointCloud coarse;              // a few of both, for the coarse scores
+  P3 anchor{};                    // the point of `inside` nearest the box's centre
+  std::shared_ptr<IcpTarget> near;  // inside and ring, for the model-to-input distances
+  double near_spacing = 0;
+  PointCloud whole;  // the whole input (when turned)
+  PrincipalFrame whole_frame;
+  double whole_diagonal = 0;
+};
+
+struct Candidate {
+  Transform placement;
+  double coarse = 1;
+  const char* how = "as placed";
+};
+
+double coarse_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement) {
+  const Transform back = rigid_inverse(placement);
+  std::vector<double> v;
+  v.reserve(q.coarse.size());
+  const double tau = 0.25 * q.diagonal;
+  for (const auto& p : q.coarse.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  return trimmed_mean(v, 0.8);
+}
+
+double fine_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement, double tolerance) {
+  const Transform back = rigid_inverse(placement);
+  const double tau = tolerance * q.diagonal;
+  std::vector<double> in, out, ring;
+  for (const auto& p : q.inside.points) in.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  for (const auto& p : q.ring.points) ring.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  for (const auto& s : m.target->cloud().points) {
+    const P3 p = placement.apply(s);
+    if (in_box(p, q.box)) out.push_back(capped(*q.near, q.near_spacing, p, tau));
+  }
+  return (2 * trimmed_mean(in, 0.8) + trimmed_mean(out, 0.6) + trimmed_mean(ring, 0.9)) / 4;
+}
+
+// ICP of `source` (input points) onto the model from `placement` (model -> input), at the
+// given reaches; the better of the start and the result by `score`.
+template <class Score>
+std::pair<Transform, double> refined(const IcpTarget& target, const PointCloud& source, const Transform& placement,
+                                     std::initializer_list<double> reaches, int iterations, Score&& score) {
+  Transform best = placement;
+  double best_score = score(placement);
+  Transform step = rigid_inverse(placement);  // input -> model
+  IcpOptions io;
+  io.trim_fraction = 0.8;
+  io.max_iterations = iterations;
+  io.max_normal_angle = 75;
+  for (double reach : reaches) {
+    io.max_correspondence_distance = reach;
+    const IcpResult r = icp(target, source, step, io);
+    if (r.fitness > 0) step = r.transform;
+  }
+  const Transform moved = rigid_inverse(step);
+  const double s = score(moved);
+  if (s < best_score) best = moved, best_score = s;
+  return {best, best_score};
+}
+
+// The rotations that map the model's principal frame onto the input's: the 4 sign choices
+// that keep a right-handed frame, or all 24 axis assignments when two spreads are close.
+std::vector<Transform> turned_placements(const PrincipalFrame& model, const PrincipalFrame& input) {
+  std::vector<Transform> out;
+  const auto& sm = model.spread;
+  const auto& si = input.spread;
+  auto close = [](double a, double b) { return a < 1.15 * b && b < 1.15 * a; };
+  const bool ambiguous = close(sm[0], sm[1]) || close(sm[1], sm[2]) || close(si[0], si[1]) || close(si[1], si[2]);
+  std::array<int, 3> perm{0, 1, 2};
+  do {
+    for (int signs = 0; signs < 8; ++signs) {
+      if (!ambiguous && perm != std::array<int, 3>{0, 1, 2}) continue;
+      // D: input axis i <- sign_i * model axis perm[i]; det(D) must be +1.
+      double d[3][3] = {};
+      for (int i = 0; i < 3; ++i) d[i][perm[i]] = (signs >> i) & 1 ? -1.0 : 1.0;
+      const double det = d[0][0] * (d[1][1] * d[2][2] - d[1][2] * d[2][1]) -
+                         d[0][1] * (d[1][0] * d[2][2] - d[1][2] * d[2][0]) +
+                         d[0][2] * (d[1][0] * d[2][1] - d[1][1] * d[2][0]);
+      if (det < 0) continue;
+      // R = A_in^T D A_m (rows of A: the axes).
+      Transform::Matrix m{};
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          double v = 0;
+          for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) v += input.axes[i][r] * d[i][j] * model.axes[j][c];
+          m[4 * r + c] = v;
+        }
+      for (int r = 0; r < 3; ++r) {
+        double t = input.centroid[r];
+        for (int c = 0; c < 3; ++c) t -= m[4 * r + c] * model.centroid[c];
+        m[4 * r + 3] = t;
       }
-  return best;
+      out.push_back(Transform::from_matrix(m));
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  return out;
 }
 
-constexpr const char* cache_magic = "graft-database-cache 1";
+// Every candidate placement of model `m`, with its coarse score, best first (at most 5:
+// as placed, the 3 best sites, the best turn).
+std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m, const SearchOptions& o) {
+  std::vector<Candidate> out;
+  out.push_back({Transform(), coarse_score(q, m, Transform()), "as placed"});
+  // Sites: the model's samples, one per cell of a grid a quarter of the box's shortest side
+  // wide (wider when that gives more than 512), each put on the query's anchor.
+  const double shortest = std::min({q.box[3] - q.box[0], q.box[4] - q.box[1], q.box[5] - q.box[2]});
+  const auto& pts = m.target->cloud().points;
+  double h = 0.25 * shortest;
+  std::vector<std::size_t> sites;
+  for (int round = 0; round < 8; ++round, h *= 1.5) {
+    sites.clear();
+    std::vector<std::array<long long, 3>> seen;
+    seen.reserve(pts.size());
+    std::vector<std::pair<std::array<long long, 3>, std::size_t>> cells;
+    cells.reserve(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      cells.push_back({{static_cast<long long>(std::floor(pts[i][0] / h)), static_cast<long long>(std::floor(pts[i][1] / h)),
+                        static_cast<long long>(std::floor(pts[i][2] / h))},
+                       i});
+    std::sort(cells.begin(), cells.end());
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      if (i == 0 || cells[i].first != cells[i - 1].first) sites.push_back(cells[i].second);
+    if (sites.size() <= 512) break;
+  }
+  std::vector<Candidate> by_site;
+  for (auto i : sites) {
+    const Transform t = Transform::translation(q.anchor[0] - pts[i][0], q.anchor[1] - pts[i][1], q.anchor[2] - pts[i][2]);
+    by_site.push_back({t, coarse_score(q, m, t), "site"});
+  }
+  std::stable_sort(by_site.begin(), by_site.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, by_site.size()); ++i) out.push_back(by_site[i]);
+  if (o.turned && !q.whole.points.empty()) {
+    const PointCloud few = subset(q.whole, 128);
+    const double tau = 0.1 * q.whole_diagonal;
+    Transform best;
+    double best_score = 2;
+    for (const Transform& t : turned_placements(m.frame, q.whole_frame)) {
+      const Transform back = rigid_inverse(t);
+      std::vector<double> v;
+      for (const auto& p : few.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+      const double s = trimmed_mean(v, 0.8);
+      if (s < best_score) best_score = s, best = t;
+    }
+    // Refined on the whole input, then scored in the box as the others.
+    const PointCloud source = subset(q.whole, 512);
+    auto whole_score = [&](const Transform& t) {
+      const Transform back = rigid_inverse(t);
+      std::vector<double> v;
+      for (const auto& p : few.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), 0.05 * q.whole_diagonal));
+      return trimmed_mean(v, 0.8);
+    };
+    const Transform placed =
+        refined(*m.target, source, best, {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 20, whole_score).first;
+    out.push_back({placed, coarse_score(q, m, placed), "turned"});
+  }
+  std::stable_sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
+  return out;
+}
+
+constexpr const char* cache_magic = "graft-database-cache 2";
 
 struct FileStamp {
   std::string path;
   std::uintmax_t size = 0;
-  long long mtime = 0;
-  bool operator==(const FileStamp& o) const { return path == o.path && size == o.size && mtime == o.mtime; }
+  std::uint64_t hash = 0;
+  bool operator==(const FileStamp& o) const { return path == o.path && size == o.size && hash == o.hash; }
 };
 
+// The file's absolute path, size and a 64-bit hash of its bytes (8 at a time, mixed).
 FileStamp stamp(const std::filesystem::path& p) {
   std::error_code ec;
   FileStamp s;
   s.path = std::filesystem::absolute(p, ec).lexically_normal().string();
-  s.size = std::filesystem::file_size(p, ec);
-  s.mtime = static_cast<long long>(std::filesystem::last_write_time(p, ec).time_since_epoch().count());
+  std::ifstream is(p, std::ios::binary);
+  if (!is) throw Error(ErrorCategory::io, "model database: cannot read '" + p.string() + "'");
+  std::vector<char> buf(1 << 20);
+  std::uint64_t h = 0x6a09e667f3bcc908ull;
+  while (is) {
+    is.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const std::size_t n = static_cast<std::size_t>(is.gcount());
+    s.size += n;
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t w = 0;
+      for (int b = 0; b < 8; ++b) w |= std::uint64_t(static_cast<unsigned char>(buf[i + b])) << (8 * b);
+      h = mix(h ^ w);
+    }
+    std::uint64_t w = 0;
+    for (int b = 0; i < n; ++i, ++b) w |= std::uint64_t(static_cast<unsigned char>(buf[i])) << (8 * b);
+    if (n % 8) h = mix(h ^ w ^ (std::uint64_t(n % 8) << 60));
+  }
+  s.hash = mix(h ^ s.size);
   return s;
 }
 
@@ -123,50 +416,35 @@ bool get_string(std::istream& is, std::string& s) {
 }
 
 void check_options(const DatabaseOptions& o) {
-  if (o.levels < 1 || o.levels > 6) throw Error(ErrorCategory::invalid_argument, "model database: levels must be 1..6");
-  if (!(o.finest_voxel >= 0) || !std::isfinite(o.finest_voxel) || !(o.finest_divisions >= 1) ||
-      !std::isfinite(o.finest_divisions))
-    throw Error(ErrorCategory::invalid_argument,
-                "model database: finest_voxel must be finite and >= 0, finest_divisions finite and >= 1");
+  if (o.samples < 1024 || o.samples > (std::size_t(1) << 20))
+    throw Error(ErrorCategory::invalid_argument, "model database: samples must be 1024..1048576");
 }
 
-// Voxels along each axis for `extent` at side h, or an Error(resource_limit) when the grid
-// would exceed 4e8 voxels (checked in floating point, before any integer conversion).
-std::array<std::uint32_t, 3> grid_dims(const std::array<double, 3>& extent, double h, const std::string& what) {
-  std::array<std::uint32_t, 3> d{};
-  double total = 1;
-  for (int k = 0; k < 3; ++k) {
-    const double n = std::max(1.0, std::ceil(extent[k] / h));
-    total *= n;
-    if (!std::isfinite(n) || n > 4e8 || !(total <= 4e8))
-      throw Error(ErrorCategory::resource_limit, what + " would need more than 4e8 voxels",
-                  "use a smaller box or a coarser finest voxel");
-    d[k] = static_cast<std::uint32_t>(n);
-  }
-  return d;
+bool is_mesh_file(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl";
 }
 
-// `fine` with each 2x2x2 block of voxels or-ed into one voxel of `coarse` (same origin, twice
-// the side; fine voxels beyond the coarse grid are dropped).
-OccupancyGrid coarsened(const OccupancyGrid& fine, const VoxelGrid& coarse) {
-  OccupancyGrid c;
-  c.grid = coarse;
-  c.words_per_row = (std::size_t(coarse.dims[0]) + 63) / 64;
-  c.words.assign(c.words_per_row * coarse.dims[1] * coarse.dims[2], 0);
-  const auto& fd = fine.grid.dims;
-  for (std::uint32_t z = 0; z < fd[2]; ++z)
-    for (std::uint32_t y = 0; y < fd[1]; ++y) {
-      if (z / 2 >= coarse.dims[2] || y / 2 >= coarse.dims[1]) continue;
-      const std::uint64_t* row = &fine.words[(y + std::size_t(fd[1]) * z) * fine.words_per_row];
-      std::uint64_t* out = &c.words[(y / 2 + std::size_t(coarse.dims[1]) * (z / 2)) * c.words_per_row];
-      for (std::size_t w = 0; w < fine.words_per_row; ++w)
-        for (std::uint64_t bits = row[w]; bits; bits &= bits - 1) {
-          const std::size_t x = (64 * w + static_cast<std::size_t>(__builtin_ctzll(bits))) / 2;
-          if (x < coarse.dims[0]) out[x / 64] |= std::uint64_t(1) << (x % 64);
-        }
-    }
-  for (auto w : c.words) c.occupied += popcount(w);
-  return c;
+// A model's samples, area and bounding-box diagonal.
+struct Sampled {
+  PointCloud cloud;
+  double area = 0, diagonal = 0;
+};
+
+Sampled sample_model(const SurfaceMesh& m, std::size_t n, const std::string& name) {
+  MeshRequirements needs;
+  needs.manifold = false;
+  const MeshReport rep = inspect_mesh(m);
+  require(rep, needs, "database model '" + name + "'");
+  const std::vector<Triangle> tris = triangles(m);
+  Sampled s;
+  s.area = total_area(tris);
+  if (!(s.area > 0) || !std::isfinite(s.area))
+    throw Error(ErrorCategory::invalid_mesh, "database model '" + name + "' has no area");
+  s.cloud = sample(tris, n, model_seed, [](const P3&) { return true; });
+  s.diagonal = rep.bbox_diagonal;
+  return s;
 }
 
 }  // namespace
@@ -192,6 +470,21 @@ OccupancyGrid rasterize_occupancy(const SurfaceMesh& mesh, const VoxelGrid& grid
   return o;
 }
 
+void ModelDatabase::add_sampled(std::vector<PointCloud> clouds, const std::vector<double>& areas,
+                                const std::vector<double>& diagonals) {
+  models_.assign(clouds.size(), Model{});
+  internal::for_blocks(clouds.size(), 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      Model& m = models_[i];
+      m.frame = principal_frame(clouds[i]);
+      m.target = std::make_shared<const IcpTarget>(std::move(clouds[i]));
+      m.area = areas[i];
+      m.diagonal = diagonals[i];
+      m.spacing = std::sqrt(m.area / static_cast<double>(m.target->cloud().size()));
+    }
+  });
+}
+
 ModelDatabase::ModelDatabase(std::vector<SurfaceMesh> models, std::vector<std::string> names,
                              const DatabaseOptions& options)
     : names_(std::move(names)), meshes_(std::move(models)), options_(options) {
@@ -199,52 +492,17 @@ ModelDatabase::ModelDatabase(std::vector<SurfaceMesh> models, std::vector<std::s
   if (names_.size() != meshes_.size())
     throw Error(ErrorCategory::invalid_argument, "model database: " + std::to_string(names_.size()) + " names for " +
                                                      std::to_string(meshes_.size()) + " models");
-  std::vector<const SurfaceMesh*> ptrs;
-  for (const auto& m : meshes_) ptrs.push_back(&m);
-  rasterize_all(ptrs);
-}
-
-void ModelDatabase::rasterize_all(const std::vector<const SurfaceMesh*>& models) {
   check_options(options_);
-  MeshRequirements needs;
-  needs.manifold = false;
-  std::vector<std::array<double, 6>> boxes;
-  std::vector<double> diagonals;
-  for (std::size_t i = 0; i < models.size(); ++i) {
-    const MeshReport rep = inspect_mesh(*models[i]);
-    require(rep, needs, "database model '" + names_[i] + "'");
-    boxes.push_back(
-        {rep.bbox_min[0], rep.bbox_min[1], rep.bbox_min[2], rep.bbox_max[0], rep.bbox_max[1], rep.bbox_max[2]});
-    diagonals.push_back(rep.bbox_diagonal);
+  Progress progress(options_.progress);
+  std::vector<PointCloud> clouds(meshes_.size());
+  std::vector<double> areas(meshes_.size()), diagonals(meshes_.size());
+  for (std::size_t i = 0; i < meshes_.size(); ++i) {
+    Sampled s = sample_model(meshes_[i], options_.samples, names_[i]);
+    clouds[i] = std::move(s.cloud), areas[i] = s.area, diagonals[i] = s.diagonal;
+    if (!progress.report("database", static_cast<double>(i + 1) / static_cast<double>(meshes_.size())))
+      progress.throw_if_cancelled("building the model database");
   }
-  std::vector<double> sorted = diagonals;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double finest =
-      options_.finest_voxel > 0 ? options_.finest_voxel : sorted[sorted.size() / 2] / options_.finest_divisions;
-  if (!(finest > 0)) throw Error(ErrorCategory::invalid_mesh, "model database: the models have no extent");
-  voxel_.clear();
-  for (int l = 0; l < options_.levels; ++l) voxel_.push_back(finest * std::ldexp(1.0, options_.levels - 1 - l));
-  // Each model's grids share one origin (its box less one coarsest voxel, on the coarsest
-  // lattice through 0), so that a site at one level is twice that site at the next, and every
-  // grid is on the finest lattice, as the query's grid is: at the finest level a site is an
-  // exact shift of the model's voxels.
-  origin_.assign(models.size(), {0, 0, 0});
-  rasters_.assign(models.size(), std::vector<OccupancyGrid>(voxel_.size()));
-  for (std::size_t i = 0; i < models.size(); ++i) {
-    for (int k = 0; k < 3; ++k) origin_[i][k] = (std::floor(boxes[i][k] / voxel_[0]) - 1) * voxel_[0];
-    // The finest level is rasterized; each coarser one is the one below with every 2x2x2
-    // block or-ed into a voxel (a face meets a closed voxel exactly when it meets one of its
-    // eight halves, and the model lies well inside the finest grid).
-    std::array<double, 3> extent{};
-    for (int k = 0; k < 3; ++k) extent[k] = boxes[i][k + 3] + voxel_[0] - origin_[i][k];
-    for (std::size_t l = voxel_.size(); l-- > 0;) {
-      VoxelGrid g;
-      g.origin = origin_[i];
-      g.h = voxel_[l];
-      g.dims = grid_dims(extent, voxel_[l], "model database: model '" + names_[i] + "'");
-      rasters_[i][l] = l + 1 == voxel_.size() ? rasterize_occupancy(*models[i], g) : coarsened(rasters_[i][l + 1], g);
-    }
-  }
+  add_sampled(std::move(clouds), areas, diagonals);
 }
 
 ModelDatabase ModelDatabase::open(const std::filesystem::path& folder, const DatabaseOptions& options,
@@ -257,10 +515,7 @@ ModelDatabase ModelDatabase::open(const std::filesystem::path& folder, const Dat
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(folder, ec)) {
     std::error_code fec;
-    if (!e.is_regular_file(fec)) continue;
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl") files.push_back(e.path());
+    if (e.is_regular_file(fec) && is_mesh_file(e.path())) files.push_back(e.path());
   }
   if (ec) throw Error(ErrorCategory::io, "model database: cannot list '" + folder.string() + "': " + ec.message());
   if (files.empty())
@@ -271,8 +526,22 @@ ModelDatabase ModelDatabase::open(const std::filesystem::path& folder, const Dat
 
 ModelDatabase ModelDatabase::open_files(std::vector<std::filesystem::path> files, const DatabaseOptions& options,
                                         const std::filesystem::path& cache) {
+  namespace fs = std::filesystem;
   if (files.empty()) throw Error(ErrorCategory::invalid_argument, "model database: no files");
   check_options(options);
+  if (!cache.empty()) {
+    std::error_code ec;
+    for (const auto& f : files)
+      if (fs::equivalent(f, cache, ec) ||
+          fs::absolute(f, ec).lexically_normal() == fs::absolute(cache, ec).lexically_normal())
+        throw Error(ErrorCategory::invalid_argument,
+                    "model database: the cache '" + cache.string() + "' is one of the database's meshes",
+                    "give the cache another name");
+    if (is_mesh_file(cache))
+      throw Error(ErrorCategory::invalid_argument,
+                  "model database: the cache '" + cache.string() + "' has a mesh file's extension",
+                  "give the cache another name (the default is .graft-database.cache in the folder)");
+  }
   ModelDatabase db;
   db.options_ = options;
   db.files_ = files;
@@ -280,98 +549,80 @@ ModelDatabase ModelDatabase::open_files(std::vector<std::filesystem::path> files
   std::vector<FileStamp> stamps;
   for (const auto& f : files) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(f, ec))
+    if (!fs::is_regular_file(f, ec))
       throw Error(ErrorCategory::io, "model database: '" + f.string() + "' is not a readable file");
     stamps.push_back(stamp(f));
   }
-  // The cache: the options, then per model its stamp and every level's grid and words.
+  Progress progress(options.progress);
+  // The cache: the options, then per model its stamp, area, diagonal and samples.
   if (!cache.empty()) {
     std::ifstream is(cache, std::ios::binary);
     std::string magic;
-    bool ok = is && get_string(is, magic) && magic == cache_magic;
-    int levels = 0;
-    double finest = 0, divisions = 0;
-    std::uint64_t n = 0;
-    ok = ok && get(is, levels) && get(is, finest) && get(is, divisions) && get(is, n) && levels == options.levels &&
-         finest == options.finest_voxel && divisions == options.finest_divisions && n == files.size();
-    std::vector<double> voxel(ok ? levels : 0);
-    for (auto& v : voxel) ok = ok && get(is, v);
-    std::vector<std::array<double, 3>> origins;
-    std::vector<std::vector<OccupancyGrid>> rasters;
+    std::uint64_t samples = 0, n = 0;
+    bool ok = is && get_string(is, magic) && magic == cache_magic && get(is, samples) && get(is, n) &&
+              samples == options.samples && n == files.size();
+    std::vector<PointCloud> clouds;
+    std::vector<double> areas, diagonals;
     for (std::uint64_t i = 0; ok && i < n; ++i) {
       FileStamp s;
-      ok = get_string(is, s.path) && get(is, s.size) && get(is, s.mtime) && s == stamps[i];
-      std::array<double, 3> o{};
-      for (auto& c : o) ok = ok && get(is, c);
-      origins.push_back(o);
-      rasters.emplace_back(static_cast<std::size_t>(levels));
-      for (auto& g : rasters.back()) {
-        std::uint64_t words = 0, occupied = 0;
-        ok = ok && get(is, g.grid.origin) && get(is, g.grid.h) && get(is, g.grid.dims) && get(is, occupied) &&
-             get(is, words);
-        if (!ok) break;
-        g.occupied = occupied;
-        // A corrupt cache is a miss, never a crash: sizes as in rasterize_all, checked in
-        // floating point first.
-        const double voxels = double(g.grid.dims[0]) * g.grid.dims[1] * g.grid.dims[2];
-        const std::size_t l = static_cast<std::size_t>(&g - rasters.back().data());
-        ok = voxels >= 1 && voxels <= 4e8 && g.grid.h == voxel[l] && g.grid.origin == o && occupied <= voxels;
-        if (!ok) break;
-        g.words_per_row = (std::size_t(g.grid.dims[0]) + 63) / 64;
-        ok = words == g.words_per_row * g.grid.dims[1] * g.grid.dims[2];
-        if (!ok) break;
-        g.words.resize(words);
-        ok = static_cast<bool>(is.read(reinterpret_cast<char*>(g.words.data()),
-                                       static_cast<std::streamsize>(words * sizeof(std::uint64_t))));
-      }
+      double area = 0, diagonal = 0;
+      std::uint64_t count = 0;
+      ok = get_string(is, s.path) && get(is, s.size) && get(is, s.hash) && s == stamps[i] && get(is, area) &&
+           get(is, diagonal) && get(is, count) && count >= 1 && count <= samples && area > 0 && std::isfinite(area);
+      if (!ok) break;
+      PointCloud c;  // a corrupt cache is a miss, never a crash
+      c.points.resize(count);
+      c.normals.resize(count);
+      ok = static_cast<bool>(is.read(reinterpret_cast<char*>(c.points.data()), static_cast<std::streamsize>(count * sizeof(P3)))) &&
+           static_cast<bool>(is.read(reinterpret_cast<char*>(c.normals.data()), static_cast<std::streamsize>(count * sizeof(P3))));
+      for (std::size_t k = 0; ok && k < count; ++k)
+        ok = std::isfinite(c.points[k][0]) && std::isfinite(c.points[k][1]) && std::isfinite(c.points[k][2]);
+      clouds.push_back(std::move(c));
+      areas.push_back(area);
+      diagonals.push_back(diagonal);
     }
     if (ok) {
-      db.voxel_ = voxel;
-      db.origin_ = origins;
-      db.rasters_ = std::move(rasters);
+      db.add_sampled(std::move(clouds), areas, diagonals);
       db.from_cache_ = true;
+      progress.report("database", 1);
       return db;
     }
   }
-  {
-    std::vector<SurfaceMesh> meshes(files.size());
-    std::vector<const SurfaceMesh*> ptrs;
-    for (std::size_t i = 0; i < files.size(); ++i) {
-      read_mesh(files[i], meshes[i]);
-      ptrs.push_back(&meshes[i]);
-    }
-    db.rasterize_all(ptrs);
+  std::vector<PointCloud> clouds(files.size());
+  std::vector<double> areas(files.size()), diagonals(files.size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    SurfaceMesh m;
+    read_mesh(files[i], m);
+    Sampled s = sample_model(m, options.samples, db.names_[i]);
+    clouds[i] = s.cloud, areas[i] = s.area, diagonals[i] = s.diagonal;
+    if (!progress.report("database", static_cast<double>(i + 1) / static_cast<double>(files.size())))
+      progress.throw_if_cancelled("building the model database");
   }
   if (!cache.empty()) try {
       io::write_file_atomically(
           cache,
           [&](std::ostream& os) {
             put_string(os, cache_magic);
-            put(os, options.levels);
-            put(os, options.finest_voxel);
-            put(os, options.finest_divisions);
+            put(os, static_cast<std::uint64_t>(options.samples));
             put(os, static_cast<std::uint64_t>(files.size()));
-            for (double v : db.voxel_) put(os, v);
             for (std::size_t i = 0; i < files.size(); ++i) {
               put_string(os, stamps[i].path);
-              put(os, stamps[i].size);
-              put(os, stamps[i].mtime);
-              for (double c : db.origin_[i]) put(os, c);
-              for (const auto& g : db.rasters_[i]) {
-                put(os, g.grid.origin);
-                put(os, g.grid.h);
-                put(os, g.grid.dims);
-                put(os, static_cast<std::uint64_t>(g.occupied));
-                put(os, static_cast<std::uint64_t>(g.words.size()));
-                os.write(reinterpret_cast<const char*>(g.words.data()),
-                         static_cast<std::streamsize>(g.words.size() * sizeof(std::uint64_t)));
-              }
+              put(os, static_cast<std::uintmax_t>(stamps[i].size));
+              put(os, stamps[i].hash);
+              put(os, areas[i]);
+              put(os, diagonals[i]);
+              put(os, static_cast<std::uint64_t>(clouds[i].size()));
+              os.write(reinterpret_cast<const char*>(clouds[i].points.data()),
+                       static_cast<std::streamsize>(clouds[i].size() * sizeof(P3)));
+              os.write(reinterpret_cast<const char*>(clouds[i].normals.data()),
+                       static_cast<std::streamsize>(clouds[i].size() * sizeof(P3)));
             }
           },
           files, true);
     } catch (const Error&) {
       // A cache that cannot be written (a read-only folder) only costs time next run.
     }
+  db.add_sampled(std::move(clouds), areas, diagonals);
   return db;
 }
 
@@ -387,103 +638,112 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
                                    const SearchOptions& options) const {
   const auto t0 = std::chrono::steady_clock::now();
   if (size() == 0) throw Error(ErrorCategory::invalid_argument, "database search: the database is empty");
-  double shortest = 1e300;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 3; ++k)
     if (!std::isfinite(query[k]) || !std::isfinite(query[k + 3]) || !(query[k + 3] > query[k]))
       throw Error(ErrorCategory::invalid_argument, "database search: the query box is empty, inverted or not finite",
                   "give x0,y0,z0,x1,y1,z1 with x0 < x1, y0 < y1, z0 < z1");
-    shortest = std::min(shortest, query[k + 3] - query[k]);
-  }
-  if (options.radius < 1 || options.radius > 16)
-    throw Error(ErrorCategory::invalid_argument, "database search: radius must be 1..16");
-  if (!(options.min_query_voxels > 0) || !std::isfinite(options.min_query_voxels))
-    throw Error(ErrorCategory::invalid_argument, "database search: min_query_voxels must be a positive number");
+  if (options.finalists < 1) throw Error(ErrorCategory::invalid_argument, "database search: finalists must be >= 1");
+  if (options.query_samples < 32 || options.query_samples > (std::size_t(1) << 20))
+    throw Error(ErrorCategory::invalid_argument, "database search: query_samples must be 32..1048576");
+  if (!(options.tolerance > 0) || !std::isfinite(options.tolerance))
+    throw Error(ErrorCategory::invalid_argument, "database search: tolerance must be a positive number");
   MeshRequirements needs;
   needs.manifold = false;
   require_mesh(input, needs, "the query mesh");
-  const std::size_t finest = voxel_.size() - 1;
-  std::size_t first = finest;
-  if (options.coarse_to_fine) {
-    first = 0;
-    while (first < finest && voxel_[first] * options.min_query_voxels > shortest) ++first;
-  }
-  SearchResult r;
-  std::vector<std::size_t> candidates(size());
-  std::iota(candidates.begin(), candidates.end(), std::size_t(0));
-  std::vector<std::array<long, 3>> previous(size(), {0, 0, 0});
-  // The query's grids start on the lattice of the first level searched, as the models' grids
-  // do: at every level a site is an exact shift of the model's voxels.
-  std::array<double, 3> q0{};
-  for (int k = 0; k < 3; ++k) q0[k] = std::floor(query[k] / voxel_[first]) * voxel_[first];
   Progress progress(options.progress);
-  for (std::size_t l = first; l <= finest; ++l) {
-    if (!progress.report("search", static_cast<double>(l - first) / static_cast<double>(finest - first + 1)))
-      progress.throw_if_cancelled("the database search");
-    VoxelGrid qg;
-    qg.h = voxel_[l];
-    qg.origin = q0;
-    Query q;
-    std::array<double, 3> extent{};
-    for (int k = 0; k < 3; ++k) extent[k] = query[k + 3] - q0[k];
-    grid_dims(extent, qg.h, "database search: the query box");  // throws when too large
-    for (int k = 0; k < 3; ++k) {                               // the voxels whose centres are in the box
-      q.lo[k] = static_cast<long>(std::ceil((query[k] - q0[k]) / qg.h - 0.5));
-      q.hi[k] = std::max(q.lo[k], static_cast<long>(std::floor((query[k + 3] - q0[k]) / qg.h - 0.5)));
-      qg.dims[k] = static_cast<std::uint32_t>(q.hi[k] + 1);
-    }
-    q.occ = rasterize_occupancy(input, qg);
-    q.xmask.assign(q.occ.words_per_row, 0);
-    for (long x = q.lo[0]; x <= q.hi[0]; ++x) q.xmask[x / 64] |= std::uint64_t(1) << (x % 64);
-    q.row_bits.assign(std::size_t(qg.dims[1]) * qg.dims[2], 0);
-    q.occ.occupied = 0;
-    for (std::uint32_t z = 0; z < qg.dims[2]; ++z)
-      for (std::uint32_t y = 0; y < qg.dims[1]; ++y) {
-        const std::size_t row = y + std::size_t(qg.dims[1]) * z;
-        const bool in = z >= q.lo[2] && y >= q.lo[1];
-        for (std::size_t i = 0; i < q.occ.words_per_row; ++i) {
-          std::uint64_t& w = q.occ.words[row * q.occ.words_per_row + i];
-          w = in ? w & q.xmask[i] : 0;
-          q.row_bits[row] += popcount(w);
-        }
-        q.occ.occupied += q.row_bits[row];
-      }
-    if (q.occ.occupied == 0)
-      throw Error(ErrorCategory::empty_selection, "database search: no surface of the input lies in the query box",
-                  "draw the box around the part of the model to restore or fill");
-    std::vector<SiteScore> scores(candidates.size());
-    internal::for_blocks(candidates.size(), 1, [&](std::size_t b, std::size_t e) {
-      for (std::size_t c = b; c < e; ++c) {
-        const std::size_t m = candidates[c];
-        const OccupancyGrid& mg = rasters_[m][l];
-        std::array<long, 3> lo{}, hi{};
-        for (int k = 0; k < 3; ++k) {
-          if (l == first) {  // every site whose centre is on the model's grid
-            lo[k] = -static_cast<long>(qg.dims[k] / 2);
-            hi[k] = static_cast<long>(mg.grid.dims[k]) - 1 - static_cast<long>(qg.dims[k] / 2);
-          } else {  // around the previous level's best site
-            lo[k] = 2 * previous[m][k] - options.radius;
-            hi[k] = 2 * previous[m][k] + options.radius;
-          }
-        }
-        scores[c] = best_site(q, mg, lo, hi);
-        scores[c].model = m;
-      }
-    });
-    std::sort(scores.begin(), scores.end(), [](const SiteScore& a, const SiteScore& b) {
-      return a.score != b.score ? a.score < b.score : a.model < b.model;
-    });
-    for (const auto& s : scores) previous[s.model] = s.site;
-    r.levels.push_back({voxel_[l], scores});
-    candidates.clear();
-    const std::size_t keep = l == finest ? scores.size() : (scores.size() + 1) / 2;
-    for (std::size_t c = 0; c < keep; ++c) candidates.push_back(scores[c].model);
+  if (!progress.report("coarse", 0)) progress.throw_if_cancelled("the database search");
+
+  // The query: the input's surface in the box, and in the ring around it.
+  Query q;
+  q.box = query;
+  q.ring_box = grown(query, 2);
+  q.diagonal = box_diagonal(query);
+  const std::uint64_t seed = 0x71756572792d3031ull;
+  const std::vector<Triangle> near = triangles(input, &q.ring_box);
+  double area_in = 0, area_ring = 0;
+  q.inside = sample_region(near, options.query_samples, seed, [&](const P3& p) { return in_box(p, q.box); }, area_in);
+  if (q.inside.size() < 8)
+    throw Error(ErrorCategory::empty_selection, "database search: no surface of the input lies in the query box",
+                "draw the box around the part of the model to restore or fill");
+  q.ring = sample_region(near, options.query_samples, seed + 1,
+                         [&](const P3& p) { return in_box(p, q.ring_box) && !in_box(p, q.box); }, area_ring);
+  q.coarse = joined(subset(q.inside, 64), subset(q.ring, 64));
+  P3 centre{};
+  for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (query[k] + query[k + 3]);
+  double nearest = 1e300;
+  for (const auto& p : q.inside.points) {
+    const P3 d = sub(p, centre);
+    if (dot(d, d) < nearest) nearest = dot(d, d), q.anchor = p;
   }
-  const SiteScore& best = r.levels.back().scores.front();
+  const PointCloud local = joined(q.inside, q.ring);
+  q.near = std::make_shared<IcpTarget>(local);
+  q.near_spacing = std::sqrt((area_in + area_ring) / static_cast<double>(local.size()));
+  if (options.turned) {
+    const std::vector<Triangle> all = triangles(input);
+    q.whole = sample(all, 2048, seed + 2, [](const P3&) { return true; });
+    q.whole_frame = principal_frame(q.whole);
+    Box b{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+    for (const auto& p : q.whole.points)
+      for (int k = 0; k < 3; ++k) b[k] = std::min(b[k], p[k]), b[k + 3] = std::max(b[k + 3], p[k]);
+    q.whole_diagonal = box_diagonal(b);
+  }
+
+  // Coarse: every model's candidates.
+  std::vector<std::vector<Candidate>> cands(size());
+  internal::for_blocks(size(), 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t m = b; m < e; ++m) cands[m] = candidates(q, models_[m], options);
+  });
+  SearchResult r;
+  r.models.resize(size());
+  for (std::size_t m = 0; m < size(); ++m) {
+    r.models[m].model = m;
+    r.models[m].coarse = cands[m].front().coarse;
+    r.models[m].placement = cands[m].front().placement;
+    r.models[m].how = cands[m].front().how;
+  }
+  std::vector<std::size_t> order(size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return r.models[a].coarse < r.models[b].coarse; });
+  const std::size_t finalists = options.coarse_to_fine ? std::min(options.finalists, size()) : size();
+  if (!progress.report("refine", 0)) progress.throw_if_cancelled("the database search");
+
+  // Fine: each finalist's candidates refined by ICP of the query (box and ring) onto the model.
+  const PointCloud source = local;
+  internal::for_blocks(finalists, 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t f = b; f < e; ++f) {
+      const std::size_t m = order[f];
+      const Model& model = models_[m];
+      ModelMatch& match = r.models[m];
+      match.refined = true;
+      match.score = 2;
+      auto score = [&](const Transform& t) { return fine_score(q, model, t, options.tolerance); };
+      // Candidates in a fixed order (as placed, the sites, turned): a later one must score
+      // better by a clear margin, so that a model as placed is not traded for a turn that
+      // fits the box about as well (a shape symmetric there).
+      std::vector<Candidate> ordered = cands[m];
+      std::stable_sort(ordered.begin(), ordered.end(), [](const Candidate& a, const Candidate& b) {
+        auto rank = [](const char* h) { return std::string(h) == "as placed" ? 0 : std::string(h) == "site" ? 1 : 2; };
+        return rank(a.how) < rank(b.how);
+      });
+      for (const Candidate& c : ordered) {
+        const auto [placed, s] =
+            refined(*model.target, source, c.placement, {0.1 * q.diagonal, 0.03 * q.diagonal, 0.01 * q.diagonal}, 30, score);
+        if (s < match.score - 0.01) match.score = s, match.placement = placed, match.how = c.how;
+      }
+    }
+  });
+  std::stable_sort(r.models.begin(), r.models.end(), [](const ModelMatch& a, const ModelMatch& b) {
+    if (a.refined != b.refined) return a.refined;
+    if (a.refined) return a.score != b.score ? a.score < b.score : a.model < b.model;
+    return a.coarse != b.coarse ? a.coarse < b.coarse : a.model < b.model;
+  });
+  const ModelMatch& best = r.models.front();
   r.model = best.model;
   r.name = names_[best.model];
-  std::array<double, 3> t{};
-  for (int k = 0; k < 3; ++k) t[k] = q0[k] - (origin_[best.model][k] + best.site[k] * voxel_[finest]);
-  r.placement = Transform::translation(t[0], t[1], t[2]);
+  r.score = best.score;
+  r.placement = best.placement;
+  progress.end_stage();
   r.ms = internal::ms_since(t0);
   return r;
 }

@@ -2,16 +2,23 @@
 // Hole filling, restoration and rigid deformation (repair.h).
 #include <graft/applications/repair.h>
 #include <graft/core/error.h>
+#include <graft/core/internal/soup_mesh.h>
 #include <graft/core/internal/timing.h>
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
 #include <graft/registration/align.h>
+#include <graft/registration/kd_tree.h>
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace graft {
 namespace {
@@ -44,83 +51,150 @@ double worst_corner(const SurfaceMesh& m, SurfaceMesh::Face_index f, F&& value) 
   return w;
 }
 
-// The input's constraints: faces whose corners are all outside the box or within `band` of a
-// side (whole faces: a long face reaching into the box is not constrained).
-std::vector<std::size_t> near_sides(const SurfaceMesh& m, const std::array<double, 6>& b, double band) {
-  std::vector<std::size_t> keep;
-  for (auto f : m.faces()) {
-    const double depth = worst_corner(m, f, [&](const std::array<double, 3>& c) {
-      double d = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 3; ++k) d = std::min({d, c[k] - b[k], b[k + 3] - c[k]});
-      return d;  // negative outside the box
-    });
-    if (depth < band) keep.push_back(f.idx());
-  }
-  return keep;
+// The border vertices of `m` (a hole's rim) farther than `clear` inside `region`'s sides.
+std::vector<KdTree::Point> rim_points(const SurfaceMesh& m, const std::array<double, 6>& region, double clear) {
+  std::array<double, 6> inner = region;
+  for (int k = 0; k < 3; ++k) inner[k] += clear, inner[k + 3] -= clear;
+  std::vector<KdTree::Point> rim;
+  for (auto h : m.halfedges())
+    if (m.is_border(h)) {
+      const auto& p = m.point(m.target(h));
+      if (in_box({p.x(), p.y(), p.z()}, inner)) rim.push_back({p.x(), p.y(), p.z()});
+    }
+  return rim;
 }
 
-// Squared Euclidean distance transform along one line (Felzenszwalb and Huttenlocher): f
-// holds 0 at sites and `far` (larger than any squared distance in the grid) elsewhere; the
-// result replaces it.
-void edt_line(std::vector<double>& f, std::size_t n, std::vector<double>& d, std::vector<long>& v,
-              std::vector<double>& z) {
-  const double inf = std::numeric_limits<double>::infinity();
-  long k = 0;
-  v[0] = 0;
-  z[0] = -inf;
-  z[1] = inf;
-  auto meet = [&](long q, long p) { return ((f[q] + double(q) * q) - (f[p] + double(p) * p)) / (2.0 * (q - p)); };
-  for (long q = 1; q < static_cast<long>(n); ++q) {
-    double s = meet(q, v[k]);
-    while (s <= z[k]) s = meet(q, v[--k]);  // z[0] = -inf stops it
-    ++k;
-    v[k] = q;
-    z[k] = s;
-    z[k + 1] = inf;
+// The input's constraints: faces whose corners are all outside the box or within `band` of a
+// side (whole faces: a long face reaching into the box is not constrained). With `holes`, when
+// the input has a hole's rim in `region` (rim_points), every face whose corners are all
+// farther than `clear` from it is constrained instead, wherever it is: the composition
+// replaces only a ring round the hole and the hole, and is free to cut the input in that
+// ring all round (a cut that missed the input near the rim would leave the rim open).
+std::vector<std::size_t> input_constraints(const SurfaceMesh& m, const std::array<double, 6>& b,
+                                           const std::array<double, 6>& region, double band, bool holes, double clear) {
+  const std::vector<KdTree::Point> rim = holes ? rim_points(m, region, clear) : std::vector<KdTree::Point>();
+  const KdTree tree(rim, false);
+  std::vector<std::size_t> keep;
+  for (auto f : m.faces()) {
+    bool keep_it = false;
+    if (!rim.empty()) {
+      keep_it = worst_corner(m, f, [&](const std::array<double, 3>& c) {
+                  double d2 = 0;
+                  return tree.nearest(c, clear * clear, d2) == KdTree::none ? 0.0 : 1.0;
+                }) == 0;
+    } else {
+      const double depth = worst_corner(m, f, [&](const std::array<double, 3>& c) {
+        double d = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 3; ++k) d = std::min({d, c[k] - b[k], b[k + 3] - c[k]});
+        return d;  // negative outside the box
+      });
+      keep_it = depth < band;
+    }
+    if (keep_it) keep.push_back(f.idx());
   }
-  k = 0;
-  for (long q = 0; q < static_cast<long>(n); ++q) {
-    while (z[k + 1] < q) ++k;
-    const double dq = double(q - v[k]);
-    d[q] = dq * dq + f[v[k]];
-  }
-  for (std::size_t q = 0; q < n; ++q) f[q] = d[q];
+  return keep;
 }
 
 // The distance (model units) from each voxel of `g` to the nearest voxel `input`'s surface
 // meets (the distance transform of the query's rasterization).
 std::vector<double> surface_distance(const SurfaceMesh& input, const VoxelGrid& g) {
   const OccupancyGrid occ = rasterize_occupancy(input, g);
-  const double far =
-      4.0 * (double(g.dims[0]) * g.dims[0] + double(g.dims[1]) * g.dims[1] + double(g.dims[2]) * g.dims[2]);
-  std::vector<double> dist(g.size(), far);
+  std::vector<char> seed(g.size(), 0);
   for (std::uint32_t z = 0; z < g.dims[2]; ++z)
     for (std::uint32_t y = 0; y < g.dims[1]; ++y)
-      for (std::uint32_t x = 0; x < g.dims[0]; ++x)
-        if (occ.test(x, y, z)) dist[g.index(x, y, z)] = 0;
-  const std::size_t longest = std::max({g.dims[0], g.dims[1], g.dims[2]});
-  std::vector<double> f(longest), d(longest), zz(longest + 2);
-  std::vector<long> v(longest);
-  for (int axis = 0; axis < 3; ++axis) {
-    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-    for (std::uint32_t j = 0; j < g.dims[a1]; ++j)
-      for (std::uint32_t i = 0; i < g.dims[a2]; ++i) {
-        std::array<std::uint32_t, 3> c{};
-        c[a1] = j;
-        c[a2] = i;
-        for (std::uint32_t t = 0; t < g.dims[axis]; ++t) {
-          c[axis] = t;
-          f[t] = dist[g.index(c[0], c[1], c[2])];
-        }
-        edt_line(f, g.dims[axis], d, v, zz);
-        for (std::uint32_t t = 0; t < g.dims[axis]; ++t) {
-          c[axis] = t;
-          dist[g.index(c[0], c[1], c[2])] = f[t];
-        }
-      }
-  }
-  for (auto& x : dist) x = x >= far ? std::numeric_limits<double>::infinity() : std::sqrt(x) * g.h;
+      for (std::uint32_t x = 0; x < g.dims[0]; ++x) seed[g.index(x, y, z)] = occ.test(x, y, z);
+  std::vector<double> dist = squared_distance_transform(g, seed);
+  for (auto& x : dist) x = std::isfinite(x) ? std::sqrt(x) * g.h : x;
   return dist;
+}
+
+// The faces of `m` whose centroids lie in `region`, as a mesh of their own (faces in order),
+// and for each of its faces the face of `m` it is.
+SurfaceMesh crop(const SurfaceMesh& m, const std::array<double, 6>& region, std::vector<std::size_t>& from) {
+  std::vector<std::array<double, 3>> pts;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::vector<std::uint32_t> number(m.number_of_vertices() + m.number_of_removed_vertices(),
+                                    std::numeric_limits<std::uint32_t>::max());
+  from.clear();
+  for (auto f : m.faces()) {
+    if (!in_box(centroid(m, f), region)) continue;
+    std::array<std::uint32_t, 3> t{};
+    int i = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (i == 3) break;
+      auto& n = number[v.idx()];
+      if (n == std::numeric_limits<std::uint32_t>::max()) {
+        n = static_cast<std::uint32_t>(pts.size());
+        const auto& q = m.point(v);
+        pts.push_back({q.x(), q.y(), q.z()});
+      }
+      t[i++] = n;
+    }
+    tris.push_back(t);
+    from.push_back(f.idx());
+  }
+  SurfaceMesh out;
+  internal::soup_to_mesh(pts, tris, out);
+  return out;
+}
+
+// Faces of a crop (from crop()'s `from`) that are among `keep` (sorted faces of the mesh).
+std::vector<std::size_t> kept_in_crop(const std::vector<std::size_t>& from, const std::vector<std::size_t>& keep) {
+  std::vector<std::size_t> k;
+  for (std::size_t i = 0; i < from.size(); ++i)
+    if (std::binary_search(keep.begin(), keep.end(), from[i])) k.push_back(i);
+  return k;
+}
+
+// The composition of the input and the placed model inside the box: both are cropped to
+// `region`, the box grown by a margin (the faces whose centroids lie there), the crops are composed on
+// compose()'s own grid around them, so that they are joined exactly on one transition surface
+// (seam.h), and the composed patch is put back in the input's place. The crop's border is
+// made of the input's constrained faces, which compose() leaves unchanged, so the patch and
+// the rest of the input share those points exactly and are welded there. `out` is that mesh
+// (faces: the input's outside the crop, in order, then the patch's); the result's
+// face_origin covers all of them.
+ComposeResult compose_in_box(const SurfaceMesh& input, const std::vector<std::size_t>& keep_input,
+                             const SurfaceMesh& model, const std::vector<std::size_t>& keep_model,
+                             const std::array<double, 6>& region, ComposeOptions co, SurfaceMesh& out) {
+  std::vector<std::size_t> from_a, from_b;
+  const SurfaceMesh a = crop(input, region, from_a), b = crop(model, region, from_b);
+  co.volume.reset();
+  SurfaceMesh patch;
+  ComposeResult r = compose(a, kept_in_crop(from_a, keep_input), b, kept_in_crop(from_b, keep_model), co, patch);
+  out.clear();
+  if (patch.is_empty()) return r;
+  // The input outside the crop, then the patch, points merged by their exact coordinates.
+  std::vector<std::array<double, 3>> pts;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::map<std::array<double, 3>, std::uint32_t> number;
+  auto point = [&](const Point_3& q) {
+    const std::array<double, 3> p{q.x(), q.y(), q.z()};
+    auto [it, fresh] = number.try_emplace(p, static_cast<std::uint32_t>(pts.size()));
+    if (fresh) pts.push_back(p);
+    return it->second;
+  };
+  std::vector<char> cropped(input.number_of_faces() + input.number_of_removed_faces(), 0);
+  for (auto f : from_a) cropped[f] = 1;
+  std::vector<FaceOrigin> origin;
+  auto add_faces = [&](const SurfaceMesh& m, const std::vector<char>* skip, const std::vector<FaceOrigin>* o) {
+    std::size_t i = 0;
+    for (auto f : m.faces()) {
+      const std::size_t index = i++;
+      if (skip && (*skip)[f.idx()]) continue;
+      std::array<std::uint32_t, 3> t{};
+      int k = 0;
+      for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
+        if (k < 3) t[k++] = point(m.point(v));
+      tris.push_back(t);
+      origin.push_back(o && index < o->size() ? (*o)[index] : FaceOrigin::a);
+    }
+  };
+  add_faces(input, &cropped, nullptr);
+  add_faces(patch, nullptr, &r.face_origin);
+  internal::soup_to_mesh(pts, tris, out);
+  r.face_origin = std::move(origin);
+  return r;
 }
 
 enum class Mode { fill, restore };
@@ -132,13 +206,13 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   MeshRequirements needs;
   require_mesh(input, needs, "the input mesh");
   if (!(opt.side_band > 0 && opt.side_band < 0.5) || !(opt.centre_radius >= 0) || !(opt.hole_distance >= 0) ||
-      !(opt.max_score >= 0))
+      !(opt.max_score >= 0) || !(opt.max_deviation >= 0))
     throw Error(ErrorCategory::invalid_argument,
-                "repair: side_band must be in (0, 0.5), centre_radius, hole_distance and max_score >= 0");
+                "repair: side_band must be in (0, 0.5), centre_radius, hole_distance, max_score and max_deviation >= 0");
   RepairResult r;
   r.match = db.search(input, box, opt.search);  // checks the box and the database
   r.ms_search = r.match.ms;
-  const double score = r.match.levels.back().scores.front().score;
+  const double score = r.match.score;
   if (score > opt.max_score) {
     r.status = RepairStatus::no_match;
     r.message = "the best model, '" + r.match.name + "', matches the box with score " + std::to_string(score) +
@@ -149,41 +223,65 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     return r;
   }
   const double s = shortest_side(box);
-
-  // Place the model, then refine on the two surfaces in the box.
-  auto t = std::chrono::steady_clock::now();
   r.placement = r.match.placement;
   SurfaceMesh model = transformed_copy(db.mesh(r.match.model), r.placement);
-  const BoxSelection in_query{{box[0], box[1], box[2]}, {box[3], box[4], box[5]}};
-  if (opt.refine) {
-    std::vector<std::size_t> part_input, part_model;
-    try {
-      part_input = select_faces(input, in_query, {}, "the input");
-      part_model = select_faces(model, in_query, {}, "the database model");
-    } catch (const Error&) {
-      part_model.clear();
-    }
-    if (!part_input.empty() && !part_model.empty()) {
-      const IcpTarget target(part_cloud(input, part_input));
-      const PointCloud source = part_cloud(model, part_model);
-      IcpOptions io;
-      io.trim_fraction = 0.8;  // a hole, or a flaw, is not on both
-      io.max_iterations = 40;
-      const double h = db.voxel_sizes().back();
-      Transform step;
-      for (double reach : {3.0 * h, 0.75 * h}) {
-        io.max_correspondence_distance = reach;
-        const IcpResult ir = icp(target, source, step, io);
-        if (ir.fitness > 0) step = ir.transform, r.refinement = ir;
+  // Where the composition happens (compose_in_box): the box grown by a quarter of its longest
+  // side all round, at 96 voxels along the region's longest side by default (a voxel of a
+  // 64th of the box's longest side).
+  const double longest_side = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
+  std::array<double, 6> region{};
+  for (int k = 0; k < 3; ++k) region[k] = box[k] - 0.25 * longest_side, region[k + 3] = box[k + 3] + 0.25 * longest_side;
+  const std::uint32_t resolution = opt.compose.resolution ? opt.compose.resolution : 96;
+  const double voxel = 1.5 * longest_side / resolution;
+
+  // How closely the placed model follows the input where the input is good (hole filling:
+  // all of its surface in the box; restoration: the part within the side band): a model that
+  // strays there strays in the patch too, and the result would not be the repair it claims.
+  {
+    std::vector<std::size_t> from;
+    const SurfaceMesh near_model = crop(model, region, from);
+    std::vector<double> d;
+    if (!near_model.is_empty()) {
+      using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+      using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+      Tree tree(faces(near_model).first, faces(near_model).second, near_model);
+      tree.accelerate_distance_queries();
+      for (auto v : input.vertices()) {
+        const auto& p = input.point(v);
+        const std::array<double, 3> c{p.x(), p.y(), p.z()};
+        if (!in_box(c, box)) continue;
+        if (mode == Mode::restore) {
+          double depth = std::numeric_limits<double>::infinity();
+          for (int k = 0; k < 3; ++k) depth = std::min({depth, c[k] - box[k], box[k + 3] - c[k]});
+          if (depth > opt.side_band * s) continue;
+        }
+        d.push_back(std::sqrt(tree.squared_distance(p)));
       }
-      r.placement = r.placement.then(step);
-      transform_mesh(model, step);
+    }
+    if (!d.empty()) {
+      const std::size_t k = std::min(d.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(d.size())));
+      std::nth_element(d.begin(), d.begin() + static_cast<long>(k), d.end());
+      const double diagonal = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
+                                        (box[5] - box[2]) * (box[5] - box[2]));
+      r.deviation = d[k] / diagonal;
+    }
+    if (d.empty() || r.deviation > opt.max_deviation) {
+      r.status = RepairStatus::no_match;
+      r.message = d.empty() ? "the chosen model '" + r.match.name + "' has no surface near the box"
+                            : "the chosen model '" + r.match.name + "' strays from the input's surface in the box by " +
+                                  std::to_string(100 * r.deviation) + "% of the box's diagonal (99th percentile; above max_deviation " +
+                                  std::to_string(100 * opt.max_deviation) +
+                                  "%): its patch would not follow the input; add a closer model or raise max_deviation";
+      r.ms_total = internal::ms_since(t0);
+      return r;
     }
   }
-  r.ms_refine = internal::ms_since(t);
 
   // Constraints (§5.1-5.2).
-  std::vector<std::size_t> keep_input = near_sides(input, box, opt.side_band * s), keep_model;
+  // Near a hole's rim the constraints stay six voxels off on the input's side; on the
+  // model's, its faces over the input's last 2.5 voxels before the rim are kept, so that the
+  // cut crosses the input in the ring between, all round the hole.
+  std::vector<std::size_t> keep_input = input_constraints(input, box, region, opt.side_band * s, mode == Mode::fill, 6 * voxel), keep_model;
   if (mode == Mode::restore) {
     std::array<double, 3> centre{};
     for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (box[k] + box[k + 3]);
@@ -230,6 +328,21 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     if (far > 0)
       for (const auto& [dist_f, f] : d)
         if ((any_far ? dist_f > threshold : dist_f >= threshold) && dist_f > 0) keep_model.push_back(f);
+    const std::vector<KdTree::Point> rim = rim_points(input, region, 6 * voxel);
+    if (!rim.empty() && !keep_model.empty()) {
+      const KdTree tree(rim, false);
+      const double reach = 2.5 * voxel;
+      for (auto f : model.faces()) {
+        if (!in_box(centroid(model, f), region)) continue;
+        const double beyond = worst_corner(model, f, [&](const std::array<double, 3>& c) {
+          double d2 = 0;
+          return tree.nearest(c, reach * reach, d2) == KdTree::none ? 1.0 : 0.0;
+        });
+        if (beyond == 0) keep_model.push_back(f.idx());
+      }
+      std::sort(keep_model.begin(), keep_model.end());
+      keep_model.erase(std::unique(keep_model.begin(), keep_model.end()), keep_model.end());
+    }
   }
   std::sort(keep_model.begin(), keep_model.end());
   r.keep_input = keep_input.size();
@@ -244,24 +357,83 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     return r;
   }
 
-  t = std::chrono::steady_clock::now();
-  ComposeOptions co = opt.compose;
-  co.volume = box;
-  const bool chosen_grid = co.resolution != 0 || co.voxel_size != 0;
-  if (!chosen_grid) co.resolution = 64;
-  r.compose = compose(input, keep_input, model, keep_model, co, out);
-  // A seam that folds or stays open at one grid is often clean at another (the cut moves by
-  // a voxel or two): without a grid chosen by the caller, try two more before giving up.
-  for (std::uint32_t res : {80u, 48u}) {
-    if (chosen_grid || !is_flawed(r.compose.status)) break;
-    ComposeOptions again = co;
-    again.resolution = res;
-    SurfaceMesh other;
-    ComposeResult c = compose(input, keep_input, model, keep_model, again, other);
-    if (c.status == ComposeStatus::composed || c.status == ComposeStatus::cancelled) {
-      r.compose = std::move(c);
-      out = std::move(other);
+  auto t = std::chrono::steady_clock::now();
+  // The promise of `repaired`, checked on the result: when the input's only borders are in the
+  // box (a closed input, or one with holes there), the result is closed, manifold and in no
+  // more pieces than the input. "" when it holds.
+  bool borders_in_box = true;
+  for (auto h : input.halfedges())
+    if (input.is_border(h)) {
+      const auto& p = input.point(input.target(h));
+      const auto& q = input.point(input.source(h));
+      if (!in_box({p.x(), p.y(), p.z()}, box) || !in_box({q.x(), q.y(), q.z()}, box)) {
+        borders_in_box = false;
+        break;
+      }
     }
+  const std::size_t pieces_before = inspect_mesh(input).components;
+  auto broken = [&](const SurfaceMesh& m) -> std::string {
+    const MeshReport rep = inspect_mesh(m);
+    if (!rep.manifold()) return "the composed result is not manifold";
+    if (borders_in_box && !rep.closed)
+      return "the composed result is open (" + std::to_string(rep.border_edges) +
+             " border edges) where the input was closed but for the box";
+    if (borders_in_box && rep.components > pieces_before)
+      return "the composed result is in " + std::to_string(rep.components) + " pieces where the input had " +
+             std::to_string(pieces_before);
+    return "";
+  };
+  // Attempts, until one is clean: the crops joined exactly (compose_in_box) at the grid given,
+  // or at 96, 120 and 72 voxels; then the whole models with the box as compose()'s transition
+  // volume (the voxel clip and zipper) at 64, 80 and 48 voxels along the box. A seam that
+  // folds or stays open at one grid is often clean at another (the cut moves by a voxel or
+  // two), and the zipper closes some holes the exact join leaves open where the two surfaces
+  // lie too close to be told apart. Without a clean one, the least bad result is kept: closed
+  // before open, then the fewest new crossings.
+  ComposeOptions co = opt.compose;
+  const bool chosen_grid = co.resolution != 0 || co.voxel_size != 0;
+  struct Attempt {
+    bool crop;
+    std::uint32_t resolution;
+  };
+  std::vector<Attempt> attempts{{true, co.resolution}};
+  if (!chosen_grid) attempts = {{true, resolution}, {true, 120}, {true, 72}, {false, 64}, {false, 80}, {false, 48}};
+  bool have = false;
+  std::string why;
+  std::array<std::size_t, 3> best_rank{};
+  for (const Attempt& at : attempts) {
+    ComposeOptions c = co;
+    if (!chosen_grid) c.resolution = at.resolution;
+    SurfaceMesh m;
+    ComposeResult cr;
+    if (at.crop) {
+      cr = compose_in_box(input, keep_input, model, keep_model, region, c, m);
+    } else {
+      c.volume = box;
+      cr = compose(input, keep_input, model, keep_model, c, m);
+    }
+    if (cr.status == ComposeStatus::cancelled) {
+      r.compose = std::move(cr);
+      out.clear();
+      have = false;
+      break;
+    }
+    const bool made = cr.status == ComposeStatus::composed || is_flawed(cr.status);
+    if (!made) {
+      if (!have && r.compose.face_origin.empty() && r.compose.message.empty()) r.compose = std::move(cr);
+      continue;
+    }
+    const std::string w = cr.status == ComposeStatus::composed ? broken(m) : "";
+    const bool clean = cr.status == ComposeStatus::composed && w.empty();
+    const std::array<std::size_t, 3> rank{clean ? 0u : 1u, inspect_mesh(m).closed ? 0u : 1u, cr.new_self_intersections};
+    if (!have || rank < best_rank) {
+      have = true;
+      best_rank = rank;
+      r.compose = std::move(cr);
+      out = std::move(m);
+      why = w;
+    }
+    if (clean) break;
   }
   r.ms_compose = internal::ms_since(t);
   if (is_flawed(r.compose.status)) {
@@ -271,6 +443,9 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     r.status = RepairStatus::not_composed;
     r.message = r.compose.message;
     out.clear();
+  } else if (!why.empty()) {
+    r.status = RepairStatus::flawed;
+    r.message = why;
   }
   r.ms_total = internal::ms_since(t0);
   return r;

@@ -32,6 +32,9 @@ Json compose_json(const ComposeResult& r) {
   j["open_loops"] = r.open_loops;
   j["new_self_intersections"] = r.new_self_intersections;
   j["pieces"] = r.pieces;
+  j["exact_seam"] = r.exact_seam;
+  if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
+  j["dropped_pieces"] = r.dropped_pieces;
   j["ms_total"] = r.ms_total;
   return j;
 }
@@ -53,9 +56,9 @@ void add_repair(CLI::App& app, int& status, bool fill) {
                       {1, bad_input}});
   cmd->add_option("MESH", x->mesh, "the mesh to repair")->required();
   cmd->add_option("--box", x->box, "the box around the hole or flaw: x0,y0,z0,x1,y1,z1")->required();
-  cmd->add_option("--database", x->database, "a folder of meshes (.off .obj .ply .stl), aligned with MESH")->required();
-  cmd->add_option("--cache", x->cache, "the database's rasterizations (default: DIR/.graft-database.cache)");
-  cmd->add_flag("--no-cache", x->no_cache, "rasterize the database anew and write no cache");
+  cmd->add_option("--database", x->database, "a folder of meshes (.off .obj .ply .stl), in MESH's units (any place and orientation)")->required();
+  cmd->add_option("--cache", x->cache, "the database's samples (default: DIR/.graft-database.cache; never a mesh file)");
+  cmd->add_flag("--no-cache", x->no_cache, "sample the database anew and write no cache");
   cmd->add_option("-o,--output", x->out, "the repaired mesh")->required();
   add_json_option(cmd, x->json);
   cmd->callback([x, fill, &status] {
@@ -80,9 +83,10 @@ void add_repair(CLI::App& app, int& status, bool fill) {
     std::printf("status: %s\n", to_string(r.status));
     if (!r.message.empty()) std::printf("reason: %s\n", r.message.c_str());
     std::printf("model: %s\n", r.match.name.c_str());
-    for (const auto& level : r.match.levels)
-      std::printf("level: voxel %.6g, best %s %.6f (%zu models)\n", level.voxel, db.name(level.scores[0].model).c_str(),
-                  level.scores[0].score, level.scores.size());
+    std::printf("score: %.4f (%s; max_score %.2f)\n", r.match.score, r.match.models.empty() ? "" : r.match.models[0].how.c_str(),
+                opt.max_score);
+    for (std::size_t i = 1; i < r.match.models.size() && i < 4; ++i)
+      if (r.match.models[i].refined) std::printf("  next: %s %.4f\n", db.name(r.match.models[i].model).c_str(), r.match.models[i].score);
     if (r.status == RepairStatus::repaired || r.status == RepairStatus::flawed) {
       WriteOptions wo;
       wo.inputs = inputs;
@@ -98,22 +102,20 @@ void add_repair(CLI::App& app, int& status, bool fill) {
       if (!r.message.empty()) j["reason"] = r.message;
       j["model"] = r.match.name;
       j["database_cached"] = db.from_cache();
-      Json levels = Json::array();
-      for (const auto& level : r.match.levels) {
-        Json l;
-        l["voxel"] = level.voxel;
-        Json scores = Json::array();
-        for (const auto& s : level.scores) scores.push_back({{"model", db.name(s.model)}, {"score", s.score}});
-        l["scores"] = scores;
-        levels.push_back(l);
+      j["score"] = r.match.score;
+      j["deviation"] = r.deviation;
+      Json scores = Json::array();
+      for (const auto& mm : r.match.models) {
+        Json e{{"model", db.name(mm.model)}, {"coarse", mm.coarse}, {"how", mm.how}};
+        if (mm.refined) e["score"] = mm.score;
+        scores.push_back(e);
       }
-      j["levels"] = levels;
+      j["scores"] = scores;
       j["matrix"] = r.placement.matrix4();
       j["keep_input_faces"] = r.keep_input;
       j["keep_model_faces"] = r.keep_model;
       j["compose"] = compose_json(r.compose);
       j["ms_search"] = r.ms_search;
-      j["ms_refine"] = r.ms_refine;
       j["ms_compose"] = r.ms_compose;
       j["ms_total"] = r.ms_total;
       write_json(x->json, j, inputs);

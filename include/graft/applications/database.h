@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A database of models for restoration and hole filling (composition paper, §5.1): every model
-// rasterized once at a few resolutions, and a coarse-to-fine search for the part of a model
-// that looks most like a query box on another mesh.
+// sampled once, and a coarse-to-fine search for the model, and the rigid placement of it,
+// whose surface looks most like a query box on another mesh (in any units and orientation).
 //
 // Declarations; the definitions are in src/applications/database.cpp (graft::instances).
 #pragma once
@@ -10,6 +10,7 @@
 #include <graft/core/progress.h>
 #include <graft/core/transform.h>
 #include <graft/core/types.h>
+#include <graft/registration/icp.h>
 
 #include <CGAL/boost/graph/copy_face_graph.h>
 
@@ -17,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,82 +42,99 @@ struct OccupancyGrid {
 /// deterministic. O(F + the voxels in the faces' bounding boxes).
 OccupancyGrid rasterize_occupancy(const SurfaceMesh& mesh, const VoxelGrid& grid);
 
-/// How a database is rasterized. Fixed for the whole database, the same for every query.
+/// How a database samples its models. Fixed for the whole database, the same for every query.
 struct DatabaseOptions {
-  int levels = 3;  ///< resolutions, each voxel half the side of the one before; 1..6
-  /// The voxel side of the finest level, in model units; 0: the median of the models'
-  /// bounding-box diagonals divided by `finest_divisions`.
-  double finest_voxel = 0;
-  double finest_divisions = 96;
+  /// Surface samples per model, spread evenly by area (stratified, deterministic), each
+  /// with its face's normal: 1024..1048576. What a search compares, whatever the model's units
+  /// or tessellation.
+  std::size_t samples = 8192;
+  /// Stage "database", reported after each model is read and sampled (from the calling
+  /// thread); a cancel makes the constructor or open() throw Error(cancelled). Not part of
+  /// what the cache compares.
+  ProgressCallback progress;
 };
 
 /// How search() looks.
 struct SearchOptions {
-  /// true: the paper's coarse-to-fine search (every site at the coarsest level, then only
-  /// around the last best site, keeping the better half of the models at each level);
-  /// false: every site of every model at the finest level only (the benchmark's baseline).
+  /// Also try each model turned: the placements that map the input's principal axes onto the
+  /// model's (4 turns, 24 when two spreads are within 15% of each other), refined by ICP on
+  /// the whole input. false: the models as the paper's database holds them, in the input's
+  /// orientation, searched by translation only.
+  bool turned = true;
+  /// true: every model's candidate placements are scored coarsely (a few points, a wide
+  /// tolerance) and only the `finalists` best models are refined by ICP and scored finely;
+  /// false: every model is refined and scored finely (the benchmark's baseline).
   bool coarse_to_fine = true;
-  int radius = 2;  ///< 1..16: sites searched around the previous best one, in voxels of the finer level
-  /// Levels whose voxel is coarser than the query box's shortest side divided by this are
-  /// skipped (too few voxels across the query to compare shapes).
-  double min_query_voxels = 3;
-  /// Stage "search", reported at each level (from the calling thread). A cancel makes
-  /// search() throw Error(cancelled) before the next level.
+  std::size_t finalists = 4;  ///< >= 1
+  /// Points sampled from the input's surface in the query box (and as many around it); >= 32.
+  std::size_t query_samples = 512;
+  /// The fine score's distance scale, a fraction of the query box's diagonal (> 0): surface
+  /// this far from the other counts as missing.
+  double tolerance = 0.01;
+  /// Stages "coarse" and "refine", reported from the calling thread. A cancel makes search()
+  /// throw Error(cancelled) before the next stage.
   ProgressCallback progress;
 };
 
-/// One model's best site at one level.
-struct SiteScore {
+/// One model's best placement.
+struct ModelMatch {
   std::size_t model = 0;
-  double score = 1;                   ///< in [0, 1]: 0 is an exact match of the occupancies
-  std::array<long, 3> site{0, 0, 0};  ///< the query's low corner, in the model grid's voxels
+  double coarse = 1;     ///< the coarse score of its best candidate, in [0, 1]
+  double score = 1;      ///< the fine score, in [0, 1] (0: the surfaces agree); 1 when not refined
+  bool refined = false;  ///< a finalist (see SearchOptions::coarse_to_fine)
+  Transform placement;   ///< moves the model (its own coordinates) onto the input, rigidly
+  /// How the placement was found: "as placed" (the model where it is), "site" (moved so that
+  /// one of its surface points is the query's), "turned" (the whole input's principal axes).
+  std::string how;
 };
 
 /// What search() found.
 struct SearchResult {
   std::size_t model = 0;  ///< index of the chosen model
   std::string name;
-  /// Per level searched, coarse to fine: the voxel side and every model searched there with
-  /// its best score, best first (the chosen model is first at the last level).
-  struct Level {
-    double voxel = 0;
-    std::vector<SiteScore> scores;
-  };
-  std::vector<Level> levels;
-  /// Moves the chosen model (in its own coordinates) so that its best sub-volume sits on the
-  /// query box: a translation.
+  double score = 1;  ///< the chosen model's fine score
+  /// Every model: the finalists by fine score, then the others by coarse score (ties: the
+  /// smaller index).
+  std::vector<ModelMatch> models;
+  /// Moves the chosen model (in its own coordinates) so that its surface lies on the input's
+  /// in and around the query box: a rotation and a translation.
   Transform placement;
   double ms = 0;
 };
 
-/// A set of models with their rasterizations. Build it once; search it many times.
+/// A set of models with their surface samples. Build it once; search it many times.
 ///
-/// Scores: at a site (a placement of the query box on the model's grid, by whole voxels) the
-/// occupancies of the query and of the model are compared voxel by voxel; the score is the
-/// number of voxels where they differ (the sum of squared differences of 0/1 occupancies)
-/// divided by the number of occupied voxels at the site, query and model together (the
-/// weights of §5.1: sites with more surface count for more). 0 is a perfect match; a site
-/// that holds surface in neither or in only one of the two scores 1.
-/// Models are searched by translation only, in their own orientation and scale (as the
-/// paper's database, whose models were aligned beforehand): part-in-whole alignment refines
-/// the placement afterwards (see repair.h).
+/// The query is the input's surface in an axis-aligned box, sampled evenly by area, with a
+/// ring of the surface around it (in the box grown to twice its size) as context. Every
+/// model is tried at candidate placements (as placed; by translation, each of its surface
+/// points put on the query's point nearest the box centre; turned, see SearchOptions), and
+/// each placement is scored by truncated distances (point to plane, at the nearest sample,
+/// scaled by a tolerance and capped at 1):
+///  - the query's points to the model (the best 80%: a flaw or a dent in the box is not on the model),
+///  - the model's points in the box to the input (the best 60%: a hole in the input is not on it),
+///  - the ring's points to the model (the best 90%),
+/// weighted 2 : 1 : 1. The score does not depend on the units, the tessellation or the
+/// orientation of either mesh; a re-meshed copy of the input scores near 0 and an unrelated
+/// model near 1. Everything is relative to the query box: its size sets the tolerances and
+/// the spacing of the translation sites.
 class ModelDatabase {
  public:
   ModelDatabase() = default;
 
   /// A database of the given models (copied; names are for results and messages).
   /// Throws Error(invalid_argument) for no models, a name list of another length or bad
-  /// options, Error(invalid_mesh) for a model that is empty or not made of triangles.
-  /// O(sum of the models' faces + voxels), parallel.
+  /// options, Error(invalid_mesh) for a model that is empty, not made of triangles or without
+  /// area. O(sum of the models' faces + samples log samples), parallel.
   ModelDatabase(std::vector<SurfaceMesh> models, std::vector<std::string> names, const DatabaseOptions& options = {});
 
   /// A database of the mesh files (.off .obj .ply .stl) in `folder` (sorted by file name), or
-  /// of the given files. With `cache` set, the rasterizations are read from that file when it
-  /// holds those of exactly these files (same paths, sizes and modification times) and
-  /// options, and written there (atomically; a cache that cannot be written is skipped)
-  /// otherwise. The meshes stay on disk until
-  /// mesh() asks for one. Throws Error(io) for a missing folder, an unreadable file or a
-  /// folder without meshes.
+  /// of the given files. With `cache` set, the samples are read from that file when it holds
+  /// those of exactly these files (same paths and the same content, by a 64-bit hash of the
+  /// bytes) and options, and written there otherwise (atomically; a cache that cannot be
+  /// written is skipped). The meshes stay on disk until mesh() asks for one.
+  /// Throws Error(io) for a missing folder, an unreadable file or a folder without meshes,
+  /// Error(invalid_argument) for a cache path that is one of the files or names a mesh file
+  /// (.off .obj .ply .stl): a cache never replaces a mesh.
   static ModelDatabase open(const std::filesystem::path& folder, const DatabaseOptions& options = {},
                             const std::filesystem::path& cache = {});
   static ModelDatabase open_files(std::vector<std::filesystem::path> files, const DatabaseOptions& options = {},
@@ -127,21 +146,24 @@ class ModelDatabase {
   /// files). Throws Error(io) when the file cannot be read any more.
   SurfaceMesh mesh(std::size_t i) const;
   const DatabaseOptions& options() const { return options_; }
-  /// The voxel side of each level, coarsest first.
-  const std::vector<double>& voxel_sizes() const { return voxel_; }
-  /// Model i's occupancy at a level (0 = coarsest).
-  const OccupancyGrid& occupancy(std::size_t model, std::size_t level) const { return rasters_.at(model).at(level); }
-  /// True when open() read the rasterizations from its cache instead of making them.
+  /// Model i's samples (points on its surface with their faces' normals), in the kd-tree's
+  /// order.
+  const PointCloud& samples(std::size_t i) const { return models_.at(i).target->cloud(); }
+  /// The area of model i's surface and the diagonal of its bounding box.
+  double area(std::size_t i) const { return models_.at(i).area; }
+  double diagonal(std::size_t i) const { return models_.at(i).diagonal; }
+  /// True when open() read the samples from its cache instead of reading every mesh.
   bool from_cache() const { return from_cache_; }
 
-  /// The model and the translation whose surface best matches `input`'s surface inside the
-  /// closed box `query` (x0, y0, z0, x1, y1, z1), coarse to fine (see the class comment).
-  /// Requires a non-empty database, a box with positive extents and input surface in it:
-  /// Error(invalid_argument) / Error(empty_selection) otherwise. Deterministic (ties go to
-  /// the smaller model index, then the smaller site). Complexity: coarse to fine, the sites of
-  /// the coarsest level times the query's rows there, plus a few sites per finer level;
-  /// the baseline, every site of the finest level (8^(levels-1) times as many sites, each
-  /// with 4^(levels-1) times as many rows).
+  /// The model, and the rigid placement of it, whose surface best matches `input`'s surface
+  /// inside the closed box `query` (x0, y0, z0, x1, y1, z1): see the class comment.
+  /// Requires a non-empty database, a triangle mesh, a box with positive extents and input
+  /// surface in it: Error(invalid_argument) / Error(empty_selection) otherwise; bad options
+  /// are Error(invalid_argument). Deterministic, also in parallel (ties go to the smaller
+  /// model index, then the earlier candidate). Complexity: O(F) to sample the input, then
+  /// per model O(sites * 128 log S) coarsely (sites: the model's area over a quarter of the
+  /// box's shortest side squared, at most 512), and for each finalist a few ICP runs on
+  /// 2 * query_samples points (O(iterations * query_samples log S)); S = samples per model.
   SearchResult search(const SurfaceMesh& input, const std::array<double, 6>& query,
                       const SearchOptions& options = {}) const;
   /// search() for any other CGAL FaceGraph (copied into a graft::SurfaceMesh first).
@@ -153,14 +175,18 @@ class ModelDatabase {
     return search(m, query, options);
   }
 
+  struct Model {  // what the search keeps of one model
+    std::shared_ptr<const IcpTarget> target;  // the samples and their kd-tree
+    PrincipalFrame frame;                     // of the samples
+    double area = 0, diagonal = 0, spacing = 0;
+  };
+
  private:
-  void rasterize_all(const std::vector<const SurfaceMesh*>& models);
+  void add_sampled(std::vector<PointCloud> clouds, const std::vector<double>& areas, const std::vector<double>& diagonals);
   std::vector<std::string> names_;
-  std::vector<SurfaceMesh> meshes_;            // in memory, or empty (then from files_)
-  std::vector<std::filesystem::path> files_;   // per model, when opened from files
-  std::vector<std::array<double, 3>> origin_;  // each model's grid origin (all levels)
-  std::vector<std::vector<OccupancyGrid>> rasters_;
-  std::vector<double> voxel_;
+  std::vector<SurfaceMesh> meshes_;           // in memory, or empty (then from files_)
+  std::vector<std::filesystem::path> files_;  // per model, when opened from files
+  std::vector<Model> models_;
   DatabaseOptions options_;
   bool from_cache_ = false;
 };

@@ -21,15 +21,23 @@ namespace graft {
 /// How fill_hole() and restore() choose, place and join the database model.
 struct RepairOptions {
   SearchOptions search;
-  /// The best model's score at the finest level must be at most this (0: identical
-  /// occupancies, 1: nothing alike); a worse match is the status no_match and nothing is
-  /// composed. The re-meshed, perturbed copies of the tests score about 0.1.
+  /// The best model's fine score (see ModelDatabase: 0 when the surfaces agree, 1 when
+  /// nothing is alike) must be at most this; a worse match is the status no_match and nothing
+  /// is composed. On the scoreboard's fill and restore families (2026-12-21) a re-meshed,
+  /// slightly perturbed copy of the input scores 0.15 (median; 0.47 at the 90th percentile, on
+  /// coarse models and beside a dent), and the best unrelated model 0.30 or more.
   double max_score = 0.3;
-  /// Refine the search's translation by ICP of the model's surface in the box onto the
-  /// input's (the fine stage of part-in-whole alignment, the query and the match as parts).
-  bool refine = true;
+  /// The placed model must follow the input's good surface in the box (hole filling: all of
+  /// it; restoration: the part within side_band of the sides) to within this fraction of the
+  /// box's diagonal (the 99th percentile of the input's vertices' distances to the model);
+  /// otherwise the status is no_match and nothing is composed: a patch from a model that
+  /// strays where the input is known would stray in the hole as much.
+  double max_deviation = 0.01;
   /// Constraints on the input: its faces whose corners all lie outside the box or within this
-  /// fraction of the box's shortest side from a side of the box.
+  /// fraction of the box's shortest side from a side of the box. Hole filling, when the input
+  /// has a hole's rim in the box: every face farther than six of the composition's voxels
+  /// from the rim instead (only a ring round the hole is replaced), and the model's faces
+  /// within 2.5 voxels of the rim are kept too, so that the cut crosses the input all round.
   double side_band = 0.15;
   /// Restoration: the model's faces in the box whose corners all lie within this fraction of
   /// the box's shortest side of the box's centre (beyond the distance of the model's surface
@@ -41,8 +49,11 @@ struct RepairOptions {
   /// the corners). When none is that far, the farthest ones (at least 80% of the largest
   /// distance) are kept.
   double hole_distance = 0.1;
-  /// The composition; its transition volume is always the box. Its resolution defaults to
-  /// 64 voxels along the box's longest side here.
+  /// The composition. Its transition volume is the box grown by a quarter: the input and the
+  /// placed model are cropped there (the faces whose centroids lie in it), the crops composed
+  /// on their own grid, so that they are joined exactly on one transition surface (seam.h),
+  /// and the patch put back in the input (see fill_hole()); `volume` is ignored. The
+  /// resolution defaults to 64 voxels along the grown box's longest side.
   ComposeOptions compose;
 };
 
@@ -53,34 +64,40 @@ enum class RepairStatus {
   not_composed,   ///< the composition failed (compose.status says how) and `out` is empty
   flawed,         ///< a result that breaks compose's guarantee is in `out` (see below)
 };
-// flawed: the composition made a result that breaks its guarantee (compose.status is
-// open_seam or self_intersecting, with the counts) at the grid given, or, without one, at each
-// of 64, 80 and 48 voxels; `out` holds the result made at 64 voxels, for inspection.
+// flawed: no attempt made a clean result: each broke compose's guarantee (compose.status is
+// open_seam or self_intersecting, with the counts), or was not manifold, or, where the input's
+// only borders are in the box, open or in more pieces than the input. The attempts (see
+// ComposeOptions below): at the grid given, or, without one, the crops at 96, 120 and 72 voxels
+// and the whole models with the box as the transition volume at 64, 80 and 48. `out` holds the
+// least bad result (closed before open, then the fewest new crossings), for inspection, and
+// `message` says what is wrong.
 const char* to_string(RepairStatus s) noexcept;
 
 struct RepairResult {
   RepairStatus status = RepairStatus::repaired;
   std::string message;
   SearchResult match;                          ///< the model chosen and its scores
-  Transform placement;                         ///< moves the chosen model (its own coordinates) onto the input
-  IcpResult refinement;                        ///< the ICP that refined the search's translation (when refine)
+  Transform placement;                         ///< moves the chosen model (its own coordinates) onto the input (rigid)
+  double deviation = 0;                        ///< see max_deviation: the placed model's distance from the input, over the box's diagonal
   std::size_t keep_input = 0, keep_model = 0;  ///< constrained faces
   ComposeResult compose;
-  double ms_search = 0, ms_refine = 0, ms_compose = 0, ms_total = 0;
+  double ms_search = 0, ms_compose = 0, ms_total = 0;  ///< the search includes its ICP
 };
 
 /// Fills a hole (or holes) of `input` inside the closed box `box` (x0, y0, z0, x1, y1, z1)
 /// with the surface of the database model that matches the box best (§5.2): the model is
-/// found by database.search(), moved onto the input (and refined by ICP), constrained where
+/// found and placed by database.search() (any orientation, refined by ICP), constrained where
 /// it is farthest from the input's surface, the input where it is near the box's sides, and
 /// the two are composed with the box as the transition volume.
 ///
 /// Requires a manifold triangle mesh input with surface in the box, a non-empty database and a valid
 /// box (Error otherwise, as search()). Guarantees with status repaired: `out` is the
 /// composition (see compose(): outside the box and away from the seam it is the input's own
-/// surface; closed and manifold when the input was closed but for the holes in the box and
-/// the model is closed). Expected failures are a status, with `out` empty. Deterministic.
-/// Complexity: the search, one ICP on the faces in the box, one composition.
+/// surface), manifold, with no new crossing faces, and, when the input's only borders lie in
+/// the box (a closed input, or holes in the box), closed and in no more pieces than the input:
+/// checked on the result, never assumed. Expected failures are a status (no_match,
+/// no_constraint, not_composed with `out` empty; flawed with the result in `out`).
+/// Deterministic. Complexity: the search, then one to six compositions.
 RepairResult fill_hole(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
                        const RepairOptions& options, SurfaceMesh& out);
 

@@ -4,7 +4,9 @@
 
 #include <graft/core/error.h>
 
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -43,6 +45,71 @@ struct VoxelGrid {
     return {origin[0] + dims[0] * h, origin[1] + dims[1] * h, origin[2] + dims[2] * h};
   }
 };
+
+/// The squared Euclidean distance, in voxel sides, from each voxel's centre to the nearest
+/// voxel with `seed` set (Felzenszwalb and Huttenlocher's separable transform: exact, one pass
+/// per axis); infinity everywhere when no voxel is a seed. O(voxels).
+inline std::vector<double> squared_distance_transform(const VoxelGrid& g, const std::vector<char>& seed) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(g.size(), inf);
+  bool any = false;
+  for (std::size_t i = 0; i < dist.size() && i < seed.size(); ++i)
+    if (seed[i]) dist[i] = 0, any = true;
+  if (!any) return dist;
+  const std::size_t longest = std::max({g.dims[0], g.dims[1], g.dims[2]});
+  std::vector<double> f(longest), d(longest), z(longest + 2);
+  std::vector<long> v(longest);
+  // One line: f holds 0 at seeds, a squared distance so far, or infinity; replaced by the
+  // lower envelope of the parabolas rooted at its finite entries.
+  auto line = [&](std::size_t n) {
+    long k = -1;
+    for (long q = 0; q < static_cast<long>(n); ++q) {
+      if (!std::isfinite(f[q])) continue;
+      if (k < 0) {
+        v[0] = q, z[0] = -inf, z[1] = inf, k = 0;
+        continue;
+      }
+      auto meet = [&](long a, long b) {
+        return ((f[a] + double(a) * a) - (f[b] + double(b) * b)) / (2.0 * double(a - b));
+      };
+      double s = meet(q, v[k]);
+      while (k > 0 && s <= z[k]) s = meet(q, v[--k]);
+      if (k == 0 && s <= z[0]) {  // cannot happen with z[0] = -inf
+        v[0] = q;
+        continue;
+      }
+      ++k;
+      v[k] = q, z[k] = s, z[k + 1] = inf;
+    }
+    if (k < 0) return;  // no finite entry: the line stays at infinity
+    k = 0;
+    for (long q = 0; q < static_cast<long>(n); ++q) {
+      while (z[k + 1] < q) ++k;
+      const double dq = double(q - v[k]);
+      d[q] = dq * dq + f[v[k]];
+    }
+    for (std::size_t q = 0; q < n; ++q) f[q] = d[q];
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    for (std::uint32_t j = 0; j < g.dims[a1]; ++j)
+      for (std::uint32_t i = 0; i < g.dims[a2]; ++i) {
+        std::array<std::uint32_t, 3> c{};
+        c[a1] = j;
+        c[a2] = i;
+        for (std::uint32_t t = 0; t < g.dims[axis]; ++t) {
+          c[axis] = t;
+          f[t] = dist[g.index(c[0], c[1], c[2])];
+        }
+        line(g.dims[axis]);
+        for (std::uint32_t t = 0; t < g.dims[axis]; ++t) {
+          c[axis] = t;
+          dist[g.index(c[0], c[1], c[2])] = f[t];
+        }
+      }
+  }
+  return dist;
+}
 
 /// Bits of a voxel after joint rasterization.
 enum VoxelBits : std::uint8_t {
