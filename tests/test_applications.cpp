@@ -284,9 +284,9 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
 // A database model that is the input itself (the undamaged original of a mesh with a hole,
 // made here as `graft fill-hole`'s users would: the faces with all corners in the box
 // removed): the hole is filled with one closed surface that has no face twice.
-// DISABLED: measured 2026-12-21, fill_hole returns flawed (self_intersecting: 3254 pairs of
-// faces cross where the model's surface lies exactly on the input's) after 110 s; an earlier
-// build reported repaired with repeated faces. Coincident surfaces are issue 16's and 18's.
+// DISABLED: measured 2026-12-21 (sixth session), fill_hole returns flawed (self_intersecting:
+// 348 pairs of faces cross where the model's surface lies exactly on the input's) after 3.6 s
+// (was 3254 pairs after 110 s). Coincident surfaces are issue 16's and 18's.
 TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
   const CowScene& s = cow_scene();
   const std::array<double, 6> box{-0.19, 0.11, -0.1, 0.0, 0.31, 0.1};  // the README's fill-hole example

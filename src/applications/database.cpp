@@ -201,6 +201,7 @@ struct Query {
   double diagonal = 0;
   PointCloud inside, ring;        // the input's surface in the box, and around it
   PointCloud coarse;              // a few of both, for the coarse scores
+  PointCloud few;                 // fewer still, for the first look at every site
   P3 anchor{};                    // the point of `inside` nearest the box's centre
   std::shared_ptr<IcpTarget> near;  // inside and ring, for the model-to-input distances
   double near_spacing = 0;
@@ -215,12 +216,15 @@ struct Candidate {
   const char* how = "as placed";
 };
 
-double coarse_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement) {
+// The coarse score of a placement on `points` (the query's coarse points, or fewer).
+double coarse_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement,
+                    const PointCloud* points = nullptr) {
   const Transform back = rigid_inverse(placement);
+  const PointCloud& c = points ? *points : q.coarse;
   std::vector<double> v;
-  v.reserve(q.coarse.size());
+  v.reserve(c.size());
   const double tau = 0.25 * q.diagonal;
-  for (const auto& p : q.coarse.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  for (const auto& p : c.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
   return trimmed_mean(v, 0.8);
 }
 
@@ -305,7 +309,7 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
   std::vector<Candidate> out;
   out.push_back({Transform(), coarse_score(q, m, Transform()), "as placed"});
   // Sites: the model's samples, one per cell of a grid a quarter of the box's shortest side
-  // wide (wider when that gives more than 512), each put on the query's anchor.
+  // wide (wider when that gives more than 256), each put on the query's anchor.
   const double shortest = std::min({q.box[3] - q.box[0], q.box[4] - q.box[1], q.box[5] - q.box[2]});
   const auto& pts = m.target->cloud().points;
   double h = 0.25 * shortest;
@@ -323,14 +327,19 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
     std::sort(cells.begin(), cells.end());
     for (std::size_t i = 0; i < cells.size(); ++i)
       if (i == 0 || cells[i].first != cells[i - 1].first) sites.push_back(cells[i].second);
-    if (sites.size() <= 512) break;
+    if (sites.size() <= 256) break;
   }
+  // Every site on a few points; the best 12 again on the coarse points; the best 3 go on.
   std::vector<Candidate> by_site;
   for (auto i : sites) {
     const Transform t = Transform::translation(q.anchor[0] - pts[i][0], q.anchor[1] - pts[i][1], q.anchor[2] - pts[i][2]);
-    by_site.push_back({t, coarse_score(q, m, t), "site"});
+    by_site.push_back({t, coarse_score(q, m, t, &q.few), "site"});
   }
-  std::stable_sort(by_site.begin(), by_site.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
+  auto by_score = [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; };
+  std::stable_sort(by_site.begin(), by_site.end(), by_score);
+  if (by_site.size() > 12) by_site.resize(12);
+  for (auto& c : by_site) c.coarse = coarse_score(q, m, c.placement);
+  std::stable_sort(by_site.begin(), by_site.end(), by_score);
   for (std::size_t i = 0; i < std::min<std::size_t>(3, by_site.size()); ++i) out.push_back(by_site[i]);
   if (o.turned && !q.whole.points.empty()) {
     const PointCloud few = subset(q.whole, 128);
@@ -353,7 +362,7 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
       return trimmed_mean(v, 0.8);
     };
     const Transform placed =
-        refined(*m.target, source, best, {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 20, whole_score).first;
+        refined(*m.target, source, best, {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 10, whole_score).first;
     out.push_back({placed, coarse_score(q, m, placed), "turned"});
   }
   std::stable_sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
@@ -668,6 +677,7 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
   q.ring = sample_region(near, options.query_samples, seed + 1,
                          [&](const P3& p) { return in_box(p, q.ring_box) && !in_box(p, q.box); }, area_ring);
   q.coarse = joined(subset(q.inside, 64), subset(q.ring, 64));
+  q.few = joined(subset(q.inside, 16), subset(q.ring, 8));
   P3 centre{};
   for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (query[k] + query[k + 3]);
   double nearest = 1e300;
@@ -708,8 +718,9 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
   const std::size_t finalists = options.coarse_to_fine ? std::min(options.finalists, size()) : size();
   if (!progress.report("refine", 0)) progress.throw_if_cancelled("the database search");
 
-  // Fine: each finalist's candidates refined by ICP of the query (box and ring) onto the model.
-  const PointCloud source = local;
+  // Fine: each finalist's candidates refined by ICP of the query (256 points of the box and
+  // the ring) onto the model, then scored on all of them.
+  const PointCloud source = joined(subset(q.inside, 160), subset(q.ring, 96));
   internal::for_blocks(finalists, 1, [&](std::size_t b, std::size_t e) {
     for (std::size_t f = b; f < e; ++f) {
       const std::size_t m = order[f];
@@ -726,9 +737,13 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
         auto rank = [](const char* h) { return std::string(h) == "as placed" ? 0 : std::string(h) == "site" ? 1 : 2; };
         return rank(a.how) < rank(b.how);
       });
+      // Only candidates that may win: within 0.15 of the model's best coarse score.
+      const double best_coarse = cands[m].front().coarse;
+      const double second = cands[m].size() > 1 ? cands[m][1].coarse : best_coarse;  // the 2 best at most
       for (const Candidate& c : ordered) {
+        if (c.coarse > best_coarse + 0.15 || c.coarse > second) continue;
         const auto [placed, s] =
-            refined(*model.target, source, c.placement, {0.1 * q.diagonal, 0.03 * q.diagonal, 0.01 * q.diagonal}, 30, score);
+            refined(*model.target, source, c.placement, {0.1 * q.diagonal, 0.03 * q.diagonal, 0.01 * q.diagonal}, 15, score);
         if (s < match.score - 0.01) match.score = s, match.placement = placed, match.how = c.how;
       }
     }

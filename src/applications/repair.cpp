@@ -385,7 +385,8 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   };
   // Attempts, until one is clean: the crops joined exactly (compose_in_box) at the grid given,
   // or at 96, 120 and 72 voxels; then the whole models with the box as compose()'s transition
-  // volume (the voxel clip and zipper) at 64, 80 and 48 voxels along the box. A seam that
+  // volume (the voxel clip and zipper) at 64 voxels along the box (its crossing checks run on
+  // the whole output, so once: on a large model they take minutes). A seam that
   // folds or stays open at one grid is often clean at another (the cut moves by a voxel or
   // two), and the zipper closes some holes the exact join leaves open where the two surfaces
   // lie too close to be told apart. Without a clean one, the least bad result is kept: closed
@@ -397,7 +398,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     std::uint32_t resolution;
   };
   std::vector<Attempt> attempts{{true, co.resolution}};
-  if (!chosen_grid) attempts = {{true, resolution}, {true, 120}, {true, 72}, {false, 64}, {false, 80}, {false, 48}};
+  if (!chosen_grid) attempts = {{true, resolution}, {true, 120}, {true, 72}, {false, 64}};
   bool have = false;
   std::string why;
   std::array<std::size_t, 3> best_rank{};

@@ -162,8 +162,8 @@ class ModelDatabase {
   /// are Error(invalid_argument). Deterministic, also in parallel (ties go to the smaller
   /// model index, then the earlier candidate). Complexity: O(F) to sample the input, then
   /// per model O(sites * 128 log S) coarsely (sites: the model's area over a quarter of the
-  /// box's shortest side squared, at most 512), and for each finalist a few ICP runs on
-  /// 2 * query_samples points (O(iterations * query_samples log S)); S = samples per model.
+  /// box's shortest side squared, at most 256), and for each finalist ICP runs on 256 points
+  /// from up to 2 candidates and fine scores on 2 * query_samples points; S = samples per model.
   SearchResult search(const SurfaceMesh& input, const std::array<double, 6>& query,
                       const SearchOptions& options = {}) const;
   /// search() for any other CGAL FaceGraph (copied into a graft::SurfaceMesh first).

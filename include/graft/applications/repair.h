@@ -68,7 +68,7 @@ enum class RepairStatus {
 // open_seam or self_intersecting, with the counts), or was not manifold, or, where the input's
 // only borders are in the box, open or in more pieces than the input. The attempts (see
 // ComposeOptions below): at the grid given, or, without one, the crops at 96, 120 and 72 voxels
-// and the whole models with the box as the transition volume at 64, 80 and 48. `out` holds the
+// and the whole models with the box as the transition volume at 64. `out` holds the
 // least bad result (closed before open, then the fewest new crossings), for inspection, and
 // `message` says what is wrong.
 const char* to_string(RepairStatus s) noexcept;
@@ -97,7 +97,7 @@ struct RepairResult {
 /// the box (a closed input, or holes in the box), closed and in no more pieces than the input:
 /// checked on the result, never assumed. Expected failures are a status (no_match,
 /// no_constraint, not_composed with `out` empty; flawed with the result in `out`).
-/// Deterministic. Complexity: the search, then one to six compositions.
+/// Deterministic. Complexity: the search, then one to four compositions.
 RepairResult fill_hole(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
                        const RepairOptions& options, SurfaceMesh& out);
 
