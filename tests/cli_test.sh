@@ -435,14 +435,14 @@ if run info_hole 0 info "$tmp/with_hole.off"; then
   has info_hole out "border_loops: 1"
 fi
 # Today the patch is found and placed, but with the box drawn exactly on the hole and the copy
-# 2 mm off the input's surface its seam has crossing faces and an open loop at every grid
+# 2 mm off the input's surface its seam stays open (or has crossing faces) at every grid
 # tried: status flawed, exit 4, the result written all the same, open as the report says
 # (issue 16).
 if run fill_cow 4 fill-hole "$tmp/with_hole.off" --box="$box" --database "$tmp/db" -o "$tmp/filled.off" --json "$tmp/fill.json"; then
   has fill_cow out "status: flawed"
   has fill_cow out "model: cow_copy"
   has fill_cow out "closed: false"
-  if grep -q '"status": "self_intersecting"' "$tmp/fill.json"; then ok; else ko "fill-hole: compose.status is not self_intersecting"; fi
+  if grep -q '"status": "flawed"' "$tmp/fill.json" && grep -q '"reason"' "$tmp/fill.json"; then ok; else ko "fill-hole: the JSON does not say flawed and why"; fi
   if [ -s "$tmp/db/.graft-database.cache" ]; then ok; else ko "fill-hole: no database cache written"; fi
   if grep -q '"scores"' "$tmp/fill.json" && grep -q '"model": "cow_copy"' "$tmp/fill.json"; then ok; else ko "fill-hole: JSON fields missing"; fi
   if run info_filled 0 info "$tmp/filled.off"; then has info_filled out "closed: false"; fi

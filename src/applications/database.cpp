@@ -214,7 +214,9 @@ struct Candidate {
   Transform placement;
   double coarse = 1;
   const char* how = "as placed";
+  double whole = 2;  // turned only: how well the turn fits the whole input (coarse, before ICP)
 };
+
 
 // The coarse score of a placement on `points` (the query's coarse points, or fewer).
 double coarse_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement,
@@ -303,6 +305,26 @@ std::vector<Transform> turned_placements(const PrincipalFrame& model, const Prin
   return out;
 }
 
+// The turned candidate of `c` (if any) refined by ICP on the whole input and scored again;
+// the list sorted again by coarse score.
+void refine_turned(const Query& q, const ModelDatabase::Model& m, std::vector<Candidate>& c) {
+  for (auto& cand : c) {
+    if (std::string(cand.how) != "turned") continue;
+    const PointCloud few = subset(q.whole, 128), source = subset(q.whole, 512);
+    auto whole_score = [&](const Transform& t) {
+      const Transform back = rigid_inverse(t);
+      std::vector<double> v;
+      for (const auto& p : few.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), 0.05 * q.whole_diagonal));
+      return trimmed_mean(v, 0.8);
+    };
+    cand.placement = refined(*m.target, source, cand.placement, {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 10,
+                             whole_score)
+                         .first;
+    cand.coarse = coarse_score(q, m, cand.placement);
+  }
+  std::stable_sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
+}
+
 // Every candidate placement of model `m`, with its coarse score, best first (at most 5:
 // as placed, the 3 best sites, the best turn).
 std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m, const SearchOptions& o) {
@@ -342,6 +364,8 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
   std::stable_sort(by_site.begin(), by_site.end(), by_score);
   for (std::size_t i = 0; i < std::min<std::size_t>(3, by_site.size()); ++i) out.push_back(by_site[i]);
   if (o.turned && !q.whole.points.empty()) {
+    // The best of the turns on the whole input (its score kept in `whole`); refine_turned()
+    // refines it by ICP for the models whose turn fits the whole input best.
     const PointCloud few = subset(q.whole, 128);
     const double tau = 0.1 * q.whole_diagonal;
     Transform best;
@@ -353,17 +377,7 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
       const double s = trimmed_mean(v, 0.8);
       if (s < best_score) best_score = s, best = t;
     }
-    // Refined on the whole input, then scored in the box as the others.
-    const PointCloud source = subset(q.whole, 512);
-    auto whole_score = [&](const Transform& t) {
-      const Transform back = rigid_inverse(t);
-      std::vector<double> v;
-      for (const auto& p : few.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), 0.05 * q.whole_diagonal));
-      return trimmed_mean(v, 0.8);
-    };
-    const Transform placed =
-        refined(*m.target, source, best, {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 10, whole_score).first;
-    out.push_back({placed, coarse_score(q, m, placed), "turned"});
+    out.push_back({best, coarse_score(q, m, best), "turned", best_score});
   }
   std::stable_sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
   return out;
@@ -703,6 +717,20 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
   internal::for_blocks(size(), 1, [&](std::size_t b, std::size_t e) {
     for (std::size_t m = b; m < e; ++m) cands[m] = candidates(q, models_[m], options);
   });
+  // The turns that fit the whole input best (a few models, or all for the baseline) are
+  // refined by ICP on it: the others' turns are far off and stay as they are.
+  if (options.turned) {
+    std::vector<std::pair<double, std::size_t>> by_whole;
+    for (std::size_t m = 0; m < size(); ++m)
+      for (const auto& c : cands[m])
+        if (std::string(c.how) == "turned") by_whole.push_back({c.whole, m});
+    std::stable_sort(by_whole.begin(), by_whole.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    const std::size_t n = options.coarse_to_fine ? std::min(by_whole.size(), 2 * options.finalists) : by_whole.size();
+    internal::for_blocks(n, 1, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) refine_turned(q, models_[by_whole[i].second], cands[by_whole[i].second]);
+    });
+  }
   SearchResult r;
   r.models.resize(size());
   for (std::size_t m = 0; m < size(); ++m) {

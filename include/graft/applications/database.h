@@ -57,8 +57,9 @@ struct DatabaseOptions {
 /// How search() looks.
 struct SearchOptions {
   /// Also try each model turned: the placements that map the input's principal axes onto the
-  /// model's (4 turns, 24 when two spreads are within 15% of each other), refined by ICP on
-  /// the whole input. false: the models as the paper's database holds them, in the input's
+  /// model's (4 turns, 24 when two spreads are within 15% of each other); the turns of the
+  /// 2 * finalists models they fit best are refined by ICP on the whole input (every model's
+  /// without coarse_to_fine). false: the models as the paper's database holds them, in the input's
   /// orientation, searched by translation only.
   bool turned = true;
   /// true: every model's candidate placements are scored coarsely (a few points, a wide
@@ -175,7 +176,8 @@ class ModelDatabase {
     return search(m, query, options);
   }
 
-  struct Model {  // what the search keeps of one model
+  /// What the search keeps of one model (an implementation detail, public for the search's helpers).
+  struct Model {
     std::shared_ptr<const IcpTarget> target;  // the samples and their kd-tree
     PrincipalFrame frame;                     // of the samples
     double area = 0, diagonal = 0, spacing = 0;
