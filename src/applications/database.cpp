@@ -206,28 +206,36 @@ struct Query {
   std::shared_ptr<IcpTarget> near;  // inside and ring, for the model-to-input distances
   double near_spacing = 0;
   PointCloud whole;  // the whole input (when turned)
+  PointCloud whole_few, whole_source;  // 128 and 512 of its points: scores, ICP
   PrincipalFrame whole_frame;
   double whole_diagonal = 0;
 };
 
+// How a candidate placement was found (ModelMatch::how), in the order the fine stage tries them.
+enum class Kind { as_placed, site, turned };
+const char* to_string(Kind k) { return k == Kind::as_placed ? "as placed" : k == Kind::site ? "site" : "turned"; }
+
 struct Candidate {
   Transform placement;
   double coarse = 1;
-  const char* how = "as placed";
+  Kind kind = Kind::as_placed;
   double whole = 2;  // turned only: how well the turn fits the whole input (coarse, before ICP)
 };
+
+// How well `points` of the input, moved back by `back` (input -> model), lie on the model:
+// the trimmed mean (best 80%) of their capped distances at scale tau.
+double fit(const ModelDatabase::Model& m, const PointCloud& points, const Transform& back, double tau) {
+  std::vector<double> v;
+  v.reserve(points.size());
+  for (const auto& p : points.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  return trimmed_mean(v, 0.8);
+}
 
 
 // The coarse score of a placement on `points` (the query's coarse points, or fewer).
 double coarse_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement,
                     const PointCloud* points = nullptr) {
-  const Transform back = rigid_inverse(placement);
-  const PointCloud& c = points ? *points : q.coarse;
-  std::vector<double> v;
-  v.reserve(c.size());
-  const double tau = 0.25 * q.diagonal;
-  for (const auto& p : c.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
-  return trimmed_mean(v, 0.8);
+  return fit(m, points ? *points : q.coarse, rigid_inverse(placement), 0.25 * q.diagonal);
 }
 
 double fine_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement, double tolerance) {
@@ -309,16 +317,12 @@ std::vector<Transform> turned_placements(const PrincipalFrame& model, const Prin
 // the list sorted again by coarse score.
 void refine_turned(const Query& q, const ModelDatabase::Model& m, std::vector<Candidate>& c) {
   for (auto& cand : c) {
-    if (std::string(cand.how) != "turned") continue;
-    const PointCloud few = subset(q.whole, 128), source = subset(q.whole, 512);
+    if (cand.kind != Kind::turned) continue;
     auto whole_score = [&](const Transform& t) {
-      const Transform back = rigid_inverse(t);
-      std::vector<double> v;
-      for (const auto& p : few.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), 0.05 * q.whole_diagonal));
-      return trimmed_mean(v, 0.8);
+      return fit(m, q.whole_few, rigid_inverse(t), 0.05 * q.whole_diagonal);
     };
-    cand.placement = refined(*m.target, source, cand.placement, {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 10,
-                             whole_score)
+    cand.placement = refined(*m.target, q.whole_source, cand.placement,
+                             {0.2 * q.whole_diagonal, 0.05 * q.whole_diagonal}, 10, whole_score)
                          .first;
     cand.coarse = coarse_score(q, m, cand.placement);
   }
@@ -329,23 +333,35 @@ void refine_turned(const Query& q, const ModelDatabase::Model& m, std::vector<Ca
 // as placed, the 3 best sites, the best turn).
 std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m, const SearchOptions& o) {
   std::vector<Candidate> out;
-  out.push_back({Transform(), coarse_score(q, m, Transform()), "as placed"});
+  out.push_back({Transform(), coarse_score(q, m, Transform()), Kind::as_placed});
   // Sites: the model's samples, one per cell of a grid a quarter of the box's shortest side
   // wide (wider when that gives more than 256), each put on the query's anchor.
   const double shortest = std::min({q.box[3] - q.box[0], q.box[4] - q.box[1], q.box[5] - q.box[2]});
   const auto& pts = m.target->cloud().points;
   double h = 0.25 * shortest;
   std::vector<std::size_t> sites;
+  // The first sample of each cell, cells in (x, y, z) order: a sort of (cell, sample) keys, the
+  // cell packed into 63 bits (21 a coordinate, order kept); a model 2^20 cells wide or more
+  // takes wider cells.
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (const auto& p : pts)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
   for (int round = 0; round < 8; ++round, h *= 1.5) {
     sites.clear();
-    std::vector<std::array<long long, 3>> seen;
-    seen.reserve(pts.size());
-    std::vector<std::pair<std::array<long long, 3>, std::size_t>> cells;
-    cells.reserve(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      cells.push_back({{static_cast<long long>(std::floor(pts[i][0] / h)), static_cast<long long>(std::floor(pts[i][1] / h)),
-                        static_cast<long long>(std::floor(pts[i][2] / h))},
-                       i});
+    long long base[3];
+    bool packable = true;
+    for (int k = 0; k < 3; ++k) {
+      base[k] = static_cast<long long>(std::floor(lo[k] / h));
+      packable = packable && std::floor(hi[k] / h) - static_cast<double>(base[k]) < double(1 << 20);
+    }
+    if (!packable) continue;  // a model a million cells wide: wider cells
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> cells(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      std::uint64_t key = 0;
+      for (int k = 0; k < 3; ++k)
+        key = (key << 21) | static_cast<std::uint64_t>(static_cast<long long>(std::floor(pts[i][k] / h)) - base[k]);
+      cells[i] = {key, static_cast<std::uint32_t>(i)};
+    }
     std::sort(cells.begin(), cells.end());
     for (std::size_t i = 0; i < cells.size(); ++i)
       if (i == 0 || cells[i].first != cells[i - 1].first) sites.push_back(cells[i].second);
@@ -355,7 +371,7 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
   std::vector<Candidate> by_site;
   for (auto i : sites) {
     const Transform t = Transform::translation(q.anchor[0] - pts[i][0], q.anchor[1] - pts[i][1], q.anchor[2] - pts[i][2]);
-    by_site.push_back({t, coarse_score(q, m, t, &q.few), "site"});
+    by_site.push_back({t, coarse_score(q, m, t, &q.few), Kind::site});
   }
   auto by_score = [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; };
   std::stable_sort(by_site.begin(), by_site.end(), by_score);
@@ -366,18 +382,13 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
   if (o.turned && !q.whole.points.empty()) {
     // The best of the turns on the whole input (its score kept in `whole`); refine_turned()
     // refines it by ICP for the models whose turn fits the whole input best.
-    const PointCloud few = subset(q.whole, 128);
-    const double tau = 0.1 * q.whole_diagonal;
     Transform best;
     double best_score = 2;
     for (const Transform& t : turned_placements(m.frame, q.whole_frame)) {
-      const Transform back = rigid_inverse(t);
-      std::vector<double> v;
-      for (const auto& p : few.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
-      const double s = trimmed_mean(v, 0.8);
+      const double s = fit(m, q.whole_few, rigid_inverse(t), 0.1 * q.whole_diagonal);
       if (s < best_score) best_score = s, best = t;
     }
-    out.push_back({best, coarse_score(q, m, best), "turned", best_score});
+    out.push_back({best, coarse_score(q, m, best), Kind::turned, best_score});
   }
   std::stable_sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; });
   return out;
@@ -706,6 +717,8 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
     const std::vector<Triangle> all = triangles(input);
     q.whole = sample(all, 2048, seed + 2, [](const P3&) { return true; });
     q.whole_frame = principal_frame(q.whole);
+    q.whole_few = subset(q.whole, 128);
+    q.whole_source = subset(q.whole, 512);
     Box b{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
     for (const auto& p : q.whole.points)
       for (int k = 0; k < 3; ++k) b[k] = std::min(b[k], p[k]), b[k + 3] = std::max(b[k + 3], p[k]);
@@ -723,7 +736,7 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
     std::vector<std::pair<double, std::size_t>> by_whole;
     for (std::size_t m = 0; m < size(); ++m)
       for (const auto& c : cands[m])
-        if (std::string(c.how) == "turned") by_whole.push_back({c.whole, m});
+        if (c.kind == Kind::turned) by_whole.push_back({c.whole, m});
     std::stable_sort(by_whole.begin(), by_whole.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     const std::size_t n = options.coarse_to_fine ? std::min(by_whole.size(), 2 * options.finalists) : by_whole.size();
@@ -737,7 +750,7 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
     r.models[m].model = m;
     r.models[m].coarse = cands[m].front().coarse;
     r.models[m].placement = cands[m].front().placement;
-    r.models[m].how = cands[m].front().how;
+    r.models[m].how = to_string(cands[m].front().kind);
   }
   std::vector<std::size_t> order(size());
   std::iota(order.begin(), order.end(), std::size_t(0));
@@ -761,10 +774,8 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
       // better by a clear margin, so that a model as placed is not traded for a turn that
       // fits the box about as well (a shape symmetric there).
       std::vector<Candidate> ordered = cands[m];
-      std::stable_sort(ordered.begin(), ordered.end(), [](const Candidate& a, const Candidate& b) {
-        auto rank = [](const char* h) { return std::string(h) == "as placed" ? 0 : std::string(h) == "site" ? 1 : 2; };
-        return rank(a.how) < rank(b.how);
-      });
+      std::stable_sort(ordered.begin(), ordered.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.kind < b.kind; });
       // Only candidates that may win: within 0.15 of the model's best coarse score.
       const double best_coarse = cands[m].front().coarse;
       const double second = cands[m].size() > 1 ? cands[m][1].coarse : best_coarse;  // the 2 best at most
@@ -772,7 +783,7 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
         if (c.coarse > best_coarse + 0.15 || c.coarse > second) continue;
         const auto [placed, s] =
             refined(*model.target, source, c.placement, {0.1 * q.diagonal, 0.03 * q.diagonal, 0.01 * q.diagonal}, 15, score);
-        if (s < match.score - 0.01) match.score = s, match.placement = placed, match.how = c.how;
+        if (s < match.score - 0.01) match.score = s, match.placement = placed, match.how = to_string(c.kind);
       }
     }
   });

@@ -18,7 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <map>
+#include <unordered_map>
 
 namespace graft {
 namespace {
@@ -65,14 +65,13 @@ std::vector<KdTree::Point> rim_points(const SurfaceMesh& m, const std::array<dou
 }
 
 // The input's constraints: faces whose corners are all outside the box or within `band` of a
-// side (whole faces: a long face reaching into the box is not constrained). With `holes`, when
-// the input has a hole's rim in `region` (rim_points), every face whose corners are all
-// farther than `clear` from it is constrained instead, wherever it is: the composition
-// replaces only a ring round the hole and the hole, and is free to cut the input in that
-// ring all round (a cut that missed the input near the rim would leave the rim open).
+// side (whole faces: a long face reaching into the box is not constrained). With a hole's rim
+// (`rim`, from rim_points; hole filling), every face whose corners are all farther than
+// `clear` from it is constrained instead, wherever it is: the composition replaces only a ring
+// round the hole and the hole, and is free to cut the input in that ring all round (a cut that
+// missed the input near the rim would leave the rim open).
 std::vector<std::size_t> input_constraints(const SurfaceMesh& m, const std::array<double, 6>& b,
-                                           const std::array<double, 6>& region, double band, bool holes, double clear) {
-  const std::vector<KdTree::Point> rim = holes ? rim_points(m, region, clear) : std::vector<KdTree::Point>();
+                                           const std::vector<KdTree::Point>& rim, double band, double clear) {
   const KdTree tree(rim, false);
   std::vector<std::size_t> keep;
   for (auto f : m.faces()) {
@@ -138,6 +137,12 @@ SurfaceMesh crop(const SurfaceMesh& m, const std::array<double, 6>& region, std:
   return out;
 }
 
+// A mesh cropped to a region: the faces whose centroids lie there (crop()), with their faces in the mesh.
+struct Crop {
+  SurfaceMesh mesh;
+  std::vector<std::size_t> from;
+};
+
 // Faces of a crop (from crop()'s `from`) that are among `keep` (sorted faces of the mesh).
 std::vector<std::size_t> kept_in_crop(const std::vector<std::size_t>& from, const std::vector<std::size_t>& keep) {
   std::vector<std::size_t> k;
@@ -146,28 +151,25 @@ std::vector<std::size_t> kept_in_crop(const std::vector<std::size_t>& from, cons
   return k;
 }
 
-// The composition of the input and the placed model inside the box: both are cropped to
-// `region`, the box grown by a margin (the faces whose centroids lie there), the crops are composed on
+// The composition of the input and the placed model inside the box: both cropped to a
+// region, the box grown by a margin (the faces whose centroids lie there); the crops are composed on
 // compose()'s own grid around them, so that they are joined exactly on one transition surface
 // (seam.h), and the composed patch is put back in the input's place. The crop's border is
 // made of the input's constrained faces, which compose() leaves unchanged, so the patch and
 // the rest of the input share those points exactly and are welded there. `out` is that mesh
 // (faces: the input's outside the crop, in order, then the patch's); the result's
 // face_origin covers all of them.
-ComposeResult compose_in_box(const SurfaceMesh& input, const std::vector<std::size_t>& keep_input,
-                             const SurfaceMesh& model, const std::vector<std::size_t>& keep_model,
-                             const std::array<double, 6>& region, ComposeOptions co, SurfaceMesh& out) {
-  std::vector<std::size_t> from_a, from_b;
-  const SurfaceMesh a = crop(input, region, from_a), b = crop(model, region, from_b);
+ComposeResult compose_in_box(const SurfaceMesh& input, const Crop& a, const std::vector<std::size_t>& keep_a,
+                             const Crop& b, const std::vector<std::size_t>& keep_b, ComposeOptions co, SurfaceMesh& out) {
   co.volume.reset();
   SurfaceMesh patch;
-  ComposeResult r = compose(a, kept_in_crop(from_a, keep_input), b, kept_in_crop(from_b, keep_model), co, patch);
+  ComposeResult r = compose(a.mesh, keep_a, b.mesh, keep_b, co, patch);
   out.clear();
   if (patch.is_empty()) return r;
   // The input outside the crop, then the patch, points merged by their exact coordinates.
   std::vector<std::array<double, 3>> pts;
   std::vector<std::array<std::uint32_t, 3>> tris;
-  std::map<std::array<double, 3>, std::uint32_t> number;
+  std::unordered_map<std::array<double, 3>, std::uint32_t, internal::PointKey> number;
   auto point = [&](const Point_3& q) {
     const std::array<double, 3> p{q.x(), q.y(), q.z()};
     auto [it, fresh] = number.try_emplace(p, static_cast<std::uint32_t>(pts.size()));
@@ -175,7 +177,7 @@ ComposeResult compose_in_box(const SurfaceMesh& input, const std::vector<std::si
     return it->second;
   };
   std::vector<char> cropped(input.number_of_faces() + input.number_of_removed_faces(), 0);
-  for (auto f : from_a) cropped[f] = 1;
+  for (auto f : a.from) cropped[f] = 1;
   std::vector<FaceOrigin> origin;
   auto add_faces = [&](const SurfaceMesh& m, const std::vector<char>* skip, const std::vector<FaceOrigin>* o) {
     std::size_t i = 0;
@@ -232,14 +234,16 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   std::array<double, 6> region{};
   for (int k = 0; k < 3; ++k) region[k] = box[k] - 0.25 * longest_side, region[k + 3] = box[k + 3] + 0.25 * longest_side;
   const std::uint32_t resolution = opt.compose.resolution ? opt.compose.resolution : 96;
-  const double voxel = 1.5 * longest_side / resolution;
+  const double voxel = opt.compose.resolution == 0 && opt.compose.voxel_size > 0 ? opt.compose.voxel_size
+                                                                                 : 1.5 * longest_side / resolution;
+  Crop crop_model;
+  crop_model.mesh = crop(model, region, crop_model.from);
 
   // How closely the placed model follows the input where the input is good (hole filling:
   // all of its surface in the box; restoration: the part within the side band): a model that
   // strays there strays in the patch too, and the result would not be the repair it claims.
   {
-    std::vector<std::size_t> from;
-    const SurfaceMesh near_model = crop(model, region, from);
+    const SurfaceMesh& near_model = crop_model.mesh;
     std::vector<double> d;
     if (!near_model.is_empty()) {
       using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
@@ -281,7 +285,9 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   // Near a hole's rim the constraints stay six voxels off on the input's side; on the
   // model's, its faces over the input's last 2.5 voxels before the rim are kept, so that the
   // cut crosses the input in the ring between, all round the hole.
-  std::vector<std::size_t> keep_input = input_constraints(input, box, region, opt.side_band * s, mode == Mode::fill, 6 * voxel), keep_model;
+  const std::vector<KdTree::Point> rim =
+      mode == Mode::fill ? rim_points(input, region, 6 * voxel) : std::vector<KdTree::Point>();
+  std::vector<std::size_t> keep_input = input_constraints(input, box, rim, opt.side_band * s, 6 * voxel), keep_model;
   if (mode == Mode::restore) {
     std::array<double, 3> centre{};
     for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (box[k] + box[k + 3]);
@@ -303,8 +309,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     }
   } else {
     VoxelGrid g;
-    const double longest = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
-    g.h = longest / 64;
+    g.h = longest_side / 64;
     for (int k = 0; k < 3; ++k) {
       g.origin[k] = box[k];
       g.dims[k] = static_cast<std::uint32_t>(std::max(1.0, std::ceil((box[k + 3] - box[k]) / g.h)));
@@ -328,7 +333,6 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     if (far > 0)
       for (const auto& [dist_f, f] : d)
         if ((any_far ? dist_f > threshold : dist_f >= threshold) && dist_f > 0) keep_model.push_back(f);
-    const std::vector<KdTree::Point> rim = rim_points(input, region, 6 * voxel);
     if (!rim.empty() && !keep_model.empty()) {
       const KdTree tree(rim, false);
       const double reach = 2.5 * voxel;
@@ -340,11 +344,10 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
         });
         if (beyond == 0) keep_model.push_back(f.idx());
       }
-      std::sort(keep_model.begin(), keep_model.end());
-      keep_model.erase(std::unique(keep_model.begin(), keep_model.end()), keep_model.end());
     }
   }
   std::sort(keep_model.begin(), keep_model.end());
+  keep_model.erase(std::unique(keep_model.begin(), keep_model.end()), keep_model.end());
   r.keep_input = keep_input.size();
   r.keep_model = keep_model.size();
   if (keep_input.empty() || keep_model.empty()) {
@@ -372,8 +375,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
       }
     }
   const std::size_t pieces_before = inspect_mesh(input).components;
-  auto broken = [&](const SurfaceMesh& m) -> std::string {
-    const MeshReport rep = inspect_mesh(m);
+  auto broken = [&](const MeshReport& rep) -> std::string {
     if (!rep.manifold()) return "the composed result is not manifold";
     if (borders_in_box && !rep.closed)
       return "the composed result is open (" + std::to_string(rep.border_edges) +
@@ -391,6 +393,8 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   // two), and the zipper closes some holes the exact join leaves open where the two surfaces
   // lie too close to be told apart. Without a clean one, the least bad result is kept: closed
   // before open, then the fewest new crossings.
+  Crop crop_input;
+  crop_input.mesh = crop(input, region, crop_input.from);
   ComposeOptions co = opt.compose;
   const bool chosen_grid = co.resolution != 0 || co.voxel_size != 0;
   struct Attempt {
@@ -408,7 +412,8 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     SurfaceMesh m;
     ComposeResult cr;
     if (at.crop) {
-      cr = compose_in_box(input, keep_input, model, keep_model, region, c, m);
+      cr = compose_in_box(input, crop_input, kept_in_crop(crop_input.from, keep_input), crop_model,
+                          kept_in_crop(crop_model.from, keep_model), c, m);
     } else {
       c.volume = box;
       cr = compose(input, keep_input, model, keep_model, c, m);
@@ -424,9 +429,10 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
       if (!have && r.compose.face_origin.empty() && r.compose.message.empty()) r.compose = std::move(cr);
       continue;
     }
-    const std::string w = cr.status == ComposeStatus::composed ? broken(m) : "";
+    const MeshReport rep = inspect_mesh(m);
+    const std::string w = cr.status == ComposeStatus::composed ? broken(rep) : "";
     const bool clean = cr.status == ComposeStatus::composed && w.empty();
-    const std::array<std::size_t, 3> rank{clean ? 0u : 1u, inspect_mesh(m).closed ? 0u : 1u, cr.new_self_intersections};
+    const std::array<std::size_t, 3> rank{clean ? 0u : 1u, rep.closed ? 0u : 1u, cr.new_self_intersections};
     if (!have || rank < best_rank) {
       have = true;
       best_rank = rank;

@@ -25,7 +25,7 @@ struct RepairOptions {
   /// nothing is alike) must be at most this; a worse match is the status no_match and nothing
   /// is composed. On the scoreboard's fill and restore families (2026-12-21) a re-meshed,
   /// slightly perturbed copy of the input scores 0.15 (median; 0.47 at the 90th percentile, on
-  /// coarse models and beside a dent), and the best unrelated model 0.30 or more.
+  /// coarse models and beside a dent), and the best unrelated model 0.31 or more.
   double max_score = 0.3;
   /// The placed model must follow the input's good surface in the box (hole filling: all of
   /// it; restoration: the part within side_band of the sides) to within this fraction of the

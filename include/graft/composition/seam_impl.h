@@ -63,19 +63,6 @@ struct MeshTag {
 };
 using ExactSurfaceMesh = CGAL::Surface_mesh<CGAL::Exact_predicates_exact_constructions_kernel::Point_3>;
 
-struct PointKey {
-  std::size_t operator()(const std::array<double, 3>& p) const {
-    std::uint64_t h = 1469598103934665603ull;
-    for (double d : p) {
-      std::uint64_t u;
-      std::memcpy(&u, &d, sizeof u);
-      h = (h ^ u) * 1099511628211ull;
-      h ^= h >> 29;
-    }
-    return static_cast<std::size_t>(h);
-  }
-};
-
 template <class P>
 std::array<double, 3> as_array(const P& p) {
   return {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};

@@ -13,10 +13,26 @@
 #include <atomic>
 #include <limits>
 #include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <vector>
 
 namespace graft::internal {
+
+// A hash of a point's exact coordinates (their bits), for merging a soup's points that are
+// the same: std::unordered_map<std::array<double, 3>, index, PointKey>.
+struct PointKey {
+  std::size_t operator()(const std::array<double, 3>& p) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (double d : p) {
+      std::uint64_t u;
+      std::memcpy(&u, &d, sizeof u);
+      h = (h ^ u) * 1099511628211ull;
+      h ^= h >> 29;
+    }
+    return static_cast<std::size_t>(h);
+  }
+};
 
 // Builds `out` from a soup that is an oriented manifold with every point used (vertex i is
 // point i, face j is triangle j), setting the halfedges directly: twins from each vertex's
