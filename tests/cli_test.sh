@@ -131,6 +131,7 @@ if run align_prep 0 transform "$data/camel.off" -t "rotate:1,2,3,140;translate:0
   if run align 0 align "$tmp/camel_ref.off" "$tmp/camel_moved.off" --part-a "faces:$tmp/head_faces.txt" \
        --part-b "faces:$tmp/head_faces.txt" -o "$tmp/camel_back.off" --json "$tmp/align.json"; then
     has align out "converged: true"
+    has align out "status: aligned"
     # The transform did move the copy far away, and the alignment brought it back, vertex for vertex.
     gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_moved.off")
     check "$gap > 0.3" "align: the moved copy is only $gap from the original"
@@ -146,6 +147,15 @@ if run align_prep 0 transform "$data/camel.off" -t "rotate:1,2,3,140;translate:0
           d = y - v[FNR, r + 1]; if (d < 0) d = -d; if (d > g) g = d } }
       END { printf "%.9f\n", g + 0 }' "$tmp/camel_ref.off" "$tmp/camel_moved.off")
     check "$gap < 0.002" "align: the JSON matrix leaves the copy $gap from the original"
+  fi
+  # The camel's head has no place on the cow where it lies on the cow's surface: a best
+  # effort is written, and the status says it is rough (exit 4), never "aligned".
+  if run align_rough 4 align "$data/cow.off" "$tmp/camel_moved.off" --part-b "faces:$tmp/head_faces.txt" --scale \
+       -o "$tmp/camel_on_cow.off" --json "$tmp/align_rough.json"; then
+    has align_rough out "status: rough"
+    has align_rough err "graft align: rough"
+    if [ -s "$tmp/camel_on_cow.off" ] && grep -q '"status": "rough"' "$tmp/align_rough.json"; then ok
+    else ko "align (rough): no output or no status in the JSON"; fi
   fi
   if run align_whole 0 align "$tmp/camel_ref.off" "$tmp/camel_moved.off" -o "$tmp/camel_back2.off"; then
     gap=$(max_vertex_gap "$tmp/camel_ref.off" "$tmp/camel_back2.off")

@@ -295,6 +295,7 @@ TEST(Cancel, Align) {
     Outcome o;
     o.cancelled = r.cancelled;
     if (o.cancelled) EXPECT_FALSE(r.converged);
+    if (o.cancelled) EXPECT_EQ(r.status, AlignStatus::cancelled);
     o.empty = r.cancelled;  // align writes nothing; its transform is not to be used when cancelled
     append(o.data, r.transform);
     o.data.push_back(r.rms);

@@ -197,7 +197,8 @@ TEST(Align, RecoversRandomPlacementsOfSampleParts) {
         EXPECT_LT(e.scale, 0.005) << name << " trial " << trial;
         EXPECT_GT(r.fitness, 0.95) << name;
         EXPECT_FALSE(r.mirrored);
-        EXPECT_EQ(r.hypotheses, 24);
+        EXPECT_EQ(r.status, AlignStatus::aligned) << name << " trial " << trial;
+        EXPECT_GT(r.surface_fit, 0.99) << name;
       }
     }
   }
@@ -229,6 +230,7 @@ TEST(Align, RemeshedNoisyCopyAndDeterminism) {
     EXPECT_LT(e.translation, 0.002 * ra.bbox_diagonal) << "trial " << trial;
     EXPECT_GT(r.fitness, 0.9);
     EXPECT_TRUE(r.converged);
+    EXPECT_EQ(r.status, AlignStatus::aligned) << "trial " << trial;
     if (trial == 0) {
       const AlignResult again = align_parts(a, part_a, b, part_b);
       EXPECT_EQ(again.transform.matrix(), r.transform.matrix());  // bit for bit
@@ -256,7 +258,40 @@ TEST(Align, PartInWholeFindsThePlaceOfThePart) {
     EXPECT_LT(e.degrees, 0.5) << "trial " << trial;
     EXPECT_LT(e.translation, 0.002 * ra.bbox_diagonal) << "trial " << trial;
     EXPECT_GT(r.hypotheses, 24);  // regions of A were tried
+    EXPECT_EQ(r.status, AlignStatus::aligned) << "trial " << trial;
   }
+  // At an unknown scale: the head of a copy half or twice as large, turned and moved anywhere,
+  // is found on the whole camel with its size.
+  for (const double scale : {0.55, 1.8}) {
+    const Transform t = random_placement(rng, ra.bbox_diagonal, 180, scale, scale);
+    const SurfaceMesh b = transformed_copy(a, t);
+    AlignOptions opt;
+    opt.with_scale = true;
+    const AlignResult r = align_parts(a, {}, b, head, opt);
+    const Residual e = residual(t.then(r.transform), at);
+    EXPECT_LT(e.degrees, 0.5) << "scale " << scale;
+    EXPECT_LT(e.translation, 0.002 * ra.bbox_diagonal) << "scale " << scale;
+    EXPECT_LT(e.scale, 0.005) << "scale " << scale;
+    EXPECT_NEAR(r.scale * scale, 1.0, 0.005);
+    EXPECT_EQ(r.status, AlignStatus::aligned) << "scale " << scale;
+  }
+}
+
+TEST(Align, AShapeThatIsNotOnAIsRough) {
+  // A ball has no place on the camel where all of it lies on the camel's surface.
+  const SurfaceMesh camel = load("camel.off");
+  const SurfaceMesh ball = test::to_mesh(test::sphere_soup(0.08, {3, 0, 0}, 16, 32));
+  AlignOptions opt;
+  opt.with_scale = true;
+  const AlignResult r = align_parts(camel, {}, ball, {}, opt);
+  EXPECT_EQ(r.status, AlignStatus::rough);
+  EXPECT_LT(r.surface_fit, 0.8);
+  EXPECT_GT(r.score, 0.1);
+  // Bad options are errors, not statuses.
+  AlignOptions bad;
+  bad.fit_tolerance = 0;
+  test::expect_error([&] { align_parts(camel, {}, ball, {}, bad); }, ErrorCategory::invalid_argument,
+                     {"fit_tolerance"});
 }
 
 TEST(Align, PartialOverlapOfTheParts) {
@@ -277,6 +312,7 @@ TEST(Align, PartialOverlapOfTheParts) {
   EXPECT_LT(e.translation, 0.002 * ra.bbox_diagonal);
   EXPECT_GT(r.fitness, 0.55);
   EXPECT_LT(r.fitness, 0.95);  // the part of B beyond A's part has no partner
+  EXPECT_EQ(r.status, AlignStatus::aligned);  // as much of B's part on A as trim_fraction expects
 }
 
 TEST(Align, DegeneratePartsAndMirrors) {
@@ -298,6 +334,7 @@ TEST(Align, DegeneratePartsAndMirrors) {
   const Transform back = t.then(r.transform);
   for (const auto& p : grid.points) EXPECT_NEAR(back.apply(p)[2], 0.0, 1e-3);
   EXPECT_GT(r.fitness, 0.8);
+  EXPECT_EQ(r.status, AlignStatus::ambiguous);  // it fits as well turned or slid in its plane
 
   // A sphere: the centre is recovered, the turn is arbitrary.
   const SurfaceMesh ball = test::to_mesh(test::sphere_soup(1.0, {0, 0, 0}, 24, 48));
@@ -305,7 +342,8 @@ TEST(Align, DegeneratePartsAndMirrors) {
   const AlignResult rb = align_parts(ball, {}, ball2, {});
   const auto c = rb.transform.apply({2, 3, 4});
   EXPECT_LT(std::abs(c[0]) + std::abs(c[1]) + std::abs(c[2]), 1e-3);
-  EXPECT_LT(rb.rms, 0.01);
+  EXPECT_GT(rb.surface_fit, 0.99);  // on the sphere (its vertices need not meet the other's)
+  EXPECT_EQ(rb.status, AlignStatus::ambiguous);  // every turn about the centre fits as well
 
   // A mirrored copy is only matched when mirrors are allowed. The reference is the known
   // transform: with mirrors, every vertex of the copy goes back onto its own original.
@@ -328,8 +366,8 @@ TEST(Align, DegeneratePartsAndMirrors) {
   AlignOptions mo;
   mo.allow_mirror = true;
   const AlignResult rm = align_parts(camel, {}, mirrored, {}, mo);
-  EXPECT_EQ(rm.hypotheses, 48);
   EXPECT_TRUE(rm.mirrored);
+  EXPECT_EQ(rm.status, AlignStatus::aligned);
   EXPECT_LT(rm.transform.determinant(), 0);
   EXPECT_LT(rm.rms, 0.002 * rc.bbox_diagonal);
   EXPECT_LT(largest_vertex_gap(rm.transform), 0.002 * rc.bbox_diagonal);
@@ -337,7 +375,6 @@ TEST(Align, DegeneratePartsAndMirrors) {
   // for vertex (the camel is nearly symmetric left to right, so a turn can still lay it close
   // to the original, but with its left and right swapped).
   const AlignResult rr = align_parts(camel, {}, mirrored, {});
-  EXPECT_EQ(rr.hypotheses, 24);
   EXPECT_FALSE(rr.mirrored);
   EXPECT_GT(rr.transform.determinant(), 0);
   EXPECT_NEAR(rr.scale, 1.0, 1e-12);

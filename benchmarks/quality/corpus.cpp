@@ -765,7 +765,9 @@ void align_cases(Corpus& corpus, std::vector<Case>& cases) {
         c.judge = [m, dir, sim, remesh](Outcome& o) {
           o.inputs = {dir / "model.off", dir / "b.off"};
           const Json j = read_json(dir / "out.json");
-          o.status = j.contains("converged") ? (j["converged"].get<bool>() ? "converged" : "not_converged") : "";
+          o.status = j.contains("status")      ? j["status"].get<std::string>()
+                     : j.contains("converged") ? (j["converged"].get<bool>() ? "converged" : "not_converged")
+                                               : "";
           if (!j.contains("matrix")) {
             o.failure = "no transform reported";
             return;

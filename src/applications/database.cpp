@@ -8,6 +8,7 @@
 #include <graft/core/mesh_report.h>
 #include <graft/io/atomic_file.h>
 #include <graft/io/read_mesh.h>
+#include <graft/registration/internal/surface_fit.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,11 +22,13 @@ namespace {
 using P3 = std::array<double, 3>;
 using Box = std::array<double, 6>;
 
-P3 sub(const P3& a, const P3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const P3& a, const P3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-P3 cross(const P3& a, const P3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+using internal::capped_distance;
+using internal::rigid_inverse;
+using internal::trimmed_mean;
+using Triangle = internal::SampleTriangle;
+constexpr auto sub = internal::minus;
+constexpr auto dot = internal::dot3;
+constexpr auto mix = internal::mix64;
 bool in_box(const P3& p, const Box& b) {
   return p[0] >= b[0] && p[0] <= b[3] && p[1] >= b[1] && p[1] <= b[4] && p[2] >= b[2] && p[2] <= b[5];
 }
@@ -40,22 +43,6 @@ Box grown(const Box& b, double factor) {  // about its centre
   }
   return g;
 }
-
-// A portable 64-bit mix (splitmix64's finalizer): deterministic numbers on every platform.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-double unit(std::uint64_t seed, std::uint64_t i, int k) {  // in [0, 1)
-  return static_cast<double>(mix(seed ^ mix(4 * i + static_cast<std::uint64_t>(k))) >> 11) * 0x1.0p-53;
-}
-
-struct Triangle {
-  P3 a, b, c, n;  // n: unit normal
-  double area = 0;
-};
 
 // The triangles of `m` (all, or those whose bounding box meets `near`), with their areas.
 std::vector<Triangle> triangles(const SurfaceMesh& m, const Box* near = nullptr) {
@@ -77,46 +64,9 @@ std::vector<Triangle> triangles(const SurfaceMesh& m, const Box* near = nullptr)
         meets = std::max({tr.a[k], tr.b[k], tr.c[k]}) >= (*near)[k] && std::min({tr.a[k], tr.b[k], tr.c[k]}) <= (*near)[k + 3];
       if (!meets) continue;
     }
-    const P3 n = cross(sub(tr.b, tr.a), sub(tr.c, tr.a));
-    const double len = std::sqrt(dot(n, n));
-    if (!(len > 0) || !std::isfinite(len)) continue;
-    tr.n = {n[0] / len, n[1] / len, n[2] / len};
-    tr.area = 0.5 * len;
-    t.push_back(tr);
+    if (internal::make_triangle(tr.a, tr.b, tr.c, tr)) t.push_back(tr);
   }
   return t;
-}
-
-// `n` points spread over the triangles by area (stratified: the i-th falls in the i-th n-th of
-// the cumulative area), each with its triangle's normal; only those `keep` accepts.
-template <class Keep>
-PointCloud sample(const std::vector<Triangle>& tris, std::size_t n, std::uint64_t seed, Keep&& keep) {
-  PointCloud cloud;
-  if (tris.empty() || n == 0) return cloud;
-  std::vector<double> cumulative(tris.size());
-  double total = 0;
-  for (std::size_t i = 0; i < tris.size(); ++i) cumulative[i] = total += tris[i].area;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double u = (static_cast<double>(i) + unit(seed, i, 0)) / static_cast<double>(n) * total;
-    const std::size_t f = std::min<std::size_t>(
-        static_cast<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin()),
-        tris.size() - 1);
-    const Triangle& t = tris[f];
-    const double r1 = std::sqrt(unit(seed, i, 1)), r2 = unit(seed, i, 2);
-    const double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
-    const P3 p{wa * t.a[0] + wb * t.b[0] + wc * t.c[0], wa * t.a[1] + wb * t.b[1] + wc * t.c[1],
-               wa * t.a[2] + wb * t.b[2] + wc * t.c[2]};
-    if (!keep(p)) continue;
-    cloud.points.push_back(p);
-    cloud.normals.push_back(t.n);
-  }
-  return cloud;
-}
-
-double total_area(const std::vector<Triangle>& tris) {
-  double a = 0;
-  for (const auto& t : tris) a += t.area;
-  return a;
 }
 
 // About `target` points of the triangles' surface that `keep` accepts (a box, a ring): sampled
@@ -125,11 +75,11 @@ template <class Keep>
 PointCloud sample_region(const std::vector<Triangle>& tris, std::size_t target, std::uint64_t seed, Keep&& keep,
                          double& area) {
   area = 0;
-  const double all = total_area(tris);
+  const double all = internal::total_area(tris);
   std::size_t n = target;
   PointCloud c;
   for (int round = 0; round < 4; ++round) {
-    c = sample(tris, n, seed, keep);
+    c = internal::sample_surface(tris, n, seed, keep);
     if (c.size() >= target * 9 / 10 || n >= 64 * target) break;
     n = c.points.empty() ? 8 * n : std::min<std::size_t>(64 * target, static_cast<std::size_t>(1.1 * n * target / c.size()) + 1);
   }
@@ -138,44 +88,6 @@ PointCloud sample_region(const std::vector<Triangle>& tris, std::size_t target, 
 }
 
 constexpr std::uint64_t model_seed = 0x67726166742d6462ull;  // the same samples for the same mesh
-
-// The distance of p to the surface a target's samples stand for, divided by tau and capped at 1:
-// point to plane at the nearest sample, less the samples' spacing along the plane (a point
-// between samples is on the surface).
-double capped(const IcpTarget& t, double spacing, const P3& p, double tau) {
-  double d2 = 0;
-  const std::uint32_t i = t.tree().nearest(p, (tau + spacing) * (tau + spacing), d2);
-  if (i == KdTree::none) return 1;
-  const P3 d = sub(p, t.cloud().points[i]);
-  const double dn = std::abs(dot(d, t.cloud().normals[i]));
-  const double dt = std::max(0.0, std::sqrt(std::max(0.0, d2 - dn * dn)) - spacing);
-  return std::min(1.0, std::sqrt(dn * dn + dt * dt) / tau);
-}
-
-// The mean of the smallest `fraction` of `v` (1 when v is empty).
-double trimmed_mean(std::vector<double>& v, double fraction) {
-  if (v.empty()) return 1;
-  const std::size_t k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * v.size())));
-  std::nth_element(v.begin(), v.begin() + (k - 1), v.end());
-  double s = 0;
-  for (std::size_t i = 0; i < k; ++i) s += v[i];
-  return s / static_cast<double>(k);
-}
-
-// x -> R^T (x - t) for x -> R x + t (a rigid map).
-Transform rigid_inverse(const Transform& t) {
-  const auto& m = t.matrix();
-  Transform::Matrix r{};
-  for (int i = 0; i < 3; ++i) {
-    double s = 0;
-    for (int k = 0; k < 3; ++k) {
-      r[4 * i + k] = m[4 * k + i];
-      s -= m[4 * k + i] * m[4 * k + 3];
-    }
-    r[4 * i + 3] = s;
-  }
-  return Transform::from_matrix(r);
-}
 
 PointCloud subset(const PointCloud& c, std::size_t n) {  // n points spread through c's order
   if (c.size() <= n) return c;
@@ -227,7 +139,7 @@ struct Candidate {
 double fit(const ModelDatabase::Model& m, const PointCloud& points, const Transform& back, double tau) {
   std::vector<double> v;
   v.reserve(points.size());
-  for (const auto& p : points.points) v.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  for (const auto& p : points.points) v.push_back(capped_distance(*m.target, m.spacing, back.apply(p), tau));
   return trimmed_mean(v, 0.8);
 }
 
@@ -242,11 +154,11 @@ double fine_score(const Query& q, const ModelDatabase::Model& m, const Transform
   const Transform back = rigid_inverse(placement);
   const double tau = tolerance * q.diagonal;
   std::vector<double> in, out, ring;
-  for (const auto& p : q.inside.points) in.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
-  for (const auto& p : q.ring.points) ring.push_back(capped(*m.target, m.spacing, back.apply(p), tau));
+  for (const auto& p : q.inside.points) in.push_back(capped_distance(*m.target, m.spacing, back.apply(p), tau));
+  for (const auto& p : q.ring.points) ring.push_back(capped_distance(*m.target, m.spacing, back.apply(p), tau));
   for (const auto& s : m.target->cloud().points) {
     const P3 p = placement.apply(s);
-    if (in_box(p, q.box)) out.push_back(capped(*q.near, q.near_spacing, p, tau));
+    if (in_box(p, q.box)) out.push_back(capped_distance(*q.near, q.near_spacing, p, tau));
   }
   return (2 * trimmed_mean(in, 0.8) + trimmed_mean(out, 0.6) + trimmed_mean(ring, 0.9)) / 4;
 }
@@ -272,45 +184,6 @@ std::pair<Transform, double> refined(const IcpTarget& target, const PointCloud& 
   const double s = score(moved);
   if (s < best_score) best = moved, best_score = s;
   return {best, best_score};
-}
-
-// The rotations that map the model's principal frame onto the input's: the 4 sign choices
-// that keep a right-handed frame, or all 24 axis assignments when two spreads are close.
-std::vector<Transform> turned_placements(const PrincipalFrame& model, const PrincipalFrame& input) {
-  std::vector<Transform> out;
-  const auto& sm = model.spread;
-  const auto& si = input.spread;
-  auto close = [](double a, double b) { return a < 1.15 * b && b < 1.15 * a; };
-  const bool ambiguous = close(sm[0], sm[1]) || close(sm[1], sm[2]) || close(si[0], si[1]) || close(si[1], si[2]);
-  std::array<int, 3> perm{0, 1, 2};
-  do {
-    for (int signs = 0; signs < 8; ++signs) {
-      if (!ambiguous && perm != std::array<int, 3>{0, 1, 2}) continue;
-      // D: input axis i <- sign_i * model axis perm[i]; det(D) must be +1.
-      double d[3][3] = {};
-      for (int i = 0; i < 3; ++i) d[i][perm[i]] = (signs >> i) & 1 ? -1.0 : 1.0;
-      const double det = d[0][0] * (d[1][1] * d[2][2] - d[1][2] * d[2][1]) -
-                         d[0][1] * (d[1][0] * d[2][2] - d[1][2] * d[2][0]) +
-                         d[0][2] * (d[1][0] * d[2][1] - d[1][1] * d[2][0]);
-      if (det < 0) continue;
-      // R = A_in^T D A_m (rows of A: the axes).
-      Transform::Matrix m{};
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) {
-          double v = 0;
-          for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < 3; ++j) v += input.axes[i][r] * d[i][j] * model.axes[j][c];
-          m[4 * r + c] = v;
-        }
-      for (int r = 0; r < 3; ++r) {
-        double t = input.centroid[r];
-        for (int c = 0; c < 3; ++c) t -= m[4 * r + c] * model.centroid[c];
-        m[4 * r + 3] = t;
-      }
-      out.push_back(Transform::from_matrix(m));
-    }
-  } while (std::next_permutation(perm.begin(), perm.end()));
-  return out;
 }
 
 // The turned candidate of `c` (if any) refined by ICP on the whole input and scored again;
@@ -384,7 +257,7 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
     // refines it by ICP for the models whose turn fits the whole input best.
     Transform best;
     double best_score = 2;
-    for (const Transform& t : turned_placements(m.frame, q.whole_frame)) {
+    for (const Transform& t : internal::frame_placements(m.frame, q.whole_frame)) {
       const double s = fit(m, q.whole_few, rigid_inverse(t), 0.1 * q.whole_diagonal);
       if (s < best_score) best_score = s, best = t;
     }
@@ -473,10 +346,10 @@ Sampled sample_model(const SurfaceMesh& m, std::size_t n, const std::string& nam
   require(rep, needs, "database model '" + name + "'");
   const std::vector<Triangle> tris = triangles(m);
   Sampled s;
-  s.area = total_area(tris);
+  s.area = internal::total_area(tris);
   if (!(s.area > 0) || !std::isfinite(s.area))
     throw Error(ErrorCategory::invalid_mesh, "database model '" + name + "' has no area");
-  s.cloud = sample(tris, n, model_seed, [](const P3&) { return true; });
+  s.cloud = internal::sample_surface(tris, n, model_seed, [](const P3&) { return true; });
   s.diagonal = rep.bbox_diagonal;
   return s;
 }
@@ -715,7 +588,7 @@ SearchResult ModelDatabase::search(const SurfaceMesh& input, const std::array<do
   q.near_spacing = std::sqrt((area_in + area_ring) / static_cast<double>(local.size()));
   if (options.turned) {
     const std::vector<Triangle> all = triangles(input);
-    q.whole = sample(all, 2048, seed + 2, [](const P3&) { return true; });
+    q.whole = internal::sample_surface(all, 2048, seed + 2, [](const P3&) { return true; });
     q.whole_frame = principal_frame(q.whole);
     q.whole_few = subset(q.whole, 128);
     q.whole_source = subset(q.whole, 512);

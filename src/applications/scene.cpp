@@ -158,8 +158,10 @@ struct Runner {
       opt.with_scale = f.flag("scale");
       const AlignResult r = align_parts(a, f.has("part_to") ? selection(f, "part_to", a) : std::vector<std::size_t>{},
                                         b, f.has("part") ? selection(f, "part", b) : std::vector<std::size_t>{}, opt);
-      step.status = r.converged ? "converged" : "not_converged";
+      step.status = to_string(r.status);
+      step.details.push_back("surface_fit: " + std::to_string(r.surface_fit));
       step.details.push_back("rms: " + std::to_string(r.rms));
+      step.details.push_back(std::string("converged: ") + (r.converged ? "true" : "false"));
       store(f.text_or("as", f.text("mesh")), transformed_copy(b, r.transform));
     } else if (step.op == "compose") {
       const SurfaceMesh& a = mesh(f, "a");

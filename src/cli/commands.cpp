@@ -326,7 +326,10 @@ void add_transform(CLI::App& app, int& status) {
 
 void add_align(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("align", "Place mesh B so that a part of it lies on a part of mesh A (PCA, then ICP)");
-  exit_statuses(cmd, {{0, "B was placed (the JSON's converged and rms say how well ICP fitted)"}, {1, bad_input}});
+  exit_statuses(cmd, {{0, "aligned: B's part lies on A's part, and no clearly different placement fits as well"},
+                      {1, bad_input},
+                      {4, "B placed and written, but rough (too much of B's part is off A) or ambiguous "
+                          "(another placement fits about as well); the status line says which"}});
   struct Args {
     std::string a, b, part_a, part_b, out, json;
     bool scale = false, mirror = false;
@@ -366,6 +369,9 @@ void add_align(CLI::App& app, int& status) {
       for (int c = 0; c < 4; ++c) std::printf("%s% .12g", c ? " " : "", m4[4 * i + c]);
       std::printf("\n");
     }
+    if (r.cancelled) throw Error(ErrorCategory::cancelled, "align: cancelled");
+    std::printf("status: %s\nsurface_fit: %.6f\nscore: %.6f\nrunner_up: %.6f\n", to_string(r.status), r.surface_fit,
+                r.score, r.runner_up);
     std::printf("rms: %.9g\ninlier_fraction: %.6f\niterations: %d\nconverged: %s\nscale: %.9g\nmirrored: %s\n", r.rms,
                 r.fitness, r.iterations, r.converged ? "true" : "false", r.scale, r.mirrored ? "true" : "false");
     if (!x->out.empty()) {
@@ -381,6 +387,10 @@ void add_align(CLI::App& app, int& status) {
       j["a"] = x->a;
       j["b"] = x->b;
       j["matrix"] = m4;
+      j["status"] = to_string(r.status);
+      j["surface_fit"] = r.surface_fit;
+      j["score"] = r.score;
+      if (std::isfinite(r.runner_up)) j["runner_up"] = r.runner_up;
       j["rms"] = r.rms;
       j["inlier_fraction"] = r.fitness;
       j["iterations"] = r.iterations;
@@ -394,7 +404,11 @@ void add_align(CLI::App& app, int& status) {
       j["seconds"] = seconds_since(t0);
       write_json(x->json, j, inputs);
     }
-    status = r.cancelled ? 1 : 0;
+    if (r.status != AlignStatus::aligned)
+      std::fprintf(stderr, "graft align: %s: %.1f%% of B's part lies within %.3g%% of its size from A%s\n",
+                   to_string(r.status), 100 * r.surface_fit, 100 * AlignOptions().fit_tolerance,
+                   r.status == AlignStatus::ambiguous ? ", and another placement fits about as well" : "");
+    status = r.status == AlignStatus::aligned ? 0 : 4;
   });
 }
 

@@ -4,7 +4,9 @@
 
 #include <graft/registration/align.h>
 #include <graft/core/internal/index_maps.h>
+#include <graft/core/internal/parallel.h>
 #include <graft/core/mesh_report.h>
+#include <graft/registration/internal/surface_fit.h>
 
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
@@ -14,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 namespace graft {
@@ -60,12 +63,6 @@ inline std::vector<std::size_t> farthest_points(const PointCloud& c, std::size_t
   return out;
 }
 
-// Lower is better: RMS per unit of fitness, so a placement that pairs few points does not win
-// by pairing them closely.
-inline double placement_score(const IcpResult& r) {
-  if (!(r.fitness > 0)) return std::numeric_limits<double>::infinity();  // nothing paired: no score
-  return r.rms / (r.fitness * r.fitness);
-}
 
 }  // namespace internal
 
@@ -120,6 +117,188 @@ PointCloud part_cloud(const FaceGraph& mesh, const std::vector<std::size_t>& par
   return c;
 }
 
+namespace internal {
+
+// The triangles of the faces `part` of `mesh` (every face when `part` is empty), for sampling.
+template <class FaceGraph>
+std::vector<SampleTriangle> part_triangles(const FaceGraph& mesh, const std::vector<std::size_t>& part) {
+  using GT = boost::graph_traits<FaceGraph>;
+  const auto vpm = get(CGAL::vertex_point, mesh);
+  std::vector<typename GT::face_descriptor> fds(faces(mesh).begin(), faces(mesh).end());
+  std::vector<SampleTriangle> out;
+  auto add = [&](typename GT::face_descriptor f) {
+    const auto h = halfedge(f, mesh);
+    auto pt = [&](typename GT::vertex_descriptor v) {
+      const auto& p = get(vpm, v);
+      return Vec3d{CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+    };
+    SampleTriangle t;
+    if (make_triangle(pt(source(h, mesh)), pt(target(h, mesh)), pt(target(next(h, mesh), mesh)), t)) out.push_back(t);
+  };
+  if (part.empty())
+    for (auto f : fds) add(f);
+  else
+    for (std::size_t f : part) add(fds[f]);  // part_cloud() has checked the indices
+  return out;
+}
+
+// A part sampled evenly by area, with what the search compares: its principal frame, the
+// point of it whose farthest sample is nearest (its centre) and that distance (its radius),
+// and a scale-free descriptor of its shape.
+struct SampledPart {
+  PointCloud samples;
+  std::unique_ptr<IcpTarget> target;  // of the samples
+  double area = 0, spacing = 0, diagonal = 0;
+  PrincipalFrame frame;
+  Vec3d centre{};
+  double radius = 0;
+};
+
+inline SampledPart sampled_part(const std::vector<SampleTriangle>& tris, std::size_t n, std::uint64_t seed) {
+  SampledPart s;
+  s.samples = sample_surface(tris, n, seed, [](const Vec3d&) { return true; });
+  s.area = total_area(tris);
+  s.spacing = std::sqrt(s.area / static_cast<double>(std::max<std::size_t>(1, s.samples.size())));
+  s.diagonal = cloud_diagonal(s.samples);
+  s.frame = principal_frame(s.samples);
+  // The centre: of 256 samples spread through the part, the one whose farthest sample is nearest.
+  const auto& pts = s.samples.points;
+  s.radius = std::numeric_limits<double>::infinity();
+  const std::size_t tries = std::min<std::size_t>(256, pts.size());
+  for (std::size_t t = 0; t < tries; ++t) {
+    const Vec3d& c = pts[t * pts.size() / tries];
+    double far = 0;
+    for (const auto& p : pts) far = std::max(far, dot3(minus(p, c), minus(p, c)));
+    if (far < s.radius) s.radius = far, s.centre = c;
+  }
+  s.radius = std::sqrt(s.radius);
+  s.target = std::make_unique<IcpTarget>(s.samples);
+  return s;
+}
+
+// A scale-free description of a region of radius r (spreads, area): the spreads' ratios, and
+// the root of the area and the largest spread as fractions of r.
+inline std::array<double, 4> shape_descriptor(const std::array<double, 3>& spread, double area, double r) {
+  const double s0 = std::max(spread[0], 1e-300);
+  return {spread[1] / s0, spread[2] / s0, std::sqrt(area) / r, s0 / r};
+}
+inline double descriptor_gap(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+  const double l2 = std::log(std::max(a[2], 1e-300) / std::max(b[2], 1e-300));
+  const double l3 = std::log(std::max(a[3], 1e-300) / std::max(b[3], 1e-300));
+  return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + l2 * l2 + l3 * l3;
+}
+
+// A region of A's part that looks like B's part: the samples of A within `radius` of a site.
+struct MatchingRegion {
+  double gap = std::numeric_limits<double>::infinity();
+  std::size_t site = 0;
+  double radius = 0;
+  double area = 0;
+  PrincipalFrame frame;
+};
+
+// For each of `sites` sites spread over `samples` of A's samples, the radius (among `radii`, ascending) at
+// which the region around it is most like B's part by shape_descriptor; the best `keep`
+// regions, at most one per site, none whose site lies within half the radius of a better one's
+// at a similar radius. Prefix moments of the samples sorted by distance make each radius O(log n).
+inline std::vector<MatchingRegion> matching_regions(const SampledPart& a, std::size_t samples, const SampledPart& b,
+                                                    const std::vector<double>& radii, std::size_t sites,
+                                                    std::size_t keep) {
+  const PointCloud some = subsample(a.samples, samples);
+  const auto& pts = some.points;
+  const double per_sample = a.area / static_cast<double>(pts.size());
+  const auto want = shape_descriptor(b.frame.spread, b.area, b.radius);
+  const std::vector<std::size_t> at = farthest_points(some, sites);
+  std::vector<MatchingRegion> found(at.size());
+  for_blocks(at.size(), 1, [&](std::size_t begin, std::size_t end) {
+    std::vector<std::pair<double, std::uint32_t>> order(pts.size());
+    std::vector<std::array<double, 10>> prefix(pts.size() + 1);  // count, sum (3), products (6)
+    for (std::size_t s = begin; s < end; ++s) {
+      const Vec3d& c = pts[at[s]];
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        order[i] = {dot3(minus(pts[i], c), minus(pts[i], c)), static_cast<std::uint32_t>(i)};
+      std::sort(order.begin(), order.end());
+      prefix[0] = {};
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const Vec3d d = minus(pts[order[i].second], c);
+        auto& q = prefix[i + 1];
+        q = prefix[i];
+        q[0] += 1;
+        for (int k = 0; k < 3; ++k) q[1 + k] += d[k];
+        q[4] += d[0] * d[0], q[5] += d[0] * d[1], q[6] += d[0] * d[2];
+        q[7] += d[1] * d[1], q[8] += d[1] * d[2], q[9] += d[2] * d[2];
+      }
+      MatchingRegion best;
+      best.site = at[s];
+      for (double r : radii) {
+        const std::size_t k = static_cast<std::size_t>(
+            std::upper_bound(order.begin(), order.end(), std::make_pair(r * r, std::uint32_t(-1))) - order.begin());
+        if (k < 24) continue;
+        const auto& q = prefix[k];
+        const PrincipalFrame f = principal_frame(q[0], {q[1], q[2], q[3]}, {q[4], q[5], q[6], q[7], q[8], q[9]}, c);
+        const double area = per_sample * static_cast<double>(k);
+        const double gap = descriptor_gap(shape_descriptor(f.spread, area, r), want);
+        if (gap < best.gap) best.gap = gap, best.radius = r, best.area = area, best.frame = f;
+        if (k == pts.size()) break;  // larger radii hold the same region
+      }
+      found[s] = best;
+    }
+  });
+  std::stable_sort(found.begin(), found.end(),
+                   [](const MatchingRegion& x, const MatchingRegion& y) { return x.gap < y.gap; });
+  std::vector<MatchingRegion> out;
+  for (const auto& r : found) {
+    if (out.size() >= keep || !std::isfinite(r.gap)) break;
+    bool near_better = false;
+    for (const auto& o : out) {
+      const Vec3d d = minus(pts[r.site], pts[o.site]);
+      near_better = near_better ||
+                    (dot3(d, d) < 0.25 * r.radius * r.radius && r.radius < 1.2 * o.radius && o.radius < 1.2 * r.radius);
+    }
+    if (!near_better) out.push_back(r);
+  }
+  return out;
+}
+
+inline double scale_of(const Transform& t) { return std::cbrt(std::abs(t.determinant())); }
+
+// How well B's part, moved by `t`, and A's part lie on each other at tolerance tau (in A's
+// units): B's samples on A (the best 80%), and A's samples within the moved part's radius of its
+// moved centre on B (the best 60%), capped distances over tau, weighted 2:1. 0 is a perfect fit.
+inline double two_sided_fit(const SampledPart& a, const PointCloud& a_points, const SampledPart& b,
+                            const PointCloud& b_points, const Transform& t, double tau) {
+  const double s = scale_of(t);
+  std::vector<double> in, out;
+  in.reserve(b_points.size());
+  for (const auto& p : b_points.points) in.push_back(capped_distance(*a.target, a.spacing, t.apply(p), tau));
+  const Transform back = inverse(t);
+  const Vec3d c = t.apply(b.centre);
+  const double r2 = s * s * b.radius * b.radius;
+  for (const auto& p : a_points.points)
+    if (dot3(minus(p, c), minus(p, c)) <= r2) out.push_back(capped_distance(*b.target, b.spacing, back.apply(p), tau / s));
+  return (2 * trimmed_mean(in, 0.8) + trimmed_mean(out, 0.6)) / 3;
+}
+
+// The share of `points` (B's) that `t` puts within tau of A's samples' surface.
+inline double share_within(const SampledPart& a, const PointCloud& points, const Transform& t, double tau) {
+  std::size_t n = 0;
+  for (const auto& p : points.points) n += capped_distance(*a.target, a.spacing, t.apply(p), tau) < 1;
+  return points.points.empty() ? 0 : static_cast<double>(n) / static_cast<double>(points.size());
+}
+
+// How far two placements of B's part are apart: the largest distance between the images of its
+// samples (every 8th), relative to the part's diagonal moved by `x`.
+inline double placement_gap(const SampledPart& b, const Transform& x, const Transform& y) {
+  double worst = 0;
+  for (std::size_t i = 0; i < b.samples.size(); i += 8) {
+    const Vec3d d = minus(x.apply(b.samples.points[i]), y.apply(b.samples.points[i]));
+    worst = std::max(worst, dot3(d, d));
+  }
+  return std::sqrt(worst) / std::max(scale_of(x) * b.diagonal, 1e-300);
+}
+
+}  // namespace internal
+
 template <class FaceGraph>
 AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part_a, const FaceGraph& b,
                         const std::vector<std::size_t>& part_b, const AlignOptions& options) {
@@ -129,15 +308,26 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
   needs.manifold = false;
   require_mesh(a, needs, "mesh A");
   require_mesh(b, needs, "mesh B");
+  if (!(options.fit_tolerance > 0) || !(options.trim_fraction > 0) || options.trim_fraction > 1)
+    throw Error(ErrorCategory::invalid_argument, "align: fit_tolerance must be > 0 and trim_fraction in (0, 1]");
   Progress progress(options.progress);
   AlignResult result;
+  auto cancelled = [&] {
+    result.cancelled = true;
+    result.status = AlignStatus::cancelled;
+    return result;
+  };
 
+  // Both parts: their vertices (for ICP) and even samples (for the search and the scores).
   auto t = Clock::now();
   progress.report("pca", 0);
   const PointCloud ca = part_cloud(a, part_a), cb = part_cloud(b, part_b);
   if (ca.size() < 3 || cb.size() < 3)
     throw Error(ErrorCategory::invalid_argument, "align: each part needs at least three points");
-  const IcpTarget target(ca);
+  const std::vector<internal::SampleTriangle> tris_a = internal::part_triangles(a, part_a);
+  const IcpTarget target(ca);  // the coarse stage's; the fine stage's is denser (below)
+  const internal::SampledPart sa = internal::sampled_part(tris_a, 16384, 0x61);
+  const internal::SampledPart sb = internal::sampled_part(internal::part_triangles(b, part_b), 8192, 0x62);
   const double diag = std::max(internal::cloud_diagonal(ca), 1e-300);
   double area = 0;
   for (double w : ca.weights) area += w;
@@ -147,181 +337,189 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
   for (int k = 0; k < 3; ++k) va += fa.spread[k] * fa.spread[k], vb += fb.spread[k] * fb.spread[k];
   const double s0 = options.with_scale && vb > 0 ? std::sqrt(va / vb) : 1.0;
   const PointCloud sample = internal::subsample(cb, options.coarse_samples);
+  const PointCloud tiny = internal::subsample(cb, std::min<std::size_t>(options.coarse_samples, 300));
+  const PointCloud b_few = internal::subsample(sb.samples, 300), b_some = internal::subsample(sb.samples, 1000);
+  const PointCloud a_few = internal::subsample(sa.samples, 1024), a_some = internal::subsample(sa.samples, 2048);
+  const PointCloud a_many = internal::subsample(sa.samples, 4096);
   progress.report("pca", 1);
   result.seconds_pca = seconds(t);
 
-  // Coarse: B's principal axes onto A's, in every order and direction, each placement tried
-  // by a few ICP iterations. When A's part is much larger than B's (part-in-whole: a head to
-  // be found on a whole body), the frames are also taken of regions of A's part the size of
-  // B's part, around seeds spread over it. When the best placement pairs too little of B's
-  // part (the parts overlap only in part), frames of smaller regions of both parts are tried.
+  // Coarse: placements that take B's principal frame onto a frame of A: A's whole part's (at
+  // the spreads' scale), and those of the regions of A that look most like B's part (at the
+  // scale that makes them the same size, or at scale 1). Each is tried by a short ICP at its
+  // scale and scored both ways; the best go on to longer runs.
   t = Clock::now();
-  double area_b = 0, radius_b = 0;
-  for (double w : cb.weights) area_b += w;
-  for (const auto& p : cb.points) {
-    const double dx = p[0] - fb.centroid[0], dy = p[1] - fb.centroid[1], dz = p[2] - fb.centroid[2];
-    radius_b = std::max(radius_b, std::sqrt(dx * dx + dy * dy + dz * dz));
-  }
-  // Frames of the regions of radius r around `count` seeds spread over c.
-  auto frames_around = [](const PointCloud& c, std::size_t count, double r) {
-    std::vector<PrincipalFrame> frames;
-    for (std::size_t i : internal::farthest_points(c, count)) {
-      PointCloud region;
-      const auto& q = c.points[i];
-      for (std::size_t k = 0; k < c.size(); ++k) {
-        const auto& p = c.points[k];
-        if ((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]) <= r * r) {
-          region.points.push_back(p);
-          region.weights.push_back(c.weights[k]);
-        }
-      }
-      if (region.size() >= 3) frames.push_back(principal_frame(region));
-    }
-    return frames;
-  };
-  // Every placement taking a frame of B onto a frame of A, axes in every order and direction.
-  auto placements_for = [&](const std::vector<PrincipalFrame>& fas, const std::vector<PrincipalFrame>& fbs) {
-    std::vector<Transform> out;
-    const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-    for (const PrincipalFrame& g : fbs)
-      for (const PrincipalFrame& f : fas)
-        for (const auto& pi : perms)
-          for (int signs = 0; signs < 8; ++signs) {
-            // R = sum_k sign_k axisA[k] axisB[pi[k]]^T: B's axis pi[k] goes onto A's axis k.
-            Transform::Matrix m{};
-            double r[3][3] = {};
-            for (int k = 0; k < 3; ++k) {
-              const double sg = (signs >> k & 1) ? -1.0 : 1.0;
-              for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j) r[i][j] += sg * f.axes[k][i] * g.axes[pi[k]][j];
-            }
-            const double det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) -
-                               r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0]) +
-                               r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
-            if (det < 0 && !options.allow_mirror) continue;
-            for (int i = 0; i < 3; ++i) {
-              double tr = f.centroid[i];
-              for (int j = 0; j < 3; ++j) {
-                m[4 * i + j] = s0 * r[i][j];
-                tr -= s0 * r[i][j] * g.centroid[j];
-              }
-              m[4 * i + 3] = tr;
-            }
-            out.push_back(Transform::from_matrix(m));
-          }
-    return out;
-  };
-
   struct Candidate {
-    IcpResult r;
+    Transform placement;
+    double size = 1;  // B's part radius at this placement's scale (A's units)
     double score = std::numeric_limits<double>::infinity();
   };
+  std::vector<Candidate> cands;
+  for (const Transform& p : internal::frame_placements(sb.frame, sa.frame, s0, options.allow_mirror))
+    cands.push_back({p, s0 * sb.radius});
+  {
+    std::vector<double> radii;
+    if (options.with_scale) {
+      const double largest = 1.05 * sa.diagonal;
+      for (double r = options.min_region * sa.diagonal; r < largest; r *= 1.04) radii.push_back(r);
+      radii.push_back(largest);
+    } else {
+      radii.push_back(sb.radius);
+    }
+    for (const auto& region : internal::matching_regions(sa, 4096, sb, radii, options.max_seeds, options.regions)) {
+      const double s = options.with_scale
+                           ? std::cbrt(region.radius / sb.radius * region.frame.spread[0] / sb.frame.spread[0] *
+                                       std::sqrt(region.area / sb.area))
+                           : 1.0;
+      for (const Transform& p : internal::frame_placements(sb.frame, region.frame, s, options.allow_mirror))
+        cands.push_back({p, s * sb.radius});
+    }
+  }
+  result.hypotheses = static_cast<int>(cands.size());
   auto rank = [](std::vector<Candidate>& cs) {
     std::stable_sort(cs.begin(), cs.end(), [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
   };
-  const PointCloud tiny = internal::subsample(cb, std::min<std::size_t>(options.coarse_samples, 300));
-  // Tries `placements`, pairing within `distance`; returns the best after a tournament: a
-  // quick look at each on a small sample (when there are many), more iterations for the best
-  // 24 on the sample, many more for the best 4.
-  auto tournament = [&](const std::vector<Transform>& placements, double distance, double from, double to) {
-    IcpOptions coarse;
-    coarse.max_correspondence_distance = distance;
-    coarse.max_iterations = options.coarse_iterations;
-    coarse.trim_fraction = std::min(options.trim_fraction, 0.8);
-    coarse.with_scale = false;  // placements are compared at the spreads' scale s0
-    coarse.max_normal_angle = options.max_normal_angle;
-    IcpOptions quick = coarse;
-    quick.max_iterations = std::max(2, options.coarse_iterations / 2);
-    const bool screen = placements.size() > 48;
-    std::vector<Candidate> cs;
-    for (std::size_t h = 0; h < placements.size(); ++h) {
-      if (!progress.report("coarse",
-                           from + (to - from) * static_cast<double>(h) / static_cast<double>(placements.size())))
-        return Candidate{};
-      const IcpResult ri =
-          screen ? icp(target, tiny, placements[h], quick) : icp(target, sample, placements[h], coarse);
-      cs.push_back({ri, internal::placement_score(ri)});
-    }
-    if (screen) {
-      rank(cs);
-      cs.resize(std::min<std::size_t>(cs.size(), 24));
-      for (auto& c : cs) {
-        c.r = icp(target, sample, c.r.transform, coarse);
-        c.score = internal::placement_score(c.r);
-      }
-    }
-    rank(cs);
-    IcpOptions second = coarse;
-    second.max_correspondence_distance =
-        std::min(distance, std::max(options.fine_distance_start * diag, 3 * spacing) * 2);
-    second.max_iterations = 3 * options.coarse_iterations;
-    Candidate best;
-    for (std::size_t c = 0; c < std::min<std::size_t>(4, cs.size()); ++c) {
-      cs[c].r = icp(target, sample, cs[c].r.transform, second);
-      cs[c].score = internal::placement_score(cs[c].r);
-      if (cs[c].score < best.score) best = cs[c];
-    }
-    return best;
-  };
-
-  std::vector<PrincipalFrame> frames_a{fa};
-  const bool part_in_whole = area > 1.5 * s0 * s0 * area_b;
-  if (part_in_whole) {
-    const std::size_t seeds =
-        std::clamp<std::size_t>(static_cast<std::size_t>(4 * area / (s0 * s0 * area_b)), 8, options.max_seeds);
-    for (const PrincipalFrame& f : frames_around(ca, seeds, s0 * radius_b)) frames_a.push_back(f);
+  IcpOptions coarse;
+  coarse.max_iterations = options.coarse_iterations;
+  coarse.trim_fraction = std::min(options.trim_fraction, 0.8);
+  coarse.max_normal_angle = options.max_normal_angle;
+  IcpOptions quick = coarse;
+  quick.max_iterations = std::max(2, options.coarse_iterations / 2);
+  for (std::size_t h = 0; h < cands.size(); ++h) {
+    if (!progress.report("coarse", 0.5 * static_cast<double>(h) / static_cast<double>(cands.size()))) return cancelled();
+    auto& c = cands[h];
+    quick.max_correspondence_distance = 2 * options.coarse_distance * c.size;
+    const IcpResult r = icp(target, tiny, c.placement, quick);
+    if (r.fitness > 0) c.placement = r.transform;
+    c.score = internal::two_sided_fit(sa, a_few, sb, b_few, c.placement, 0.1 * c.size);
   }
-  std::vector<Transform> placements = placements_for(frames_a, {fb});
-  result.hypotheses = static_cast<int>(placements.size());
-  Candidate best = tournament(placements, options.coarse_distance * (part_in_whole ? 2 * s0 * radius_b : diag), 0, 0.5);
-  if (progress.cancelled()) {
-    result.cancelled = true;
-    return result;
+  rank(cands);
+  if (cands.size() > 24) cands.resize(24);
+  for (std::size_t h = 0; h < cands.size(); ++h) {
+    if (!progress.report("coarse", 0.5 + 0.3 * static_cast<double>(h) / static_cast<double>(cands.size())))
+      return cancelled();
+    auto& c = cands[h];
+    coarse.max_correspondence_distance = options.coarse_distance * c.size;
+    const IcpResult r = icp(target, sample, c.placement, coarse);
+    if (r.fitness > 0) c.placement = r.transform;
+    c.score = internal::two_sided_fit(sa, a_some, sb, b_some, c.placement, 0.05 * c.size);
   }
-  if (best.r.fitness < 0.8 * options.trim_fraction) {
-    const double r = 0.5 * radius_b;
-    placements = placements_for(frames_around(ca, options.max_seeds, s0 * r), frames_around(cb, 4, r));
-    result.hypotheses += static_cast<int>(placements.size());
-    const Candidate local = tournament(placements, options.coarse_distance * 2 * s0 * r, 0.5, 1);
-    if (progress.cancelled()) {
-      result.cancelled = true;
-      return result;
+  rank(cands);
+  if (cands.size() > 4) cands.resize(4);
+  IcpOptions second = coarse;
+  second.max_iterations = 3 * options.coarse_iterations;
+  for (std::size_t h = 0; h < cands.size(); ++h) {
+    if (!progress.report("coarse", 0.8 + 0.2 * static_cast<double>(h) / static_cast<double>(cands.size())))
+      return cancelled();
+    auto& c = cands[h];
+    second.max_correspondence_distance = std::max(0.1 * c.size, 3 * spacing);
+    second.with_scale = false;
+    IcpResult r = icp(target, sample, c.placement, second);
+    if (r.fitness > 0) c.placement = r.transform;
+    if (options.with_scale) {
+      second.with_scale = true;
+      r = icp(target, sample, c.placement, second);
+      if (r.fitness > 0) c.placement = r.transform;
     }
-    if (local.score < best.score) best = local;
+    c.size = internal::scale_of(c.placement) * sb.radius;
+    c.score = internal::two_sided_fit(sa, a_many, sb, sb.samples, c.placement, 0.02 * c.size);
   }
-  if (!std::isfinite(best.score)) best.r.transform = placements_for({fa}, {fb}).front();
+  rank(cands);
   progress.report("coarse", 1);
   result.seconds_coarse = seconds(t);
 
-  // Fine: every point, shrinking the pairing distance.
+  // Fine: every vertex, shrinking the pairing distance.
   t = Clock::now();
+  // ICP's target: on each face of A's part, its centre and a point towards each corner, all with
+  // the face's own normal. A point-to-plane pair then uses the plane of a face next to the
+  // source point (exact on that face), not a vertex's averaged normal.
+  const IcpTarget fine_target([&] {
+    PointCloud dense;
+    dense.points.reserve(4 * tris_a.size());
+    for (const auto& tr : tris_a) {
+      const internal::Vec3d* corner[3] = {&tr.a, &tr.b, &tr.c};
+      dense.points.push_back({(tr.a[0] + tr.b[0] + tr.c[0]) / 3, (tr.a[1] + tr.b[1] + tr.c[1]) / 3,
+                              (tr.a[2] + tr.b[2] + tr.c[2]) / 3});
+      for (int k = 0; k < 3; ++k) {
+        const internal::Vec3d& p = *corner[k];
+        const internal::Vec3d& q = *corner[(k + 1) % 3];
+        const internal::Vec3d& r = *corner[(k + 2) % 3];
+        dense.points.push_back({(4 * p[0] + q[0] + r[0]) / 6, (4 * p[1] + q[1] + r[1]) / 6, (4 * p[2] + q[2] + r[2]) / 6});
+      }
+      for (int k = 0; k < 4; ++k) dense.normals.push_back(tr.n), dense.weights.push_back(tr.area / 4);
+    }
+    return dense;
+  }());
+
   IcpOptions fine;
-  fine.with_scale = false;  // rigid first, at s0; then the scale, once the shapes touch
+  fine.with_scale = false;  // rigid first, at the candidate's scale; then the scale, once the shapes touch
   fine.trim_fraction = options.trim_fraction;
   fine.max_normal_angle = options.max_normal_angle;
   fine.max_iterations = options.fine_iterations;
-  fine.max_correspondence_distance = std::max(options.fine_distance_start * diag, 3 * spacing);
+  // Pairs on a noisy copy hop between the target's face points from one iteration to the next:
+  // settled when RMS and fitness change by less than 0.01%.
+  fine.relative_rmse = fine.relative_fitness = 1e-4;
+  // Reaches relative to the smaller of the parts: A's part, or B's at the candidate's scale.
+  const double reach = std::min(diag, internal::scale_of(cands.front().placement) * sb.diagonal);
+  fine.max_correspondence_distance = std::max(options.fine_distance_start * reach, 3 * spacing);
   fine.progress = options.progress;
-  IcpResult r = icp(target, cb, best.r.transform, fine);
+  IcpResult r = icp(fine_target, cb, cands.front().placement, fine);
   if (options.with_scale) {
     fine.with_scale = true;
-    const IcpResult rs = icp(target, cb, r.transform, fine);
+    const IcpResult rs = icp(fine_target, cb, r.transform, fine);
     r.transform = rs.transform;
     r.iterations += rs.iterations;
   }
-  fine.max_correspondence_distance = std::max(options.fine_distance * diag, 3 * spacing);
-  const IcpResult r2 = icp(target, cb, r.transform, fine);
+  fine.max_correspondence_distance = std::max(options.fine_distance * reach, 3 * spacing);
+  IcpResult r2 = icp(fine_target, cb, r.transform, fine);
   result.seconds_fine = seconds(t);
   progress.report("fine", 1);
+  if (r.cancelled || r2.cancelled) return cancelled();
 
+  // ICP with a scale can shrink B's part onto a patch of A from a poor start: a fine result
+  // that leaves clearly more of B's part off A than the coarse placement it started from is
+  // dropped.
+  {
+    const Transform& start = cands.front().placement;
+    auto on_a = [&](const Transform& x) {
+      return internal::share_within(sa, sb.samples, x, options.fit_tolerance * internal::scale_of(x) * sb.diagonal);
+    };
+    if (on_a(r2.transform) < on_a(start) - 0.1) {
+      IcpOptions measure = fine;
+      measure.max_iterations = 0;  // the figures at the start, which is kept (not converged)
+      r2 = icp(fine_target, cb, start, measure);
+    }
+  }
   result.transform = r2.transform;
-  result.rms = r2.rms;
-  result.fitness = r2.fitness;
+  {
+    // RMS and fitness on A's vertices, as ICP measures them (the face points stand off them).
+    IcpOptions measure = fine;
+    measure.max_iterations = 0;
+    measure.progress = nullptr;
+    const IcpResult m = icp(target, cb, r2.transform, measure);
+    result.rms = m.rms;
+    result.fitness = m.fitness;
+  }
   result.iterations = r.iterations + r2.iterations;
   result.converged = r2.converged;
-  result.cancelled = r.cancelled || r2.cancelled;
   result.scale = r2.scale;
   result.mirrored = r2.transform.reverses_orientation();
+
+  // The verdict: how much of B's part lies on A, and whether another placement fits as well.
+  const double size = internal::scale_of(result.transform) * sb.diagonal;
+  result.surface_fit = internal::share_within(sa, sb.samples, result.transform, options.fit_tolerance * size);
+  result.score = internal::two_sided_fit(sa, a_many, sb, sb.samples, result.transform,
+                                         0.02 * internal::scale_of(result.transform) * sb.radius);
+  result.runner_up = std::numeric_limits<double>::infinity();
+  for (std::size_t h = 1; h < cands.size(); ++h)
+    if (internal::placement_gap(sb, cands[h].placement, result.transform) > 0.05) {
+      result.runner_up = cands[h].score;
+      break;
+    }
+  const bool ambiguous = result.runner_up <= result.score + std::max(0.05, 0.3 * result.score);
+  result.status = result.surface_fit < 0.95 * options.trim_fraction ? AlignStatus::rough
+                  : ambiguous                                       ? AlignStatus::ambiguous
+                                                                    : AlignStatus::aligned;
   return result;
 }
 

@@ -39,6 +39,12 @@ struct PrincipalFrame {
 /// on the 3x3 covariance). Requires a non-empty cloud. O(n).
 PrincipalFrame principal_frame(const PointCloud& cloud);
 
+/// The same frame from a point set's moments about a point `origin`: total weight `weight`
+/// (> 0), weighted sum of (p - origin) and of its products (xx, xy, xz, yy, yz, zz). For frames
+/// of many nested regions of one point set (prefix sums), in O(1) each.
+PrincipalFrame principal_frame(double weight, const std::array<double, 3>& sum, const std::array<double, 6>& products,
+                               const std::array<double, 3>& origin);
+
 /// How icp() matches and moves.
 struct IcpOptions {
   /// Pairs farther apart than this are not used (model units). Must be > 0.

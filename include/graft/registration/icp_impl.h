@@ -122,6 +122,25 @@ inline std::vector<std::uint32_t> morton_order(const std::vector<std::array<doub
 
 }  // namespace internal
 
+namespace internal {
+// The frame of a centroid and a covariance: axes by decreasing variance, right-handed.
+inline PrincipalFrame frame_of_covariance(const Eigen::Vector3d& c, const Eigen::Matrix3d& cov) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  PrincipalFrame f;
+  for (int k = 0; k < 3; ++k) f.centroid[k] = c[k];
+  for (int a = 0; a < 2; ++a) {  // eigenvalues ascend: axis a is column 2 - a
+    const Eigen::Vector3d v = es.eigenvectors().col(2 - a);
+    f.axes[a] = {v[0], v[1], v[2]};
+    f.spread[a] = std::sqrt(std::max(0.0, es.eigenvalues()[2 - a]));
+  }
+  const Eigen::Vector3d x(f.axes[0][0], f.axes[0][1], f.axes[0][2]), y(f.axes[1][0], f.axes[1][1], f.axes[1][2]);
+  const Eigen::Vector3d z = x.cross(y);
+  f.axes[2] = {z[0], z[1], z[2]};
+  f.spread[2] = std::sqrt(std::max(0.0, es.eigenvalues()[0]));
+  return f;
+}
+}  // namespace internal
+
 PrincipalFrame principal_frame(const PointCloud& cloud) {
   if (cloud.points.empty()) throw Error(ErrorCategory::invalid_argument, "principal_frame: the point set is empty");
   double sw = 0;
@@ -139,19 +158,18 @@ PrincipalFrame principal_frame(const PointCloud& cloud) {
     cov += w * d * d.transpose();
   }
   cov /= sw;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  PrincipalFrame f;
-  for (int k = 0; k < 3; ++k) f.centroid[k] = c[k];
-  for (int a = 0; a < 2; ++a) {  // eigenvalues ascend: axis a is column 2 - a
-    const Eigen::Vector3d v = es.eigenvectors().col(2 - a);
-    f.axes[a] = {v[0], v[1], v[2]};
-    f.spread[a] = std::sqrt(std::max(0.0, es.eigenvalues()[2 - a]));
-  }
-  const Eigen::Vector3d x(f.axes[0][0], f.axes[0][1], f.axes[0][2]), y(f.axes[1][0], f.axes[1][1], f.axes[1][2]);
-  const Eigen::Vector3d z = x.cross(y);
-  f.axes[2] = {z[0], z[1], z[2]};
-  f.spread[2] = std::sqrt(std::max(0.0, es.eigenvalues()[0]));
-  return f;
+  return internal::frame_of_covariance(c, cov);
+}
+
+PrincipalFrame principal_frame(double weight, const std::array<double, 3>& sum, const std::array<double, 6>& products,
+                               const std::array<double, 3>& origin) {
+  if (!(weight > 0)) throw Error(ErrorCategory::invalid_argument, "principal_frame: the point set has no weight");
+  const Eigen::Vector3d m(sum[0] / weight, sum[1] / weight, sum[2] / weight);  // mean about origin
+  Eigen::Matrix3d cov;
+  cov << products[0], products[1], products[2], products[1], products[3], products[4], products[2], products[4],
+      products[5];
+  cov = cov / weight - m * m.transpose();
+  return internal::frame_of_covariance(m + Eigen::Vector3d(origin[0], origin[1], origin[2]), cov);
 }
 
 IcpTarget::IcpTarget(PointCloud cloud) : cloud_(std::move(cloud)) {
