@@ -85,8 +85,8 @@ TEST(SnapStages, RegionFitUndoesTheMotionOfB) {
   const double edge = 0.5 * (a.mean_edge + b.mean_edge), R = 3 * s.d;
   const Affine t = motion(3, {s.x0, 0, 0}, {0.01 * s.diag, -0.005 * s.diag, 0});
   for (auto& p : b.pos) p = t(p);
-  const Growth ga = border_distance(a, 1.5 * 1.5 * R), gb = border_distance(b, 1.5 * R);
-  const RegionFit fit = fit_regions(a, ga, {R}, b, gb, {R}, edge);
+  const Growth gb = border_distance(b, 1.5 * R);
+  const RegionFit fit = fit_regions(a, b, gb, {R}, edge);
   std::printf("region fit: %zu pairs, median gap %.3g -> %.3g (edge %.3g), %d iterations\n", fit.pairs, fit.before,
               fit.after, edge, fit.iterations);
   ASSERT_TRUE(fit.improved);
@@ -98,10 +98,24 @@ TEST(SnapStages, RegionFitUndoesTheMotionOfB) {
   for (std::size_t i = 0; i < b.rest.size(); i += 97) at.push_back(b.rest[i]);
   EXPECT_LT(largest_gap(t.then(fit.motion), Affine(), at), 1e-6 * s.diag);
 
+  // A thin measured overlap (two edges) and B put down farther off than that strip is wide (a
+  // push of 3% of the diagonal, a turn of 5 degrees): still undone.
+  {
+    Part b2 = make_part(s.b);
+    const double thin = 2 * edge;
+    const Affine t2 = motion(5, {s.x0, 0, 0}, {0.01 * s.diag, 0.02 * s.diag, -0.02 * s.diag});
+    for (auto& p : b2.pos) p = t2(p);
+    const RegionFit fit2 = fit_regions(a, b2, border_distance(b2, 1.5 * thin), {thin}, edge);
+    std::printf("thin: %zu pairs, median gap %.3g -> %.3g\n", fit2.pairs, fit2.before, fit2.after);
+    ASSERT_TRUE(fit2.improved);
+    EXPECT_LT(fit2.after, 1e-6 * s.diag);
+    EXPECT_LT(largest_gap(t2.then(fit2.motion), Affine(), at), 1e-6 * s.diag);
+  }
+
   // B moved away by twice its size: nothing to register.
   Part far = make_part(s.b);
   for (auto& p : far.pos) p[1] += s.diag;
-  const RegionFit none = fit_regions(a, ga, {R}, far, border_distance(far, 1.5 * R), {R}, edge);
+  const RegionFit none = fit_regions(a, far, border_distance(far, 1.5 * R), {R}, edge);
   EXPECT_FALSE(none.improved);
   EXPECT_LT(largest_gap(none.motion, Affine(), at), 1e-12);
 }

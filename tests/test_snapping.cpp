@@ -416,6 +416,33 @@ TEST(Snap, SameInputSameOutput) {
   EXPECT_EQ(r1.rigid_b.matrix(), r2.rigid_b.matrix());
 }
 
+// A coarse part (the hand: about 1000 faces) split with an overlap thinner than two of its
+// edges: the first try finds too few points in the overlap to fit and cut; the snap splits the
+// edges near both borders (the same surface, more points) and tries again.
+TEST(Snap, AThinOverlapOnACoarsePartIsRefined) {
+  const Split s = split("hand.off", 2, 0.35, 0.01);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)).then(Transform::translation(0.004 * s.diag, 0, 0)));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  opt.refine_thin_overlap = false;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult first = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(first.status, SnapStatus::not_enough_overlap) << first.message;
+  EXPECT_TRUE(first.thin_overlap);
+  EXPECT_EQ(first.refined_points, 0u);
+  opt.refine_thin_overlap = true;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_GT(r.refined_points, 0u);
+  EXPECT_GT(ob.number_of_vertices(), moved.number_of_vertices());  // the refined part, snapped
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(merged));
+  // The merged mesh is the original hand again, to 1% of its size (B was put back where it was).
+  EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
+}
+
 // The puppet of Table 1 at the sample meshes' own size: a camel's head and neck dragged into a
 // hand's open wrist; the two ends differ in shape, so the snap has to bend both.
 TEST(Snap, PuppetHandAndCamel) {

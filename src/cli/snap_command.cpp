@@ -111,6 +111,7 @@ void add_snap(CLI::App& app, int& status) {
       j["moved_a"] = r.moved_a;
       j["moved_b"] = r.moved_b;
       j["lost_points"] = r.lost_points;
+      j["refined_points"] = r.refined_points;
       Json pairs = Json::array();
       for (const auto& p : r.pairs)
         pairs.push_back({{"loop_a", p.loop_a},

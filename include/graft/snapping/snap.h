@@ -33,6 +33,10 @@ struct SnapOptions {
   /// curvature (in units of twice the regions' 90th percentile of |K|). The paper's values.
   std::array<double, 3> weights{0.6, 0.2, 0.2};
   bool merge = true;        ///< cut, zip and re-mesh the overlap into one mesh (§6)
+  /// When the parts face each other but overlap by less than two edges (coarse parts), split
+  /// the edges within six mean edges of both borders to half the mean edge (the surface
+  /// is unchanged; the outputs then have more points there) and try once more.
+  bool refine_thin_overlap = true;
   bool allow_scale = true;  ///< per-point transforms include a scale (§6); false: rigid
   /// false (the paper): A and B take turns to move. true: only B moves, A is the fixed target.
   bool anchor_a = false;
@@ -130,6 +134,11 @@ struct SnapResult {
   std::size_t pieces = 0;                  ///< connected pieces of the merged mesh
   std::size_t lost_points = 0;             ///< points of the parts near the overlap farther from the merged mesh than from the other part, by more than a quarter edge
   int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
+  /// not_enough_overlap because the parts face each other but overlap by less than two edges
+  /// (see SnapOptions::refine_thin_overlap).
+  bool thin_overlap = false;
+  std::size_t refined_points = 0;  ///< points added near the borders for a thin overlap (0: none)
+  double mean_edge_a = 0, mean_edge_b = 0;  ///< the parts' mean edge lengths
   double ms_regions = 0, ms_correspondence = 0, ms_transforms = 0, ms_merge = 0, ms_total = 0;
 };
 
@@ -185,6 +194,8 @@ namespace internal {
 // The pipeline on graft::SurfaceMesh (compiled into graft::instances).
 SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& options,
                                SurfaceMesh& out_a, SurfaceMesh& out_b, SurfaceMesh* merged);
+SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& options, SurfaceMesh& out_a,
+                     SurfaceMesh& out_b, SurfaceMesh* merged);
 std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& mesh);
 }  // namespace internal
 

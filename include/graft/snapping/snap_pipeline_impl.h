@@ -6,6 +6,9 @@
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/snap_impl.h>
 
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+
+#include <queue>
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 
 namespace graft {
@@ -1252,8 +1255,64 @@ inline void check_snap_options(const SnapOptions& o) {
   if ((o.loop_a < 0) != (o.loop_b < 0)) bad("give both loop_a and loop_b, or neither", "");
 }
 
+namespace snapping {
+
+// A copy of `m` whose edges near its border (both ends within `reach` of a border vertex,
+// along the edges) are split to at most `max_length`: the same surface, with more points
+// where a thin overlap needs them. Returns the number of vertices added.
+inline std::size_t refine_near_border(const SurfaceMesh& m, double reach, double max_length, SurfaceMesh& out) {
+  out = m;
+  const std::size_t before = out.number_of_vertices();
+  std::vector<double> d(out.num_vertices(), inf);
+  using Entry = std::pair<double, std::uint32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  for (auto v : out.vertices())
+    if (out.is_border(v, false)) d[v.idx()] = 0, queue.push({0.0, static_cast<std::uint32_t>(v.idx())});
+  while (!queue.empty()) {
+    const auto [dv, vi] = queue.top();
+    queue.pop();
+    const SurfaceMesh::Vertex_index v(vi);
+    if (dv > d[vi] || dv > reach) continue;
+    for (auto h : CGAL::halfedges_around_target(out.halfedge(v), out)) {
+      const auto u = out.source(h);
+      const double du = dv + std::sqrt(CGAL::squared_distance(out.point(u), out.point(v)));
+      if (du < d[u.idx()]) d[u.idx()] = du, queue.push({du, static_cast<std::uint32_t>(u.idx())});
+    }
+  }
+  std::vector<SurfaceMesh::Edge_index> near;
+  for (auto e : out.edges())
+    if (d[out.vertex(e, 0).idx()] <= reach && d[out.vertex(e, 1).idx()] <= reach) near.push_back(e);
+  if (!near.empty()) CGAL::Polygon_mesh_processing::split_long_edges(near, max_length, out);
+  return out.number_of_vertices() - before;
+}
+
+}  // namespace snapping
+
 SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& opt, SurfaceMesh& out_a,
                                SurfaceMesh& out_b, SurfaceMesh* merged) {
+  SnapResult r = snap_once(a, b, opt, out_a, out_b, merged);
+  if (r.status != SnapStatus::not_enough_overlap || !r.thin_overlap || !opt.refine_thin_overlap) return r;
+  // The parts face each other but overlap by less than two edges: on coarse parts that overlap
+  // holds too few points to fit and cut. Split the edges within six mean edges of both borders
+  // to half the parts' mean edge (the surface is unchanged) and try once more; keep the first
+  // answer if the second is no better. (On the scoreboard's snap family a third of the edge
+  // made 89 cases succeed, half 92.)
+  const double edge = 0.5 * (r.mean_edge_a + r.mean_edge_b);
+  SurfaceMesh fine_a, fine_b;
+  const std::size_t added = snapping::refine_near_border(a, 6 * edge, edge / 2, fine_a) +
+                            snapping::refine_near_border(b, 6 * edge, edge / 2, fine_b);
+  if (added == 0) return r;
+  SurfaceMesh try_a, try_b, try_m;
+  SnapResult again = snap_once(fine_a, fine_b, opt, try_a, try_b, merged ? &try_m : nullptr);
+  if (again.status == SnapStatus::not_enough_overlap || again.status == SnapStatus::cancelled) return r;
+  again.refined_points = added;
+  out_a = std::move(try_a), out_b = std::move(try_b);
+  if (merged) *merged = std::move(try_m);
+  return again;
+}
+
+SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& opt, SurfaceMesh& out_a,
+                     SurfaceMesh& out_b, SurfaceMesh* merged) {
   using namespace snapping;
   const auto t0 = std::chrono::steady_clock::now();
   check_snap_options(opt);
@@ -1305,6 +1364,8 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   // asks for regions at least two edges wide on both parts.
   Probe qa, qb;
   std::string why;
+  bool thin = false;  // the first pair refused was refused for a thin overlap
+  r.mean_edge_a = pa.mean_edge, r.mean_edge_b = pb.mean_edge;
   auto select_pairs = [&](Plan plan, bool wide_needed) {
     while (!plan.loop_a.empty()) {
       both([&] { qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt); },
@@ -1318,6 +1379,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
         if (gap_ok && (wide || !wide_needed)) {
           kept.loop_a.push_back(i), kept.loop_b.push_back(j);
         } else if (why.empty()) {
+          thin = gap_ok;
           why = !gap_ok ? "loop " + std::to_string(i) + " of A and loop " + std::to_string(j) +
                               " of B are too far from the other part (median gap " +
                               std::to_string(std::max(qa.gap[k], qb.gap[k])) + ")"
@@ -1338,7 +1400,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   bool held = false;    // the fit put B where the overlap says
   plan = select_pairs(plan, false);
   if (!plan.loop_a.empty()) {
-    const RegionFit fit = fit_regions(pa, qa.growth, qa.R_plain, pb, qb.growth, qb.R_plain, edge);
+    const RegionFit fit = fit_regions(pa, pb, qb.growth, qb.R_plain, edge);
     r.fit_before = fit.before, r.fit_after = fit.after, r.fit_pairs = fit.pairs;
     // Regions under two edges wide are refused below unless the fit shows that the overlap
     // holds B: enough of B's points lie on A after it, to a tenth of an edge.
@@ -1360,9 +1422,11 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     }
   }
   why.clear();
+  thin = false;
   plan = select_pairs(plan, !held);
   if (plan.loop_a.empty()) {
     r.status = SnapStatus::not_enough_overlap;
+    r.thin_overlap = thin;
     r.message = (why.empty() ? std::string("no loop of A faces a loop of B") : why) +
                 ": drag the parts so that their open ends overlap";
     return r;
@@ -1371,6 +1435,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   for (std::size_t k = 0; k < plan.loop_a.size(); ++k)
     if (!(za.R[k] >= pa.mean_edge) || !(zb.R[k] >= pb.mean_edge)) {
       r.status = SnapStatus::not_enough_overlap;
+      r.thin_overlap = true;
       r.message = "the parts overlap by less than an edge at loop " + std::to_string(plan.loop_a[k]) +
                   " of A: drag the parts so that their open ends overlap";
       return r;
@@ -1477,6 +1542,17 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     if (flaws.flawed) {
       r.status = SnapStatus::merge_flawed;
       r.message = flaws.message;
+    }
+    // Soft-ICP brings the regions onto each other; when it closed less than 70% of the gap
+    // they had as placed (and they are still a tenth of an edge apart) the merge has bridged
+    // a gap the snap left, and the result is not where either part says.
+    const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
+    if (r.mean_after > 0.3 * r.mean_before && r.mean_after > 0.1 * edge) {
+      r.status = SnapStatus::merge_flawed;
+      r.message = "the snap closed only " + std::to_string(static_cast<int>(100 * (1 - r.mean_after / r.mean_before))) +
+                  "% of the gap between the regions (mean " + std::to_string(r.mean_before) + " -> " +
+                  std::to_string(r.mean_after) + "), so the merged mesh bridges what is left" +
+                  (flaws.flawed ? "; and " + flaws.message : std::string(": try a wider overlap"));
     }
     progress.report("merge", 1);
   }

@@ -82,38 +82,33 @@ inline std::pair<double, double> overlap_gaps(const KdTree& target, const std::v
 }
 
 /// Registers B's points near its loops (`gb`: the probe's growth from them, labelled by pair;
-/// within 1.5 R_b, at least four edges, off its border) onto A's (`ga`), half as wide again, with a rigid, trimmed, point-to-plane ICP; a point of
-/// B whose nearest point of A is on A's border or the far edge of A's set has no pair. Pairs farther apart than 1.5 times the 90th percentile of the first
+/// within 1.5 R_b, at least four edges, off its border) onto all of A with a rigid, trimmed,
+/// point-to-plane ICP; a point of B whose nearest point of A is on A's border has no pair. Pairs farther apart than 1.5 times the 90th percentile of the first
 /// distances (at least 3 mean edges) or with normals more than 45 degrees apart are not
 /// used. Normals are area-weighted vertex normals at the current positions.
 /// `improved` when the points of B that overlap A after the fit are closer by more than 1%
 /// (medians) than they were before it.
 /// Cost: O(iterations * n log m) for n and m region points.
-inline RegionFit fit_regions(const Part& a, const Growth& ga, const std::vector<double>& Ra, const Part& b,
+inline RegionFit fit_regions(const Part& a, const Part& b,
                              const Growth& gb, const std::vector<double>& Rb, double edge) {
   RegionFit fit;
   PointCloud target, source;
   // B: its points within 1.5 R of its loops along the edges (the probe's growth), and at least
-  // four edges (a thin overlap on a coarse mesh holds one ring of points). A: half as far
-  // again, its border and the far edge of what the probe reached standing for surface the
-  // target does not hold, so that B's points nearest to them (beyond A's border, or beyond the
-  // overlap) have no pair.
-  double reach_a = 0;
-  for (auto v : ga.order) reach_a = std::max(reach_a, ga.dist[v]);
+  // four edges (a thin overlap on a coarse mesh holds one ring of points). A: all its points,
+  // its border standing for surface the target does not hold, so that B's points nearest to it
+  // (beyond A's border) have no pair. (A strip of A along its loops as wide as B's was too
+  // narrow when B was put down farther off than the strip is wide: B's points all met its far
+  // edge, and the fit found no pair.)
   for (auto v : gb.order) {
     const int k = gb.label[v];
     if (k < 0 || !(gb.dist[v] <= std::max(1.5 * Rb[k], 4 * b.mean_edge)) || b.on_border[v]) continue;
     source.points.push_back(b.pos[v]);
     source.normals.push_back(vertex_normal(b, v));
   }
-  for (auto v : ga.order) {
-    const int k = ga.label[v];
-    if (k < 0) continue;
-    const double w = std::min(1.5 * std::max(1.5 * Ra[k], 4 * a.mean_edge), reach_a);
-    if (!(ga.dist[v] <= w)) continue;
+  for (std::size_t v = 0; v < a.size(); ++v) {
     target.points.push_back(a.pos[v]);
-    target.normals.push_back(vertex_normal(a, v));
-    target.border.push_back(a.on_border[v] || ga.dist[v] > 0.9 * w);
+    target.normals.push_back(vertex_normal(a, static_cast<std::uint32_t>(v)));
+    target.border.push_back(a.on_border[v]);
   }
   fit.source_points = source.size();
   if (source.size() < 6 || target.size() < 6) return fit;
