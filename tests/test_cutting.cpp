@@ -215,6 +215,37 @@ TEST(StrokeCut, CutsTheCowsLegNearItsShortestLoop) {
   EXPECT_EQ(again.side, r.side);
 }
 
+// Three points drawn across the camel's front leg, on one side: the paper's loop completion
+// goes round more than the leg (twice the section's length); the section by the stroke's plane
+// is shorter, and the cut follows it.
+TEST(StrokeCut, TheStrokesPlaneGivesTheShorterLoop) {
+  SurfaceMesh m;
+  read_mesh(test::sample("camel.off").string(), m);
+  const std::vector<std::array<double, 3>> stroke{{0.028131390135868975, -0.28304436144262995, 0.032759552571455783},
+                                                  {0.040570873463395919, -0.27774068105352284, 0.021268188949406949},
+                                                  {0.036483040958099344, -0.27606766954266637, 0.005014085362627518}};
+  const StrokeCutter cutter(m);
+  const StrokeCutResult r = cutter.cut(stroke);
+  expect_clean_parts(r, m.number_of_faces());
+  EXPECT_EQ(r.loop_way, 2);
+  const Point_3 p(stroke[0][0], stroke[0][1], stroke[0][2]), q(stroke[1][0], stroke[1][1], stroke[1][2]),
+      s(stroke[2][0], stroke[2][1], stroke[2][2]);
+  // The closed section line through the stroke (the one passing nearest its middle point).
+  CGAL::Polygon_mesh_slicer<SurfaceMesh, Kernel> slicer(m);
+  std::vector<std::vector<Point_3>> lines;
+  slicer(Kernel::Plane_3(p, q, s), std::back_inserter(lines));
+  std::vector<Point_3> section;
+  double nearest = 1e300;
+  for (const auto& l : lines) {
+    if (l.size() < 4 || CGAL::squared_distance(l.front(), l.back()) > 1e-12) continue;  // closed only
+    for (const auto& x : l)
+      if (CGAL::squared_distance(x, q) < nearest) nearest = CGAL::squared_distance(x, q), section = l;
+  }
+  ASSERT_FALSE(section.empty());
+  EXPECT_LT(r.cut_length, 1.25 * length(section)) << "section " << length(section);
+  EXPECT_GT(r.cut_length, 0.8 * length(section)) << "section " << length(section);
+}
+
 TEST(StrokeCut, AScreenStrokeProjectedThroughACamera) {
   const SurfaceMesh m = cow();
   const StrokeCutter cutter(m);

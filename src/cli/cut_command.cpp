@@ -80,6 +80,7 @@ void add_cut(CLI::App& app, int& status) {
       j["stroke_faces"] = r.stroke_faces.size();
       j["loop_faces"] = r.loop_faces.size();
       j["band_faces"] = r.band_faces;
+      j["loop_way"] = r.loop_way == 2 ? "plane" : r.loop_way == 1 ? "banks" : "paper";
       j["ms_stroke"] = r.timings.stroke_ms;
       j["ms_loop"] = r.timings.loop_ms;
       j["ms_cut"] = r.timings.cut_ms;

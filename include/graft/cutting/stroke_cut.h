@@ -58,6 +58,9 @@ struct StrokeCutResult {
   std::vector<std::size_t> stroke_faces;  ///< the longest run of consecutive stroke faces
   std::vector<std::size_t> loop_faces;    ///< the completed loop of faces
   std::size_t band_faces = 0;
+  /// How the loop was completed: 0 the paper's way (anywhere), 1 along the line where the
+  /// stroke's banks meet, 2 along the section by the stroke's plane (when clearly shorter).
+  int loop_way = 0;
   double cut_length = 0;                   ///< total length of the edges between the parts
   std::size_t boundary_loops[2] = {0, 0};  ///< border loops of each part (one more than the input's for a clean cut)
   struct Timings {
@@ -84,7 +87,11 @@ struct StrokeCutResult {
 /// stroke instead of going round leaves one side with both banks' faces. Then the loop is
 /// sought again as the shortest path within two rings of the line where the banks' regions
 /// meet (thin limbs, where the ID term alone cannot tell round from back). On finely
-/// tessellated limbs that line can bulge along the limb, and the cut with it.
+/// tessellated limbs that line can bulge along the limb, and the cut with it. A stroke of three
+/// or more points that is not straight also has a plane (a stroke drawn on a screen lies in a
+/// plane through the eye): the loop along the section of the surface by that plane replaces the
+/// other when it is shorter by a fifth (the paper's loop can go round a larger part than the
+/// one crossed).
 /// A vertex that both parts would touch in two separate fans is resolved by moving the
 /// smaller fan, so that both parts are manifold.
 ///

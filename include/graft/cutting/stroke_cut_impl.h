@@ -5,6 +5,7 @@
 #include <graft/core/error.h>
 #include <graft/cutting/stroke_cut.h>
 
+#include <Eigen/Dense>
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -370,11 +371,58 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   const double h = d.mean_edge;
   std::vector<double> face_term(nf, -1.0);  // ID + ND of each face, when first needed
   std::pair<StrokeCutStatus, std::string> failure{StrokeCutStatus::no_loop, ""};
-  bool separated = false;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const bool use_corridor = attempt == 1;
+  // A third way round: the section of the surface by the plane of the stroke (a stroke drawn on
+  // a screen across a limb lies in a plane through the eye). The faces that plane crosses, and
+  // one ring more, are a corridor like the banks' one. Only for a stroke of three or more
+  // points that is not straight (otherwise it has no plane).
+  std::vector<char> near_plane;
+  {
+    std::vector<V3> pts(stroke.begin(), stroke.end());
+    if (pts.size() >= 3) {
+      V3 c{0, 0, 0};
+      for (const auto& p : pts)
+        for (int k = 0; k < 3; ++k) c[k] += p[k] / static_cast<double>(pts.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& p : pts) {
+        const Eigen::Vector3d q(p[0] - c[0], p[1] - c[1], p[2] - c[2]);
+        cov += q * q.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      const auto ev = es.eigenvalues();  // ascending
+      if (ev[2] > 0 && ev[1] > 0.01 * ev[2] && ev[0] < 0.01 * ev[1]) {
+        const Eigen::Vector3d n = es.eigenvectors().col(0);
+        near_plane.assign(nf, 0);
+        std::vector<std::uint32_t> crossed;
+        for (std::uint32_t f = 0; f < nf; ++f) {
+          bool below = false, above = false;
+          for (auto vd : CGAL::vertices_around_face(m.halfedge(d.face[f]), m)) {
+            const auto& q = m.point(vd);
+            const double s = n[0] * (q.x() - c[0]) + n[1] * (q.y() - c[1]) + n[2] * (q.z() - c[2]);
+            below = below || s <= 0, above = above || s >= 0;
+          }
+          if (below && above) near_plane[f] = 1, crossed.push_back(f);
+        }
+        for (auto f : crossed)
+          for (auto g : d.neighbour[f])
+            if (g != cut_none) near_plane[g] = 1;
+      }
+    }
+  }
+  auto loop_length = [&] {
+    double len = 0;
+    for (std::size_t i = 0; i < res.loop_faces.size(); ++i)
+      len += norm3(sub3(d.centroid[res.loop_faces[i]], d.centroid[res.loop_faces[(i + 1) % res.loop_faces.size()]]));
+    return len;
+  };
+  // mode 0: the paper's loop completion anywhere; 1: along the banks' meeting line; 2: along
+  // the stroke's plane. True when the loop found separates the stroke's two sides.
+  bool stop = false;  // cancelled
+  auto complete_loop = [&](int mode) -> bool {
+    if (stop) return false;
+    const bool use_corridor = mode != 0;
     std::vector<char> blocked(nf, 0);
-    for (std::uint32_t f = 0; f < nf; ++f) blocked[f] = use_corridor && near_meeting[f] < 0 && !on_stroke[f];
+    for (std::uint32_t f = 0; f < nf; ++f)
+      blocked[f] = !on_stroke[f] && (mode == 1 ? near_meeting[f] < 0 : mode == 2 ? !near_plane[f] : false);
     for (std::size_t i = 1; i + 1 < S.size(); ++i) {
       blocked[S[i]] = 1;
       // The faces along the stroke's middle, too: the loop must go around, not back beside it.
@@ -417,13 +465,16 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       }
     }
     if (from[S.front()] == cut_none) {
-      if (attempt == 0) failure = {StrokeCutStatus::no_loop, "the stroke's ends cannot be joined around the surface"};
-      continue;
+      if (mode == 0) failure = {StrokeCutStatus::no_loop, "the stroke's ends cannot be joined around the surface"};
+      return false;
     }
     res.loop_faces.clear();
     for (auto f : S) res.loop_faces.push_back(f);
     for (std::uint32_t f = from[S.front()]; f != S.back(); f = from[f]) res.loop_faces.push_back(f);
-    if (!progress.report("loop", 1.0)) return finish(StrokeCutStatus::cancelled, "cancelled");
+    if (!progress.report("loop", 1.0)) {
+      stop = true;
+      return false;
+    }
 
     // 3. The fuzzy band and the two sides: the loop widened by `width` rings; the rest of the
     // mesh in connected pieces, each voting for a side below. A band that
@@ -460,7 +511,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     if (piece_size.size() < 2) {
       failure = {StrokeCutStatus::not_separating, "the completed loop (" + std::to_string(res.loop_faces.size()) +
                                                       " faces) does not cut the surface in two"};
-      continue;
+      return false;
     }
     // Each piece goes to the side of the bank most of its faces joined (part 0: the left bank).
     // A loop that came back beside the stroke instead of going round leaves both banks' faces
@@ -477,12 +528,22 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     }
     if (!sides[0] || !sides[1] || agree < 0.6 * total) {
       failure = {StrokeCutStatus::not_separating, "the completed loop does not separate the two sides of the stroke"};
-      continue;
+      return false;
     }
-    separated = true;
-    break;
+    return true;
+  };
+  // The paper's loop, or the banks' one; then the plane's, kept when it is clearly shorter (the
+  // paper's loop can go round a larger part than the one the stroke crosses).
+  int mode = complete_loop(0) ? 0 : complete_loop(1) ? 1 : -1;
+  if (!near_plane.empty()) {
+    const double used = mode >= 0 ? loop_length() : std::numeric_limits<double>::infinity();
+    if (complete_loop(2) && loop_length() <= used) mode = 2;
+    else if (mode >= 0) complete_loop(mode);  // back to the loop chosen
   }
+  if (stop) return finish(StrokeCutStatus::cancelled, "cancelled");
+  const bool separated = mode >= 0;
   if (!separated) return finish(failure.first, failure.second);
+  res.loop_way = mode;
   const auto t2 = Clock::now();
   res.timings.loop_ms = ms(t1, t2);
   res.band_faces = band.size();
