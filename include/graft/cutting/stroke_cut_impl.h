@@ -373,8 +373,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   std::pair<StrokeCutStatus, std::string> failure{StrokeCutStatus::no_loop, ""};
   // A third way round: the section of the surface by the plane of the stroke (a stroke drawn on
   // a screen across a limb lies in a plane through the eye). The faces that plane crosses, and
-  // one ring more, are a corridor like the banks' one. Only for a stroke of three or more
-  // points that is not straight (otherwise it has no plane).
+  // one ring more, are a corridor like the banks' one (among the faces the banks reached). Only
+  // for a stroke of three or more points that is not straight (otherwise it has no plane).
   std::vector<char> near_plane;
   {
     std::vector<V3> pts(stroke.begin(), stroke.end());
@@ -394,6 +394,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
         near_plane.assign(nf, 0);
         std::vector<std::uint32_t> crossed;
         for (std::uint32_t f = 0; f < nf; ++f) {
+          // Only where the banks reached (as far round as a loop is looked for).
+          if (bank[f] < 0 && !on_stroke[f]) continue;
           bool below = false, above = false;
           for (auto vd : CGAL::vertices_around_face(m.halfedge(d.face[f]), m)) {
             const auto& q = m.point(vd);
@@ -417,7 +419,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   // mode 0: the paper's loop completion anywhere; 1: along the banks' meeting line; 2: along
   // the stroke's plane. True when the loop found separates the stroke's two sides.
   bool stop = false;  // cancelled
-  auto complete_loop = [&](int mode) -> bool {
+  // With `loop_only`, stops once the loop is found (res.loop_faces), before the band and sides.
+  auto complete_loop = [&](int mode, bool loop_only = false) -> bool {
     if (stop) return false;
     const bool use_corridor = mode != 0;
     std::vector<char> blocked(nf, 0);
@@ -475,6 +478,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       stop = true;
       return false;
     }
+    if (loop_only) return true;
 
     // 3. The fuzzy band and the two sides: the loop widened by `width` rings; the rest of the
     // mesh in connected pieces, each voting for a side below. A band that
@@ -534,11 +538,18 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   };
   // The paper's loop, or the banks' one; then the plane's, kept when it is clearly shorter (the
   // paper's loop can go round a larger part than the one the stroke crosses).
+  // The plane's loop is first only found (a search within its corridor); the band and sides are
+  // made for it only when it is the shorter.
   int mode = complete_loop(0) ? 0 : complete_loop(1) ? 1 : -1;
   if (!near_plane.empty()) {
     const double used = mode >= 0 ? loop_length() : std::numeric_limits<double>::infinity();
-    if (complete_loop(2) && loop_length() <= used) mode = 2;
-    else if (mode >= 0) complete_loop(mode);  // back to the loop chosen
+    const std::vector<std::size_t> kept = res.loop_faces;
+    if (complete_loop(2, true) && loop_length() <= used) {
+      if (complete_loop(2)) mode = 2;
+      else if (mode >= 0) complete_loop(mode);  // back to the loop chosen, band and sides
+    } else {
+      res.loop_faces = kept;  // only the loop was replaced
+    }
   }
   if (stop) return finish(StrokeCutStatus::cancelled, "cancelled");
   const bool separated = mode >= 0;
