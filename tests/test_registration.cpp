@@ -292,6 +292,10 @@ TEST(Align, AShapeThatIsNotOnAIsRough) {
   bad.fit_tolerance = 0;
   test::expect_error([&] { align_parts(camel, {}, ball, {}, bad); }, ErrorCategory::invalid_argument,
                      {"fit_tolerance"});
+  AlignOptions no_region;
+  no_region.min_region = 0;  // would never reach a radius
+  test::expect_error([&] { align_parts(camel, {}, ball, {}, no_region); }, ErrorCategory::invalid_argument,
+                     {"min_region"});
 }
 
 TEST(Align, PartialOverlapOfTheParts) {

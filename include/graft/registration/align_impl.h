@@ -310,6 +310,8 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
   require_mesh(b, needs, "mesh B");
   if (!(options.fit_tolerance > 0) || !(options.trim_fraction > 0) || options.trim_fraction > 1)
     throw Error(ErrorCategory::invalid_argument, "align: fit_tolerance must be > 0 and trim_fraction in (0, 1]");
+  if (!(options.min_region > 0) || options.min_region > 1 || options.coarse_samples < 3)
+    throw Error(ErrorCategory::invalid_argument, "align: min_region must be in (0, 1] and coarse_samples at least 3");
   Progress progress(options.progress);
   AlignResult result;
   auto cancelled = [&] {
