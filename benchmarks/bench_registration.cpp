@@ -3,6 +3,11 @@
 // other points of the same surface, beside ICP_baseline/50k: the textbook loop that rebuilds
 // the kd-tree every iteration, queries in input order without hints, rejects by sorting all
 // distances, and accumulates sequentially.
+// Align/camel_head_scaled: part-in-whole alignment with a scale, the camel's head (a ball of
+// 0.2 round its tip) of a copy turned by 140 degrees and scaled by 1.6, found on the whole camel
+// (no baseline: the search it replaced found no place at a scale other than 1).
+#include <graft/core/selection.h>
+#include <graft/core/transform_mesh.h>
 #include <graft/io/read_mesh.h>
 #include <graft/registration/align.h>
 #include <graft/registration/icp.h>
@@ -128,7 +133,32 @@ void ICP_baseline(benchmark::State& state) {
   state.counters["rms"] = rms;
 }
 
+void Align(benchmark::State& state) {
+  static const auto scene = [] {
+    struct Scene {
+      graft::SurfaceMesh a, b;
+      std::vector<std::size_t> head;
+    } s;
+    graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/camel.off", s.a);
+    s.b = graft::transformed_copy(s.a, graft::parse_transform("rotate:1,2,3,140;scale:1.6;translate:0.3,-0.2,0.5"));
+    s.head = graft::select_faces(s.a, graft::parse_selection("sphere:0,0.39,0.5,0.2"));  // same faces on B
+    return s;
+  }();
+  graft::AlignOptions opt;
+  opt.with_scale = true;
+  graft::AlignResult r;
+  for (auto _ : state) {
+    r = graft::align_parts(scene.a, {}, scene.b, scene.head, opt);
+    benchmark::DoNotOptimize(r.transform);
+  }
+  state.counters["aligned"] = r.status == graft::AlignStatus::aligned ? 1 : 0;
+  state.counters["scale"] = r.scale;
+  state.counters["ms_coarse"] = 1e3 * r.seconds_coarse;
+  state.counters["ms_fine"] = 1e3 * r.seconds_fine;
+}
+
 }  // namespace
 
+BENCHMARK(Align)->Name("Align/camel_head_scaled")->Unit(benchmark::kMillisecond);
 BENCHMARK(ICP)->Name("ICP/50k")->Unit(benchmark::kMillisecond);
 BENCHMARK(ICP_baseline)->Name("ICP_baseline/50k")->Unit(benchmark::kMillisecond);

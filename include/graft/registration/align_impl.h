@@ -142,9 +142,33 @@ std::vector<SampleTriangle> part_triangles(const FaceGraph& mesh, const std::vec
   return out;
 }
 
-// A part sampled evenly by area, with what the search compares: its principal frame, the
-// point of it whose farthest sample is nearest (its centre) and that distance (its radius),
-// and a scale-free descriptor of its shape.
+// The points on the border of the faces `part` of `mesh` (every face when empty): the
+// sources of the halfedges whose opposite face is not in the part (or is none).
+template <class FaceGraph>
+std::vector<Vec3d> part_border(const FaceGraph& mesh, const std::vector<std::size_t>& part) {
+  using GT = boost::graph_traits<FaceGraph>;
+  const auto vpm = get(CGAL::vertex_point, mesh);
+  const Dense_index<FaceGraph, typename GT::face_descriptor> fid(mesh, faces(mesh));
+  std::vector<typename GT::face_descriptor> fds(faces(mesh).begin(), faces(mesh).end());
+  std::vector<char> chosen(fid.size(), part.empty() ? 1 : 0);  // by the faces' own index (a mesh
+  for (std::size_t f : part) chosen[fid(fds[f])] = 1;           // may have removed ones); part_cloud() has checked f
+  std::vector<Vec3d> out;
+  for (std::size_t i = 0; i < fds.size(); ++i) {
+    if (!chosen[fid(fds[i])]) continue;
+    for (auto h : CGAL::halfedges_around_face(halfedge(fds[i], mesh), mesh)) {
+      const auto g = face(opposite(h, mesh), mesh);
+      if (g != GT::null_face() && chosen[fid(g)]) continue;
+      const auto& p = get(vpm, source(h, mesh));
+      out.push_back({CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())});
+    }
+  }
+  return out;
+}
+
+// A part sampled evenly by area, with what the search compares: its principal frame; its
+// centre (the sample deepest inside it: farthest from its border, or, for a part without a
+// border, the one whose farthest sample is nearest) and radius (that distance: the ball in
+// which the part is whole); the frame and area of its samples in that ball.
 struct SampledPart {
   PointCloud samples;
   std::unique_ptr<IcpTarget> target;  // of the samples
@@ -152,26 +176,44 @@ struct SampledPart {
   PrincipalFrame frame;
   Vec3d centre{};
   double radius = 0;
+  PrincipalFrame ball_frame;
+  double ball_area = 0;
 };
 
-inline SampledPart sampled_part(const std::vector<SampleTriangle>& tris, std::size_t n, std::uint64_t seed) {
+inline SampledPart sampled_part(const std::vector<SampleTriangle>& tris, std::size_t n, std::uint64_t seed,
+                                const std::vector<Vec3d>& border) {
   SampledPart s;
   s.samples = sample_surface(tris, n, seed, [](const Vec3d&) { return true; });
   s.area = total_area(tris);
   s.spacing = std::sqrt(s.area / static_cast<double>(std::max<std::size_t>(1, s.samples.size())));
   s.diagonal = cloud_diagonal(s.samples);
   s.frame = principal_frame(s.samples);
-  // The centre: of 256 samples spread through the part, the one whose farthest sample is nearest.
   const auto& pts = s.samples.points;
-  s.radius = std::numeric_limits<double>::infinity();
   const std::size_t tries = std::min<std::size_t>(256, pts.size());
-  for (std::size_t t = 0; t < tries; ++t) {
-    const Vec3d& c = pts[t * pts.size() / tries];
-    double far = 0;
-    for (const auto& p : pts) far = std::max(far, dot3(minus(p, c), minus(p, c)));
-    if (far < s.radius) s.radius = far, s.centre = c;
+  if (border.empty()) {
+    s.radius = std::numeric_limits<double>::infinity();
+    for (std::size_t t = 0; t < tries; ++t) {
+      const Vec3d& c = pts[t * pts.size() / tries];
+      double far = 0;
+      for (const auto& p : pts) far = std::max(far, dot3(minus(p, c), minus(p, c)));
+      if (far < s.radius) s.radius = far, s.centre = c;
+    }
+  } else {
+    const std::size_t step = std::max<std::size_t>(1, border.size() / 2048);
+    s.radius = -1;
+    for (std::size_t t = 0; t < tries; ++t) {
+      const Vec3d& c = pts[t * pts.size() / tries];
+      double near = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < border.size(); i += step) near = std::min(near, dot3(minus(border[i], c), minus(border[i], c)));
+      if (near > s.radius) s.radius = near, s.centre = c;
+    }
   }
   s.radius = std::sqrt(s.radius);
+  PointCloud ball;
+  for (const auto& p : pts)
+    if (dot3(minus(p, s.centre), minus(p, s.centre)) <= s.radius * s.radius) ball.points.push_back(p);
+  s.ball_frame = ball.points.size() >= 3 ? principal_frame(ball) : s.frame;
+  s.ball_area = s.area * static_cast<double>(ball.points.size()) / static_cast<double>(std::max<std::size_t>(1, pts.size()));
   s.target = std::make_unique<IcpTarget>(s.samples);
   return s;
 }
@@ -207,7 +249,7 @@ inline std::vector<MatchingRegion> matching_regions(const SampledPart& a, std::s
   const PointCloud some = subsample(a.samples, samples);
   const auto& pts = some.points;
   const double per_sample = a.area / static_cast<double>(pts.size());
-  const auto want = shape_descriptor(b.frame.spread, b.area, b.radius);
+  const auto want = shape_descriptor(b.ball_frame.spread, b.ball_area, b.radius);
   const std::vector<std::size_t> at = farthest_points(some, sites);
   std::vector<MatchingRegion> found(at.size());
   for_blocks(at.size(), 1, [&](std::size_t begin, std::size_t end) {
@@ -328,8 +370,9 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
     throw Error(ErrorCategory::invalid_argument, "align: each part needs at least three points");
   const std::vector<internal::SampleTriangle> tris_a = internal::part_triangles(a, part_a);
   const IcpTarget target(ca);  // the coarse stage's; the fine stage's is denser (below)
-  const internal::SampledPart sa = internal::sampled_part(tris_a, 16384, 0x61);
-  const internal::SampledPart sb = internal::sampled_part(internal::part_triangles(b, part_b), 8192, 0x62);
+  const internal::SampledPart sa = internal::sampled_part(tris_a, 16384, 0x61, {});
+  const internal::SampledPart sb =
+      internal::sampled_part(internal::part_triangles(b, part_b), 8192, 0x62, internal::part_border(b, part_b));
   const double diag = std::max(internal::cloud_diagonal(ca), 1e-300);
   double area = 0;
   for (double w : ca.weights) area += w;
@@ -370,10 +413,10 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
     }
     for (const auto& region : internal::matching_regions(sa, 4096, sb, radii, options.max_seeds, options.regions)) {
       const double s = options.with_scale
-                           ? std::cbrt(region.radius / sb.radius * region.frame.spread[0] / sb.frame.spread[0] *
-                                       std::sqrt(region.area / sb.area))
+                           ? std::cbrt(region.radius / sb.radius * region.frame.spread[0] / sb.ball_frame.spread[0] *
+                                       std::sqrt(region.area / sb.ball_area))
                            : 1.0;
-      for (const Transform& p : internal::frame_placements(sb.frame, region.frame, s, options.allow_mirror))
+      for (const Transform& p : internal::frame_placements(sb.ball_frame, region.frame, s, options.allow_mirror))
         cands.push_back({p, s * sb.radius});
     }
   }
