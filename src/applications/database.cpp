@@ -26,7 +26,7 @@ using internal::capped_distance;
 using internal::rigid_inverse;
 using internal::trimmed_mean;
 using Triangle = internal::SampleTriangle;
-constexpr auto sub = internal::minus;
+constexpr auto sub = internal::sub3;
 constexpr auto dot = internal::dot3;
 constexpr auto mix = internal::mix64;
 bool in_box(const P3& p, const Box& b) {

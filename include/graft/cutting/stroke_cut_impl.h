@@ -2,6 +2,7 @@
 // Definitions for stroke_cut.h. Compiled once into graft::instances (src/instances/cutting.cpp).
 #pragma once
 
+#include <graft/core/internal/vec3.h>
 #include <graft/core/error.h>
 #include <graft/cutting/stroke_cut.h>
 
@@ -41,13 +42,6 @@ const char* to_string(StrokeCutStatus s) {
 }
 
 namespace internal {
-using V3 = std::array<double, 3>;
-inline V3 sub3(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot3(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline V3 cross3(const V3& a, const V3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-inline double norm3(const V3& a) { return std::sqrt(dot3(a, a)); }
 constexpr std::uint32_t cut_none = std::numeric_limits<std::uint32_t>::max();
 }  // namespace internal
 

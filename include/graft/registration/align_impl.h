@@ -130,7 +130,7 @@ std::vector<SampleTriangle> part_triangles(const FaceGraph& mesh, const std::vec
     const auto h = halfedge(f, mesh);
     auto pt = [&](typename GT::vertex_descriptor v) {
       const auto& p = get(vpm, v);
-      return Vec3d{CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+      return V3{CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
     };
     SampleTriangle t;
     if (make_triangle(pt(source(h, mesh)), pt(target(h, mesh)), pt(target(next(h, mesh), mesh)), t)) out.push_back(t);
@@ -145,14 +145,14 @@ std::vector<SampleTriangle> part_triangles(const FaceGraph& mesh, const std::vec
 // The points on the border of the faces `part` of `mesh` (every face when empty): the
 // sources of the halfedges whose opposite face is not in the part (or is none).
 template <class FaceGraph>
-std::vector<Vec3d> part_border(const FaceGraph& mesh, const std::vector<std::size_t>& part) {
+std::vector<V3> part_border(const FaceGraph& mesh, const std::vector<std::size_t>& part) {
   using GT = boost::graph_traits<FaceGraph>;
   const auto vpm = get(CGAL::vertex_point, mesh);
   const Dense_index<FaceGraph, typename GT::face_descriptor> fid(mesh, faces(mesh));
   std::vector<typename GT::face_descriptor> fds(faces(mesh).begin(), faces(mesh).end());
   std::vector<char> chosen(fid.size(), part.empty() ? 1 : 0);  // by the faces' own index (a mesh
   for (std::size_t f : part) chosen[fid(fds[f])] = 1;           // may have removed ones); part_cloud() has checked f
-  std::vector<Vec3d> out;
+  std::vector<V3> out;
   for (std::size_t i = 0; i < fds.size(); ++i) {
     if (!chosen[fid(fds[i])]) continue;
     for (auto h : CGAL::halfedges_around_face(halfedge(fds[i], mesh), mesh)) {
@@ -174,16 +174,16 @@ struct SampledPart {
   std::unique_ptr<IcpTarget> target;  // of the samples
   double area = 0, spacing = 0, diagonal = 0;
   PrincipalFrame frame;
-  Vec3d centre{};
+  V3 centre{};
   double radius = 0;
   PrincipalFrame ball_frame;
   double ball_area = 0;
 };
 
 inline SampledPart sampled_part(const std::vector<SampleTriangle>& tris, std::size_t n, std::uint64_t seed,
-                                const std::vector<Vec3d>& border) {
+                                const std::vector<V3>& border) {
   SampledPart s;
-  s.samples = sample_surface(tris, n, seed, [](const Vec3d&) { return true; });
+  s.samples = sample_surface(tris, n, seed, [](const V3&) { return true; });
   s.area = total_area(tris);
   s.spacing = std::sqrt(s.area / static_cast<double>(std::max<std::size_t>(1, s.samples.size())));
   s.diagonal = cloud_diagonal(s.samples);
@@ -193,25 +193,25 @@ inline SampledPart sampled_part(const std::vector<SampleTriangle>& tris, std::si
   if (border.empty()) {
     s.radius = std::numeric_limits<double>::infinity();
     for (std::size_t t = 0; t < tries; ++t) {
-      const Vec3d& c = pts[t * pts.size() / tries];
+      const V3& c = pts[t * pts.size() / tries];
       double far = 0;
-      for (const auto& p : pts) far = std::max(far, dot3(minus(p, c), minus(p, c)));
+      for (const auto& p : pts) far = std::max(far, dot3(sub3(p, c), sub3(p, c)));
       if (far < s.radius) s.radius = far, s.centre = c;
     }
   } else {
     const std::size_t step = std::max<std::size_t>(1, border.size() / 2048);
     s.radius = -1;
     for (std::size_t t = 0; t < tries; ++t) {
-      const Vec3d& c = pts[t * pts.size() / tries];
+      const V3& c = pts[t * pts.size() / tries];
       double near = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < border.size(); i += step) near = std::min(near, dot3(minus(border[i], c), minus(border[i], c)));
+      for (std::size_t i = 0; i < border.size(); i += step) near = std::min(near, dot3(sub3(border[i], c), sub3(border[i], c)));
       if (near > s.radius) s.radius = near, s.centre = c;
     }
   }
   s.radius = std::sqrt(s.radius);
   PointCloud ball;
   for (const auto& p : pts)
-    if (dot3(minus(p, s.centre), minus(p, s.centre)) <= s.radius * s.radius) ball.points.push_back(p);
+    if (dot3(sub3(p, s.centre), sub3(p, s.centre)) <= s.radius * s.radius) ball.points.push_back(p);
   s.ball_frame = ball.points.size() >= 3 ? principal_frame(ball) : s.frame;
   s.ball_area = s.area * static_cast<double>(ball.points.size()) / static_cast<double>(std::max<std::size_t>(1, pts.size()));
   s.target = std::make_unique<IcpTarget>(s.samples);
@@ -256,13 +256,13 @@ inline std::vector<MatchingRegion> matching_regions(const SampledPart& a, std::s
     std::vector<std::pair<double, std::uint32_t>> order(pts.size());
     std::vector<std::array<double, 10>> prefix(pts.size() + 1);  // count, sum (3), products (6)
     for (std::size_t s = begin; s < end; ++s) {
-      const Vec3d& c = pts[at[s]];
+      const V3& c = pts[at[s]];
       for (std::size_t i = 0; i < pts.size(); ++i)
-        order[i] = {dot3(minus(pts[i], c), minus(pts[i], c)), static_cast<std::uint32_t>(i)};
+        order[i] = {dot3(sub3(pts[i], c), sub3(pts[i], c)), static_cast<std::uint32_t>(i)};
       std::sort(order.begin(), order.end());
       prefix[0] = {};
       for (std::size_t i = 0; i < pts.size(); ++i) {
-        const Vec3d d = minus(pts[order[i].second], c);
+        const V3 d = sub3(pts[order[i].second], c);
         auto& q = prefix[i + 1];
         q = prefix[i];
         q[0] += 1;
@@ -293,7 +293,7 @@ inline std::vector<MatchingRegion> matching_regions(const SampledPart& a, std::s
     if (out.size() >= keep || !std::isfinite(r.gap)) break;
     bool near_better = false;
     for (const auto& o : out) {
-      const Vec3d d = minus(pts[r.site], pts[o.site]);
+      const V3 d = sub3(pts[r.site], pts[o.site]);
       near_better = near_better ||
                     (dot3(d, d) < 0.25 * r.radius * r.radius && r.radius < 1.2 * o.radius && o.radius < 1.2 * r.radius);
     }
@@ -314,10 +314,10 @@ inline double two_sided_fit(const SampledPart& a, const PointCloud& a_points, co
   in.reserve(b_points.size());
   for (const auto& p : b_points.points) in.push_back(capped_distance(*a.target, a.spacing, t.apply(p), tau));
   const Transform back = inverse(t);
-  const Vec3d c = t.apply(b.centre);
+  const V3 c = t.apply(b.centre);
   const double r2 = s * s * b.radius * b.radius;
   for (const auto& p : a_points.points)
-    if (dot3(minus(p, c), minus(p, c)) <= r2) out.push_back(capped_distance(*b.target, b.spacing, back.apply(p), tau / s));
+    if (dot3(sub3(p, c), sub3(p, c)) <= r2) out.push_back(capped_distance(*b.target, b.spacing, back.apply(p), tau / s));
   return (2 * trimmed_mean(in, 0.8) + trimmed_mean(out, 0.6)) / 3;
 }
 
@@ -333,7 +333,7 @@ inline double share_within(const SampledPart& a, const PointCloud& points, const
 inline double placement_gap(const SampledPart& b, const Transform& x, const Transform& y) {
   double worst = 0;
   for (std::size_t i = 0; i < b.samples.size(); i += 8) {
-    const Vec3d d = minus(x.apply(b.samples.points[i]), y.apply(b.samples.points[i]));
+    const V3 d = sub3(x.apply(b.samples.points[i]), y.apply(b.samples.points[i]));
     worst = std::max(worst, dot3(d, d));
   }
   return std::sqrt(worst) / std::max(scale_of(x) * b.diagonal, 1e-300);
@@ -482,13 +482,13 @@ AlignResult align_parts(const FaceGraph& a, const std::vector<std::size_t>& part
     PointCloud dense;
     dense.points.reserve(4 * tris_a.size());
     for (const auto& tr : tris_a) {
-      const internal::Vec3d* corner[3] = {&tr.a, &tr.b, &tr.c};
+      const internal::V3* corner[3] = {&tr.a, &tr.b, &tr.c};
       dense.points.push_back({(tr.a[0] + tr.b[0] + tr.c[0]) / 3, (tr.a[1] + tr.b[1] + tr.c[1]) / 3,
                               (tr.a[2] + tr.b[2] + tr.c[2]) / 3});
       for (int k = 0; k < 3; ++k) {
-        const internal::Vec3d& p = *corner[k];
-        const internal::Vec3d& q = *corner[(k + 1) % 3];
-        const internal::Vec3d& r = *corner[(k + 2) % 3];
+        const internal::V3& p = *corner[k];
+        const internal::V3& q = *corner[(k + 1) % 3];
+        const internal::V3& r = *corner[(k + 2) % 3];
         dense.points.push_back({(4 * p[0] + q[0] + r[0]) / 6, (4 * p[1] + q[1] + r[1]) / 6, (4 * p[2] + q[2] + r[2]) / 6});
       }
       for (int k = 0; k < 4; ++k) dense.normals.push_back(tr.n), dense.weights.push_back(tr.area / 4);

@@ -6,6 +6,7 @@
 // another.
 #pragma once
 
+#include <graft/core/internal/vec3.h>
 #include <graft/registration/icp.h>
 
 #include <algorithm>
@@ -16,14 +17,6 @@
 
 namespace graft {
 namespace internal {
-
-using Vec3d = std::array<double, 3>;
-
-inline Vec3d minus(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot3(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline Vec3d cross3(const Vec3d& a, const Vec3d& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
 
 // A portable 64-bit mix (splitmix64's finalizer): deterministic numbers on every platform.
 inline std::uint64_t mix64(std::uint64_t x) {
@@ -37,13 +30,13 @@ inline double hashed_unit(std::uint64_t seed, std::uint64_t i, int k) {  // in [
 }
 
 struct SampleTriangle {
-  Vec3d a, b, c, n;  // n: unit normal
+  V3 a, b, c, n;  // n: unit normal
   double area = 0;
 };
 
 // The triangle a, b, c with its normal and area; false when it has no area (or is not finite).
-inline bool make_triangle(const Vec3d& a, const Vec3d& b, const Vec3d& c, SampleTriangle& t) {
-  const Vec3d n = cross3(minus(b, a), minus(c, a));
+inline bool make_triangle(const V3& a, const V3& b, const V3& c, SampleTriangle& t) {
+  const V3 n = cross3(sub3(b, a), sub3(c, a));
   const double len = std::sqrt(dot3(n, n));
   if (!(len > 0) || !std::isfinite(len)) return false;
   t.a = a, t.b = b, t.c = c;
@@ -76,7 +69,7 @@ PointCloud sample_surface(const std::vector<SampleTriangle>& tris, std::size_t n
     const SampleTriangle& t = tris[f];
     const double r1 = std::sqrt(hashed_unit(seed, i, 1)), r2 = hashed_unit(seed, i, 2);
     const double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
-    const Vec3d p{wa * t.a[0] + wb * t.b[0] + wc * t.c[0], wa * t.a[1] + wb * t.b[1] + wc * t.c[1],
+    const V3 p{wa * t.a[0] + wb * t.b[0] + wc * t.c[0], wa * t.a[1] + wb * t.b[1] + wc * t.c[1],
                   wa * t.a[2] + wb * t.b[2] + wc * t.c[2]};
     if (!keep(p)) continue;
     cloud.points.push_back(p);
@@ -88,11 +81,11 @@ PointCloud sample_surface(const std::vector<SampleTriangle>& tris, std::size_t n
 // The distance of p to the surface a target's samples stand for, divided by tau and capped at 1:
 // point to plane at the nearest sample, less the samples' spacing along the plane (a point
 // between samples is on the surface).
-inline double capped_distance(const IcpTarget& t, double spacing, const Vec3d& p, double tau) {
+inline double capped_distance(const IcpTarget& t, double spacing, const V3& p, double tau) {
   double d2 = 0;
   const std::uint32_t i = t.tree().nearest(p, (tau + spacing) * (tau + spacing), d2);
   if (i == KdTree::none) return 1;
-  const Vec3d d = minus(p, t.cloud().points[i]);
+  const V3 d = sub3(p, t.cloud().points[i]);
   const double dn = std::abs(dot3(d, t.cloud().normals[i]));
   const double dt = std::max(0.0, std::sqrt(std::max(0.0, d2 - dn * dn)) - spacing);
   return std::min(1.0, std::sqrt(dn * dn + dt * dt) / tau);
