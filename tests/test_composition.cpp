@@ -282,6 +282,25 @@ TEST(MinCut, FollowsAPluggableDistance) {
     }
   std::vector<float> bad(r.grid.size(), -1.0f);
   test::expect_error([&] { min_cut(r, &bad); }, ErrorCategory::invalid_argument, {"negative"});
+
+  // Avoided voxels weigh at least avoid_distance: with the cheap wall and its neighbours
+  // avoided, and a second wall at x = 3 that costs 0.5 a voxel, the cut moves there.
+  std::vector<std::uint8_t> avoid(r.grid.size(), 0);
+  for (std::uint32_t z = 0; z < 4; ++z)
+    for (std::uint32_t y = 0; y < 4; ++y) {
+      dist[r.grid.index(3, y, z)] = 0.5f;
+      for (std::uint32_t x = 5; x <= 7; ++x) avoid[r.grid.index(x, y, z)] = 1;
+    }
+  const MinCutResult moved = min_cut(r, &dist, false, 0, &avoid);
+  ASSERT_EQ(moved.status, CutStatus::cut);
+  EXPECT_NEAR(moved.cost, 16 * 0.5, 1e-5);
+  for (std::uint32_t z = 0; z < 4; ++z)
+    for (std::uint32_t y = 0; y < 4; ++y) {
+      for (std::uint32_t x = 0; x <= 2; ++x) EXPECT_EQ(moved.labels[r.grid.index(x, y, z)], 0);
+      for (std::uint32_t x = 4; x < 10; ++x) EXPECT_EQ(moved.labels[r.grid.index(x, y, z)], 1);
+    }
+  std::vector<std::uint8_t> short_avoid(3, 0);
+  test::expect_error([&] { min_cut(r, &dist, false, 0, &short_avoid); }, ErrorCategory::invalid_argument, {"avoid"});
 }
 
 TEST(MinCut, ReportsWhyItCannotCut) {
@@ -864,39 +883,71 @@ TEST(Compose, ANearlyCoincidentCopyGivesOneModel) {
   EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out));
 }
 
-TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
-  SurfaceMesh out;
-  SurfaceMesh cow;
-  read_mesh(test::sample("cow.off"), cow);
-  // Where CGAL's corefinement cannot cut a model (the man crosses himself in 848 pairs of
-  // faces), the voxel clip and zipper join the models, and their flaws have statuses: the man
-  // with a copy turned by 20 and 30 degrees about an axis across him, kept at his two ends.
+TEST(Compose, CutsAwayFromWhereAModelCrossesItself) {
+  // The man crosses himself in 848 pairs of faces (his arms go into his hips). With a copy
+  // turned by 20 or 30 degrees about an axis across him, kept at his two ends, the first cut
+  // goes through such a place, where CGAL's corefinement cannot cut him; the cut made again
+  // round those places is joined exactly: one closed piece, no crossing the man did not have.
   SurfaceMesh man;
   read_mesh(test::sample("man.off"), man);
   const auto feet = faces_where(man, [](const Point_3& p) { return p.z() < -0.2; });
   const auto head_end = faces_where(man, [](const Point_3& p) { return p.z() > 0.2; });
-  auto turned_man = [&](double ax, double ay, double deg) {
-    SurfaceMesh t = man;
-    transform_mesh(t, Transform::rotation(ax, ay, 0, deg, {0, 0, 0}));
-    return t;
-  };
-  const SurfaceMesh man20 = turned_man(0.11709623279494111, 0.99312057287382427, 20);
-  const ComposeResult open = compose(man, feet, man20, head_end, ComposeOptions(), out);
+  ASSERT_GT(crossing_pairs(man), 0u);
+  for (const auto& [ax, ay, deg] : {std::array<double, 3>{0.11709623279494111, 0.99312057287382427, 20},
+                                    std::array<double, 3>{-0.46598425848416497, 0.88479301016958933, 30}}) {
+    SurfaceMesh turned = man, out;
+    transform_mesh(turned, Transform::rotation(ax, ay, 0, deg, {0, 0, 0}));
+    const ComposeResult r = compose(man, feet, turned, head_end, ComposeOptions(), out);
+    EXPECT_EQ(r.status, ComposeStatus::composed) << deg << ": " << r.message;
+    EXPECT_TRUE(r.exact_seam) << deg;
+    EXPECT_TRUE(r.cut_avoided_crossings) << deg;
+    EXPECT_GT(r.crossing_input_faces, 0u) << deg;
+    const MeshReport rep = inspect_mesh(out);
+    EXPECT_TRUE(rep.closed && rep.manifold()) << deg;
+    EXPECT_EQ(rep.components, 1u) << deg;
+    EXPECT_EQ(new_self_intersections(out, r), 0u) << deg;
+    EXPECT_EQ(r.new_self_intersections, 0u) << deg;
+  }
+}
+
+TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
+  SurfaceMesh out;
+  SurfaceMesh cow;
+  read_mesh(test::sample("cow.off"), cow);
+  SurfaceMesh bull;
+  read_mesh(test::sample("bull.off"), bull);
+  const auto bull_body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));
+  transform_mesh(bull, parse_transform("mirror:1,0,0"));
+  const auto cow_head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
+  // With a user transition volume the models are clipped at the voxel labels and zipped, and
+  // that path's flaws have statuses. Open: the man (who crosses himself) with a copy turned by
+  // 20 degrees about an axis across him, kept at his two ends.
+  SurfaceMesh man;
+  read_mesh(test::sample("man.off"), man);
+  const auto feet = faces_where(man, [](const Point_3& p) { return p.z() < -0.2; });
+  const auto head_end = faces_where(man, [](const Point_3& p) { return p.z() > 0.2; });
+  SurfaceMesh man20 = man;
+  transform_mesh(man20, Transform::rotation(0.11709623279494111, 0.99312057287382427, 0, 20, {0, 0, 0}));
+  ComposeOptions in_volume;
+  in_volume.volume = std::array<double, 6>{-0.3, -0.25, -0.6, 0.3, 0.25, 0.6};
+  const ComposeResult open = compose(man, feet, man20, head_end, in_volume, out);
   ASSERT_EQ(open.status, ComposeStatus::open_seam) << to_string(open.status) << " " << open.message;
   EXPECT_FALSE(open.exact_seam);
-  EXPECT_FALSE(open.exact_seam_failure.empty());
   EXPECT_TRUE(is_flawed(open.status));
   EXPECT_FALSE(CGAL::is_closed(out));
   EXPECT_EQ(open.open_loops, inspect_mesh(out).border_loops);
   EXPECT_NE(open.message.find("open"), std::string::npos);
 
-  // Crossings: at 30 degrees the zipped seam folds. The count is every intersecting pair of
-  // `out` beyond the man's own, as CGAL finds them.
-  const SurfaceMesh man30 = turned_man(-0.46598425848416497, 0.88479301016958933, 30);
-  const ComposeResult folded = compose(man, feet, man30, head_end, ComposeOptions(), out);
+  // Crossings: the cow's head on the bull in the volume of the Compose benchmark, voxels of
+  // 0.01: the zipped seam folds. The count is every intersecting pair of `out` with a new face.
+  ComposeOptions bench;
+  bench.volume = std::array<double, 6>{-0.52, -0.38, -0.46, 0.52, 0.38, 0.46};
+  bench.voxel_size = 0.01;
+  const ComposeResult folded = compose(cow, cow_head, bull, bull_body, bench, out);
   ASSERT_EQ(folded.status, ComposeStatus::self_intersecting) << to_string(folded.status) << " " << folded.message;
   EXPECT_FALSE(folded.exact_seam);
   EXPECT_GT(folded.new_self_intersections, 0u);
+  EXPECT_GE(folded.new_self_intersections, new_self_intersections(out, folded));
   EXPECT_TRUE(CGAL::is_closed(out));
 
   // eight.off with a copy turned by 10 degrees folded the zipped seam; joined on the transition
@@ -917,13 +968,8 @@ TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
   // Capped: the cow's head on the bull at 96 voxels, where the cut goes under the cow's neck,
   // far from the bull's chest: closed there by a patch of the transition surface farther than a
   // voxel from both models (cap_points, over 1% of the vertices).
-  SurfaceMesh bull;
-  read_mesh(test::sample("bull.off"), bull);
-  const auto bull_body = select_faces(bull, parse_selection("box:0,-1,-1,1,1,1"));
-  transform_mesh(bull, parse_transform("mirror:1,0,0"));
   ComposeOptions fine;
   fine.resolution = 96;
-  const auto cow_head = select_faces(cow, parse_selection("box:0.3,-1,-1,1,1,1"));
   const ComposeResult capped = compose(cow, cow_head, bull, bull_body, fine, out);
   ASSERT_EQ(capped.status, ComposeStatus::capped) << to_string(capped.status) << " " << capped.message;
   EXPECT_GT(100 * capped.cap_points, out.number_of_vertices());

@@ -13,6 +13,38 @@
 #include <memory>
 
 namespace graft::cli {
+
+Json compose_json(const ComposeResult& r) {
+  Json j;
+  j["status"] = to_string(r.status);
+  if (!r.message.empty()) j["reason"] = r.message;
+  j["grid"] = std::vector<std::uint32_t>{r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]};
+  j["voxel_size"] = r.grid.h;
+  j["voxels_empty"] = r.voxel_kinds[0];
+  j["voxels_boundary"] = r.voxel_kinds[1];
+  j["voxels_intersection"] = r.voxel_kinds[2];
+  j["cut_cost"] = r.cut_cost;
+  j["seam_loops"] = r.seam_loops;
+  j["open_loops"] = r.open_loops;
+  j["filled_loops"] = r.filled_loops;
+  j["dropped_pieces"] = r.dropped_pieces;
+  j["new_self_intersections"] = r.new_self_intersections;
+  j["pieces"] = r.pieces;
+  j["exact_seam"] = r.exact_seam;
+  j["cap_points"] = r.cap_points;
+  if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
+  if (r.crossing_input_faces > 0) {
+    j["crossing_input_faces"] = r.crossing_input_faces;
+    j["cut_avoided_crossings"] = r.cut_avoided_crossings;
+  }
+  j["ms_rasterize"] = r.ms_rasterize;
+  j["ms_cut"] = r.ms_cut;
+  j["ms_clip"] = r.ms_clip;
+  j["ms_stitch"] = r.ms_stitch;
+  j["ms_total"] = r.ms_total;
+  return j;
+}
+
 namespace {
 
 std::array<double, 6> parse_box6(const std::string& text, const char* option) {
@@ -20,23 +52,6 @@ std::array<double, 6> parse_box6(const std::string& text, const char* option) {
   if (v.size() != 6)
     throw Error(ErrorCategory::invalid_argument, std::string(option) + " '" + text + "' is not x0,y0,z0,x1,y1,z1");
   return {v[0], v[1], v[2], v[3], v[4], v[5]};
-}
-
-Json compose_json(const ComposeResult& r) {
-  Json j;
-  j["status"] = to_string(r.status);
-  if (!r.message.empty()) j["reason"] = r.message;
-  j["grid"] = std::vector<std::uint32_t>{r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]};
-  j["cut_cost"] = r.cut_cost;
-  j["seam_loops"] = r.seam_loops;
-  j["open_loops"] = r.open_loops;
-  j["new_self_intersections"] = r.new_self_intersections;
-  j["pieces"] = r.pieces;
-  j["exact_seam"] = r.exact_seam;
-  if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
-  j["dropped_pieces"] = r.dropped_pieces;
-  j["ms_total"] = r.ms_total;
-  return j;
 }
 
 // fill-hole and restore: one command shape, two constraint rules.

@@ -2,6 +2,7 @@
 // Shared pieces of the graft command: the progress bar, JSON output, reading with messages.
 #pragma once
 
+#include <graft/composition/compose.h>
 #include <graft/core/progress.h>
 #include <graft/core/mesh_report.h>
 #include <graft/io/read_mesh.h>
@@ -28,6 +29,10 @@ void write_json(const std::string& path, const Json& j, const std::vector<std::f
 /// The report as JSON fields, in a fixed order (also used for the `key: value` text).
 Json report_json(const MeshReport& report);
 Json read_report_json(const ReadReport& report);
+
+/// A composition's result as JSON fields (graft compose's --json, and the compose step of
+/// fill-hole, restore and deform).
+Json compose_json(const ComposeResult& r);
 
 /// Prints an object's scalar fields as `key: value` lines (arrays joined by spaces).
 void print_fields(const Json& j);

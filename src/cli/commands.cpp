@@ -564,32 +564,10 @@ void add_compose(CLI::App& app, int& status) {
       }
     }
     if (!x->json.empty()) {
-      Json j;
+      Json j = compose_json(r);
       j["a"] = x->a;
       j["b"] = x->b;
-      j["status"] = to_string(r.status);
-      if (!r.message.empty()) j["reason"] = r.message;
-      j["grid"] = std::vector<std::uint32_t>{r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]};
-      j["voxel_size"] = r.grid.h;
-      j["voxels_empty"] = r.voxel_kinds[0];
-      j["voxels_boundary"] = r.voxel_kinds[1];
-      j["voxels_intersection"] = r.voxel_kinds[2];
-      j["cut_cost"] = r.cut_cost;
-      j["seam_loops"] = r.seam_loops;
-      j["open_loops"] = r.open_loops;
-      j["filled_loops"] = r.filled_loops;
-      j["dropped_pieces"] = r.dropped_pieces;
-      j["new_self_intersections"] = r.new_self_intersections;
-      j["pieces"] = r.pieces;
-      j["exact_seam"] = r.exact_seam;
       j["split_for_boxes"] = split_for_boxes;
-      j["cap_points"] = r.cap_points;
-      if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
-      j["ms_rasterize"] = r.ms_rasterize;
-      j["ms_cut"] = r.ms_cut;
-      j["ms_clip"] = r.ms_clip;
-      j["ms_stitch"] = r.ms_stitch;
-      j["ms_total"] = r.ms_total;
       j["seconds"] = seconds_since(t0);
       write_json(x->json, j, inputs);
     }

@@ -96,6 +96,10 @@ struct ComposeResult {
   /// closing a part only one model has, where the cut went through it).
   std::size_t cap_points = 0;
   std::string exact_seam_failure;
+  /// True when the first cut went through a place where A or B crosses itself (the exact join
+  /// cannot cut a model there) and the cut made again away from those places was joined.
+  bool cut_avoided_crossings = false;
+  std::size_t crossing_input_faces = 0;  ///< faces of A and B that cross another of their own (counted only then)
   std::vector<std::uint8_t> labels;  ///< with keep_labels: 0 = A, 1 = B, per voxel
   SurfaceMesh transition_surface;    ///< with keep_surface
   double ms_rasterize = 0, ms_cut = 0, ms_clip = 0, ms_stitch = 0, ms_total = 0;
@@ -115,9 +119,10 @@ struct ComposeResult {
 /// where the two surfaces meet rather than between two surfaces a few voxels apart, or through
 /// a part only one model has.
 /// How: on the default grid both models are cut on one transition surface and the seam is
-/// the part of that surface inside exactly one of them (seam.h; exact_seam true). With a user
-/// transition volume, or when CGAL's corefinement cannot cut a model (one crossing itself at the
-/// cut), each model is clipped along its edges at the voxel labels and the borders are zipped
+/// the part of that surface inside exactly one of them (seam.h; exact_seam true). When the
+/// surface cuts a model where it crosses itself (CGAL's corefinement cannot cut there), the
+/// cut is made again with the voxels round those crossings avoided (cut_avoided_crossings). With
+/// a user transition volume, or when that cut cannot avoid them either, each model is clipped along its edges at the voxel labels and the borders are zipped
 /// and smoothed (clip.h, stitch.h; the smooth_* options apply to this path only).
 /// Guarantees with status composed: `out` is consistently oriented and manifold; it is closed
 /// when A and B are closed; no two of its faces cross unless they are unchanged faces of one

@@ -180,6 +180,40 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
   return static_cast<std::size_t>(std::count(dropped_root.begin(), dropped_root.end(), 1));
 }
 
+// The voxels near the places where A or B crosses itself: those the crossing faces' boxes
+// touch, grown by two voxels (the transition surface is interpolated between voxel centres, and
+// the corefinement takes every face in a cube the surface passes through). The exact join
+// cannot cut a model there; min_cut's `avoid` keeps the cut away when it can. O(n log n + k)
+// for the crossing test of the n faces (CGAL's box intersection, k crossing pairs), plus the
+// voxels of the crossing faces' boxes.
+std::vector<std::uint8_t> crossing_voxels(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelGrid& g,
+                                          std::size_t& crossing_faces) {
+  std::vector<std::uint8_t> avoid(g.size(), 0);
+  crossing_faces = 0;
+  for (const SurfaceMesh* m : {&a, &b}) {
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+    CGAL::Polygon_mesh_processing::self_intersections(*m, std::back_inserter(pairs));
+    std::vector<char> seen(m->number_of_faces() + m->number_of_removed_faces(), 0);
+    for (const auto& [f0, f1] : pairs)
+      for (auto f : {f0, f1}) {
+        if (seen[f.idx()]) continue;
+        seen[f.idx()] = 1, ++crossing_faces;
+        CGAL::Bbox_3 bb;
+        for (auto v : CGAL::vertices_around_face(m->halfedge(f), *m)) bb += m->point(v).bbox();
+        long lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::max(0L, g.cell(k, bb.min(k)) - 2);
+          hi[k] = std::min(static_cast<long>(g.dims[k]) - 1, g.cell(k, bb.max(k)) + 2);
+        }
+        for (long z = lo[2]; z <= hi[2]; ++z)
+          for (long y = lo[1]; y <= hi[1]; ++y)
+            for (long x = lo[0]; x <= hi[0]; ++x)
+              avoid[g.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z))] = 1;
+      }
+  }
+  return avoid;
+}
+
 // The crossing pairs of the output that the inputs did not have (core/internal/new_crossings.h:
 // a pair is old only when both faces are unchanged faces of the same input).
 struct SeamJudge {
@@ -285,13 +319,34 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       return r;
     }
   }
-  if (opt.keep_surface) transition_surface_mesh(transition_surface(raster.grid, cut.labels), r.transition_surface);
   if (!progress.report("clip", 0)) return r.status = ComposeStatus::cancelled, r;
 
   t = std::chrono::steady_clock::now();
   std::vector<char> fixed_a(a.number_of_faces(), 0), fixed_b(b.number_of_faces(), 0);
   for (auto f : keep_a) fixed_a[f] = 1;
   for (auto f : keep_b) fixed_b[f] = 1;
+  // The exact join (seam.h) on the default grid; the voxel clip and zipper below with a user
+  // transition volume (the models leave the grid) or when the exact join cannot cut a model.
+  JoinedModels joined;
+  if (!opt.volume) {
+    joined = join_on_transition_surface(a, b, raster, cut.labels, fixed_a, fixed_b, &cut.outside);
+    // The surface cut a model where it crosses itself: cut again, away from those places.
+    if (!joined.ok && joined.input_crosses) {
+      const auto t_again = std::chrono::steady_clock::now();
+      const std::vector<std::uint8_t> avoid = crossing_voxels(a, b, raster.grid, r.crossing_input_faces);
+      MinCutResult again = min_cut(raster, opt.voxel_distance ? &custom : nullptr, false, opt.cap_cost, &avoid);
+      r.ms_cut += ms_since(t_again);
+      if (again.status == CutStatus::cut) {
+        JoinedModels second = join_on_transition_surface(a, b, raster, again.labels, fixed_a, fixed_b, &again.outside);
+        if (second.ok) {
+          cut = std::move(again), joined = std::move(second);
+          r.cut_cost = cut.cost;
+          r.cut_avoided_crossings = true;
+        }
+      }
+    }
+  }
+  if (opt.keep_surface) transition_surface_mesh(transition_surface(raster.grid, cut.labels), r.transition_surface);
   // What the guarantee promises, checked on the output: closed when both inputs are, no new
   // crossings. Otherwise `out` keeps the result and the status says what is wrong.
   const SeamJudge judge(a, b);
@@ -319,10 +374,6 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
                   "or turn the models so that their parts overlap";
     }
   };
-  // The exact join (seam.h) on the default grid; the voxel clip and zipper below with a user
-  // transition volume (the models leave the grid) or when the exact join cannot cut a model.
-  JoinedModels joined;
-  if (!opt.volume) joined = join_on_transition_surface(a, b, raster, cut.labels, fixed_a, fixed_b, &cut.outside);
   if (joined.ok) {
     r.exact_seam = true;
     r.ms_clip = ms_since(t);

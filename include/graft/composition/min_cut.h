@@ -81,7 +81,15 @@ std::vector<std::uint8_t> outside_flags(const VoxelRaster& raster);
 /// two surfaces a few voxels apart, and cuts a horn only one model has as readily as a place
 /// where both surfaces meet. 0 is eq. 2 as the paper gives it. Ignored with a `voxel_distance`.
 /// The flags cost one byte per voxel (kept in `outside`); the graph grows by the one-solid voxels.
+///
+/// `avoid` (one byte per voxel, nonzero to avoid; null for none) raises those voxels' distance
+/// to at least avoid_distance, so the cut crosses them only where every other cut costs more
+/// (compose() keeps it off the places where a model crosses itself). Throws
+/// Error(invalid_argument) when it has the wrong size.
 MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance = nullptr,
-                     bool full_grid = false, float cap_cost = 0);
+                     bool full_grid = false, float cap_cost = 0, const std::vector<std::uint8_t>* avoid = nullptr);
+
+/// The distance min_cut() gives an avoided voxel: that of 64 boundary voxels of eq. 2.
+inline constexpr float avoid_distance = 64;
 
 }  // namespace graft

@@ -339,7 +339,7 @@ KindDistances eq2_distances(std::size_t n, std::size_t k) {
 }
 
 MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_distance, bool full_grid,
-                     float cap_cost) {
+                     float cap_cost, const std::vector<std::uint8_t>* avoid) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const std::size_t n = raster.grid.size();
@@ -358,6 +358,9 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
       if (!(x >= 0) || !std::isfinite(x))
         throw Error(ErrorCategory::invalid_argument, "min_cut: voxel_distance holds a negative or non-finite value");
   }
+  if (avoid && avoid->size() != n)
+    throw Error(ErrorCategory::invalid_argument, "min_cut: avoid needs one flag per voxel (" + std::to_string(n) +
+                                                     "), not " + std::to_string(avoid->size()));
   MinCutResult r;
   bool conflict = false;
   for (std::size_t v = 0; v < n; ++v) {
@@ -380,7 +383,8 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
   const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
                           static_cast<float>(kd.intersection)};
   auto dist_of = [&](std::size_t v) {
-    return voxel_distance ? (*voxel_distance)[v] : table[static_cast<int>(voxel_kind(raster.bits[v]))];
+    const float d = voxel_distance ? (*voxel_distance)[v] : table[static_cast<int>(voxel_kind(raster.bits[v]))];
+    return avoid && (*avoid)[v] ? std::max(d, avoid_distance) : d;
   };
   // Runs Boykov-Kolmogorov on g with per-node distances; returns the node colours.
   auto solve = [&](const internal::VoxelFlowGraph& g, const std::vector<float>& dist, double& flow) {
@@ -423,7 +427,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
     for (std::size_t v = 0; v < n; ++v) dist[v] = dist_of(v);
     if (caps)
       for (std::size_t v = 0; v < n; ++v)
-        if (internal::one_solid_voxel(raster, r.outside, v)) dist[v] = cap_cost;
+        if (internal::one_solid_voxel(raster, r.outside, v)) dist[v] = std::max(dist[v], cap_cost);
     t1 = Clock::now();
     const auto color = solve(g, dist, r.flow);
     t2 = Clock::now();
@@ -461,7 +465,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
         if (c[axis] > 0) nbr[6 * i + 2 * axis] = id[v - stride[axis]];
         if (c[axis] + 1 < grid.dims[axis]) nbr[6 * i + 2 * axis + 1] = id[v + stride[axis]];
       }
-      dist[i] = caps && internal::one_solid_voxel(raster, r.outside, v) ? cap_cost : dist_of(v);
+      dist[i] = caps && internal::one_solid_voxel(raster, r.outside, v) ? std::max(cap_cost, dist_of(v)) : dist_of(v);
     }
     std::vector<std::uint32_t> queue;
     internal::VoxelFlowGraph g(node_bits, nbr);

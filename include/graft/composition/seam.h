@@ -35,6 +35,7 @@ struct JoinedModels {
   std::size_t curves_a = 0, curves_b = 0;  ///< loops where the surface cuts A and B
   bool ok = false;
   std::string failure;  ///< when !ok: why (e.g. a model crosses itself where it is cut)
+  bool input_crosses = false;  ///< when !ok: because a model crosses itself where the surface cuts it
 };
 
 /// Joins A and B exactly on the transition surface of `labels`: the level set

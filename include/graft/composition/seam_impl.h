@@ -497,6 +497,7 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
                   CGAL::parameters::edge_is_constrained_map(ecm_sb));
   } catch (const std::exception& e) {
     J.failure = std::string("a model crosses itself where the transition surface cuts it (") + e.what() + ")";
+    J.input_crosses = true;
     return false;
   }
 
@@ -794,8 +795,10 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
   };
   if (!refine_and_join(internal::MeshTag<SurfaceMesh>{})) {
     const std::string first = J.failure;
+    const bool crosses = J.input_crosses;
     J = JoinedModels();
-    if (!refine_and_join(internal::MeshTag<internal::ExactSurfaceMesh>{})) J.failure = first + "; exactly: " + J.failure;
+    if (!refine_and_join(internal::MeshTag<internal::ExactSurfaceMesh>{}))
+      J.failure = first + "; exactly: " + J.failure, J.input_crosses = J.input_crosses || crosses;
   }
   return J;
 }
