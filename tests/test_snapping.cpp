@@ -145,6 +145,10 @@ TEST(Snap, SplitCowSnapsBackAndMerges) {
   EXPECT_LT(r.mean_after, 0.002 * s.diag);
   expect_valid_merge(r, merged, s);
   EXPECT_LT(hausdorff_distance(merged, s.original), 0.005 * s.diag);
+  // The merge's own figures of how far it strays from the snapped parts near the overlap.
+  EXPECT_EQ(r.lost_points, 0u);
+  EXPECT_LT(r.lost_distance, 0.005 * s.diag);
+  EXPECT_LT(r.added_distance, 0.005 * s.diag);
   // A is the anchor: untouched. B's far half moved rigidly, back to where it was.
   auto ia = oa.vertices().begin();
   for (auto v : s.lower.vertices()) ASSERT_EQ(s.lower.point(v), oa.point(*ia++));

@@ -111,6 +111,8 @@ void add_snap(CLI::App& app, int& status) {
       j["moved_a"] = r.moved_a;
       j["moved_b"] = r.moved_b;
       j["lost_points"] = r.lost_points;
+      j["lost_distance"] = r.lost_distance;
+      j["added_distance"] = r.added_distance;
       j["refined_points"] = r.refined_points;
       Json pairs = Json::array();
       for (const auto& p : r.pairs)

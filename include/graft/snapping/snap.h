@@ -133,6 +133,8 @@ struct SnapResult {
   std::size_t new_self_intersections = 0;  ///< pairs of intersecting faces near the seam, after unfolding
   std::size_t pieces = 0;                  ///< connected pieces of the merged mesh
   std::size_t lost_points = 0;             ///< points of the parts near the overlap farther from the merged mesh than from the other part, by more than a quarter edge
+  double lost_distance = 0;                ///< the most any of those points lies farther from the merged mesh than from the other part
+  double added_distance = 0;               ///< the farthest point of the merged mesh near the overlap from both parts
   int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
   /// not_enough_overlap because the parts face each other but overlap by less than two edges
   /// (see SnapOptions::refine_thin_overlap).
@@ -177,7 +179,8 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// pieces joined where they lie on each other, no border loop most of whose points lie within
 /// two mean edges of both snapped parts (a border left open in the overlap), no point of the
 /// parts near the overlap farther from it than from the other part by more than a quarter edge
-/// (lost_points: surface cut from both), and new_self_intersections is 0; a merge that breaks
+/// (lost_points: surface cut from both; lost_distance and added_distance say by how much the
+/// merged mesh strays from the snapped parts there), and new_self_intersections is 0; a merge that breaks
 /// this is merge_flawed, its result left in the outputs with the counts. Other statuses leave
 /// the outputs empty.
 /// Before Soft-ICP the parts' strips along their loops are registered rigidly (trimmed

@@ -6,6 +6,9 @@
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/snap_impl.h>
 
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 
 #include <queue>
@@ -821,59 +824,64 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
   MergeFlaws out;
   const double edge = 0.5 * (a.mean_edge + b.mean_edge);
   // Surface lost: points of the parts near the overlap (`check_a`, `check_b`) farther from the
-  // merged surface than from the other part, by more than a quarter edge (a cut that took away
-  // more than the other part gives back).
+  // merged surface than from the other part's surface, by more than a quarter edge (a cut that
+  // took away more than the other part gives back); lost_distance is the most by which any is.
+  // Surface added: the merged mesh's points near the overlap against both parts' surfaces
+  // (added_distance, the farthest). Distances to the triangles within an edge of the checked
+  // points' box (AABB trees).
   std::size_t lost = 0;
+  double lost_by = 0, added_by = 0;
   {
     CGAL::Bbox_3 box;
     for (auto v : check_a) box += CGAL::Bbox_3(a.pos[v][0], a.pos[v][1], a.pos[v][2], a.pos[v][0], a.pos[v][1], a.pos[v][2]);
     for (auto v : check_b) box += CGAL::Bbox_3(b.pos[v][0], b.pos[v][1], b.pos[v][2], b.pos[v][0], b.pos[v][1], b.pos[v][2]);
-    const double reach = edge;
-    std::vector<KdTree::Point> pts;
-    std::vector<SurfaceMesh::Vertex_index> handle;
-    for (auto v : merged.vertices()) {
-      const auto& q = merged.point(v);
-      if (q.x() >= box.xmin() - reach && q.x() <= box.xmax() + reach && q.y() >= box.ymin() - reach &&
-          q.y() <= box.ymax() + reach && q.z() >= box.zmin() - reach && q.z() <= box.zmax() + reach)
-        pts.push_back({q.x(), q.y(), q.z()}), handle.push_back(v);
+    const CGAL::Bbox_3 grown(box.xmin() - edge, box.ymin() - edge, box.zmin() - edge, box.xmax() + edge,
+                             box.ymax() + edge, box.zmax() + edge);
+    auto pt = [](const V3& q) { return Point_3(q[0], q[1], q[2]); };
+    using Triangles = std::vector<Kernel::Triangle_3>;
+    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, CGAL::AABB_triangle_primitive<Kernel, Triangles::const_iterator>>>;
+    auto part_triangles = [&](const Part& p) {
+      Triangles t;
+      for (const auto& tri : p.tris) {
+        const Kernel::Triangle_3 x(pt(p.pos[tri[0]]), pt(p.pos[tri[1]]), pt(p.pos[tri[2]]));
+        if (CGAL::do_overlap(x.bbox(), grown)) t.push_back(x);
+      }
+      return t;
+    };
+    Triangles in_merged, in_a, in_b;
+    for (auto f : merged.faces()) {
+      const auto h0 = merged.halfedge(f);
+      const Kernel::Triangle_3 x(merged.point(merged.source(h0)), merged.point(merged.target(h0)),
+                                 merged.point(merged.target(merged.next(h0))));
+      if (CGAL::do_overlap(x.bbox(), grown)) in_merged.push_back(x);
     }
-    if (!pts.empty()) {
-      const KdTree tree(pts, false);
-      auto points_of = [&](const Part& p, const std::vector<std::uint32_t>& ids) {
-        std::vector<KdTree::Point> q;
-        for (auto v : ids) q.push_back(p.pos[v]);
-        return q;
+    both([&] { in_a = part_triangles(a); }, [&] { in_b = part_triangles(b); });
+    if (in_merged.empty()) {
+      lost = check_a.size() + check_b.size();
+    } else {
+      Tree to_merged(in_merged.begin(), in_merged.end()), to_a(in_a.begin(), in_a.end()), to_b(in_b.begin(), in_b.end());
+      for (Tree* t : {&to_merged, &to_a, &to_b})
+        if (!t->empty()) t->accelerate_distance_queries();
+      auto distance = [](const Tree& t, const Point_3& x) {
+        return t.empty() ? inf : std::sqrt(CGAL::to_double(t.squared_distance(x)));
       };
-      const KdTree tree_a(points_of(a, check_a), false), tree_b(points_of(b, check_b), false);
       for (const auto* side : {&check_a, &check_b}) {
         const Part& p = side == &check_a ? a : b;
-        const KdTree& other = side == &check_a ? tree_b : tree_a;
+        const Tree& other = side == &check_a ? to_b : to_a;
         for (auto v : *side) {
           // A point cut from its part may lie as far from the merged mesh as from the other
-          // part (the parts bent onto each other keep a gap), and a quarter edge more; the
-          // distance to the merged surface: to the triangles around its nearest vertex.
-          double d2, o2 = 0;
-          if (other.size() > 0) other.nearest(p.pos[v], inf, o2);
-          const double allowed = std::sqrt(o2) + 0.25 * reach;
-          const auto k = tree.nearest(p.pos[v], inf, d2);
-          if (k == KdTree::none) {
-            ++lost;
-            continue;
-          }
-          const Point_3 x(p.pos[v][0], p.pos[v][1], p.pos[v][2]);
-          double best = d2;
-          for (auto f : CGAL::faces_around_target(merged.halfedge(handle[k]), merged)) {
-            if (f == SurfaceMesh::null_face()) continue;
-            const auto h0 = merged.halfedge(f);
-            const Kernel::Triangle_3 t(merged.point(merged.source(h0)), merged.point(merged.target(h0)),
-                                       merged.point(merged.target(merged.next(h0))));
-            best = std::min(best, CGAL::to_double(CGAL::squared_distance(x, t)));
-          }
-          lost += best > allowed * allowed;
+          // part (the parts bent onto each other keep a gap), and a quarter edge more.
+          const Point_3 x = pt(p.pos[v]);
+          const double d = distance(to_merged, x), base = std::min(distance(other, x), d);
+          lost += d > base + 0.25 * edge;
+          lost_by = std::max(lost_by, d - base);
         }
       }
-    } else {
-      lost = check_a.size() + check_b.size();
+      for (auto v : merged.vertices()) {
+        const Point_3& x = merged.point(v);
+        if (!CGAL::do_overlap(x.bbox(), grown)) continue;
+        added_by = std::max(added_by, std::min(distance(to_a, x), distance(to_b, x)));
+      }
     }
   }
   r.pieces = piece_count(merged);
@@ -905,6 +913,8 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
               r.new_self_intersections + lost;
   out.flawed = out.score > 0;
   r.lost_points = lost;
+  r.lost_distance = lost_by;
+  r.added_distance = added_by;
   if (out.flawed)
     out.message = "the merged mesh has " + std::to_string(r.open_loops) + " border loops (the parts leave " +
                   std::to_string(target.loops) + " unjoined), " + std::to_string(r.pieces) + " pieces (" +
@@ -1041,10 +1051,53 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
       if (on_cut) cut[sets.find(v)] = 1;
       if (!on_cut && from != none && !(v < na ? covered_a[from] : covered_b[from])) bare[sets.find(v)] = 1;
     }
+    // An island with a corner the overlap cut did not find on the other part (its foot there
+    // was on that part's border) still goes when all of its corners lie on the rest of the
+    // merged mesh, within a quarter edge: it is a copy of surface the mesh has.
+    std::vector<char> drop(s.points.size(), 0);
+    {
+      std::vector<std::uint32_t> candidates;
+      for (std::uint32_t v = 0; v < s.points.size(); ++v)
+        if (sets.find(v) == v && faces[v] > 0 && faces[v] <= 64 && !far[v] && cut[v])
+          bare[v] ? candidates.push_back(v) : void(drop[v] = 1);
+      const double tol2 = 0.0625 * h * h;
+      for (const std::uint32_t root : candidates) {
+        std::vector<std::uint32_t> corners;
+        V3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
+        for (std::size_t t = 0; t < near_triangles; ++t)
+          if (sets.find(s.triangles[t][0]) == root)
+            for (auto v : s.triangles[t]) {
+              corners.push_back(v);
+              for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], s.points[v][k]), hi[k] = std::max(hi[k], s.points[v][k]);
+            }
+        std::sort(corners.begin(), corners.end());
+        corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+        std::vector<Kernel::Triangle_3> others;
+        auto pt = [&](std::uint32_t v) { return Point_3(s.points[v][0], s.points[v][1], s.points[v][2]); };
+        for (const auto& tri : s.triangles) {
+          if (sets.find(tri[0]) == root) continue;
+          bool meets = true;
+          for (int k = 0; k < 3 && meets; ++k) {
+            const double a0 = std::min({s.points[tri[0]][k], s.points[tri[1]][k], s.points[tri[2]][k]});
+            const double a1 = std::max({s.points[tri[0]][k], s.points[tri[1]][k], s.points[tri[2]][k]});
+            meets = a1 >= lo[k] - h && a0 <= hi[k] + h;
+          }
+          if (meets) others.emplace_back(pt(tri[0]), pt(tri[1]), pt(tri[2]));
+        }
+        bool on_rest = !others.empty();
+        for (std::size_t i = 0; i < corners.size() && on_rest; ++i) {
+          const Point_3 p = pt(corners[i]);
+          double best = inf;
+          for (const auto& tri : others) best = std::min(best, CGAL::to_double(CGAL::squared_distance(p, tri)));
+          on_rest = best <= tol2;
+        }
+        drop[root] = on_rest;
+      }
+    }
     std::size_t kept = 0;
     for (std::size_t t = 0; t < near_triangles; ++t) {
       const std::uint32_t root = sets.find(s.triangles[t][0]);
-      if (!far[root] && cut[root] && !bare[root] && faces[root] <= 64) continue;
+      if (drop[root]) continue;
       s.triangles[kept] = s.triangles[t], seam[kept] = seam[t];
       if (t < s.origin.size()) s.origin[kept] = s.origin[t];
       ++kept;
