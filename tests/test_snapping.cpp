@@ -145,6 +145,10 @@ TEST(Snap, SplitCowSnapsBackAndMerges) {
   EXPECT_LT(r.mean_after, 0.002 * s.diag);
   expect_valid_merge(r, merged, s);
   EXPECT_LT(hausdorff_distance(merged, s.original), 0.005 * s.diag);
+  // The parts share the band's triangles: joined on them, the result is the cow again.
+  EXPECT_GT(r.shared_triangles, 0u);
+  EXPECT_EQ(merged.number_of_faces(), s.original.number_of_faces());
+  EXPECT_LT(hausdorff_distance(merged, s.original), 1e-9 * s.diag);
   // The merge's own figures of how far it strays from the snapped parts near the overlap.
   EXPECT_EQ(r.lost_points, 0u);
   EXPECT_LT(r.lost_distance, 0.005 * s.diag);

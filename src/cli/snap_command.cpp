@@ -113,6 +113,8 @@ void add_snap(CLI::App& app, int& status) {
       j["lost_points"] = r.lost_points;
       j["lost_distance"] = r.lost_distance;
       j["added_distance"] = r.added_distance;
+      j["welded_points"] = r.welded_points;
+      j["shared_triangles"] = r.shared_triangles;
       j["refined_points"] = r.refined_points;
       Json pairs = Json::array();
       for (const auto& p : r.pairs)

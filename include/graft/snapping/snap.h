@@ -134,6 +134,8 @@ struct SnapResult {
   std::size_t pieces = 0;                  ///< connected pieces of the merged mesh
   std::size_t lost_points = 0;             ///< points of the parts near the overlap farther from the merged mesh than from the other part, by more than a quarter edge
   double lost_distance = 0;                ///< the most any of those points lies farther from the merged mesh than from the other part
+  std::size_t shared_triangles = 0;        ///< triangles of B that were triangles of A (parts sharing their overlap exactly), joined as one
+  std::size_t welded_points = 0;           ///< cut points of B that coincided with cut points of A and were joined to them
   double added_distance = 0;               ///< the farthest point of the merged mesh near the overlap from both parts
   int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
   /// not_enough_overlap because the parts face each other but overlap by less than two edges
@@ -166,10 +168,13 @@ std::vector<std::vector<std::size_t>> boundary_loops(const FaceGraph& mesh);
 /// (Error(invalid_mesh)), options in range and outputs that are distinct objects, none of them
 /// an input (Error(invalid_argument)). Inputs are not modified.
 /// With status snapped, `out_a` and `out_b` are the deformed parts (same connectivity, faces
-/// and vertices in the input order); with merge, `merged` (when not null) is one mesh: each
-/// point of the overlap kept on the part it lies deeper in (or, when that leaves flaws, the
-/// parts cut in the middle of their snapping regions), the borders zipped and the band around
-/// the seam re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
+/// and vertices in the input order); with merge, `merged` (when not null) is one mesh. Parts
+/// that share their overlap exactly once snapped (B's points on A's to rounding, B's triangles
+/// there A's triangles: two parts cut from one mesh) are joined on what they share, with no new
+/// face (shared_triangles). Otherwise each point of the overlap is kept on the part it lies
+/// deeper in (or, when that leaves flaws, the parts are cut in the middle of their snapping
+/// regions), the borders zipped (welded where the two cut lines coincide: welded_points) and
+/// the band around the seam re-meshed. It is manifold, consistently oriented, and closed when the parts' other borders
 /// are closed (open_loops counts what is left open; if a zipped soup is not a clean manifold,
 /// CGAL's soup orientation splits it, which can open it there). Faces that cross, among those the snap
 /// made or bent (and between the two parts), are smoothed locally in up to unfold_rounds
@@ -197,8 +202,10 @@ namespace internal {
 // The pipeline on graft::SurfaceMesh (compiled into graft::instances).
 SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& options,
                                SurfaceMesh& out_a, SurfaceMesh& out_b, SurfaceMesh* merged);
+// `refined`: a and b are the inputs with edges split near their borders (snap_surface_meshes'
+// retry), so their faces there are not the user's: the merge counts their crossings as new.
 SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& options, SurfaceMesh& out_a,
-                     SurfaceMesh& out_b, SurfaceMesh* merged);
+                     SurfaceMesh& out_b, SurfaceMesh* merged, bool refined = false);
 std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& mesh);
 }  // namespace internal
 

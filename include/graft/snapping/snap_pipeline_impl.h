@@ -12,6 +12,7 @@
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 
 #include <queue>
+#include <set>
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 
 namespace graft {
@@ -982,10 +983,67 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
   // No pin-hole is filled: a fan over a loop of cut points can fold, and CGAL 5.5's
   // tangential relaxation fails on the band around it.
   so.fill_perimeter = 0;
-  so.smooth_iterations = 2;
+  so.smooth_iterations = 0;  // below, after the welding
   so.smooth_distance = 2 * h;
   StitchedMesh s = stitch(ca, cb, so);
   r.seam_loops = s.paired_loops;
+  // Where the parts lie exactly on each other, their cut lines do too (the overlap cut is
+  // antisymmetric on shared points): each cut point of B that coincides with one of A (to
+  // 1e-6 of an edge) becomes it, and the zip's triangles between the two lines, which then
+  // repeat a corner, go. The parts are joined edge to edge there, without a strip of flat
+  // triangles (which cross their neighbours, and whose unfolding flattened the surface round
+  // them). Only when every cut point of B has its match (a seam partly welded and partly
+  // zipped would put three triangles on an edge); otherwise the zipped seam is smoothed.
+  {
+    const std::uint32_t na = static_cast<std::uint32_t>(ca.points.size()), nb = static_cast<std::uint32_t>(cb.points.size());
+    std::vector<KdTree::Point> cut_pts;
+    std::vector<std::uint32_t> cut_ids;
+    for (std::uint32_t v = 0; v < na; ++v)
+      if (ca.on_cut[v]) cut_pts.push_back(s.points[v]), cut_ids.push_back(v);
+    std::vector<std::uint32_t> to(s.points.size());
+    std::iota(to.begin(), to.end(), 0u);
+    std::size_t welded = 0, cut_b = 0;
+    const KdTree tree(cut_pts, false);
+    const double eps = 1e-6 * h;
+    for (std::uint32_t v = na; v < na + nb; ++v) {
+      if (!cb.on_cut[v - na]) continue;
+      ++cut_b;
+      double d2;
+      const auto k = cut_pts.empty() ? KdTree::none : tree.nearest(s.points[v], eps * eps, d2);
+      if (k != KdTree::none) to[v] = cut_ids[k], ++welded;
+    }
+    // Every cut point of A must have its match too.
+    bool all_a = welded > 0 && welded == cut_b;
+    if (all_a) {
+      std::vector<KdTree::Point> b_cut;
+      for (std::uint32_t v = na; v < na + nb; ++v)
+        if (cb.on_cut[v - na]) b_cut.push_back(s.points[v]);
+      const KdTree tb(b_cut, false);
+      for (std::size_t i = 0; i < cut_pts.size() && all_a; ++i) {
+        double d2;
+        all_a = tb.nearest(cut_pts[i], eps * eps, d2) != KdTree::none;
+      }
+    }
+    if (all_a) {
+      std::size_t kept = 0;
+      for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+        auto tri = s.triangles[t];
+        for (auto& v : tri) v = to[v];
+        if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
+        s.triangles[kept] = tri;
+        if (t < s.origin.size()) s.origin[kept] = s.origin[t];
+        ++kept;
+      }
+      s.triangles.resize(kept);
+      if (s.origin.size() > kept) s.origin.resize(kept);
+    }
+    if (all_a) {
+      r.welded_points = welded;
+    } else {
+      r.welded_points = 0;
+      smooth_seam(s, 2, so.smooth_weight);
+    }
+  }
   // The whole mesh: the zipped overlap, then the far triangles of A and of B, sharing the
   // points where they meet.
   std::size_t near_triangles = s.triangles.size();
@@ -1215,6 +1273,75 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
   r.new_self_intersections = pairs.size();
 }
 
+// The merge of parts that share their overlap exactly: after the snap, B's points that lie on
+// A's to rounding (1e-6 of an edge) are A's points, and the triangles of B that are triangles
+// of A (the same three points) are A's; the rest of B's triangles join A's. Two parts cut from
+// one mesh with a band in common come back as that mesh, whatever the band's shape and its
+// loops. False (nothing written) when no triangle is shared, or when the union is not an
+// oriented manifold soup (an edge in more than two triangles, or twice in one direction);
+// the caller checks the result like any merge. O((n_A + n_B) log n_A).
+inline bool merge_shared(const Part& a, const Part& b, bool refined, SurfaceMesh& out, SnapResult& r) {
+  const double h = 0.5 * (a.mean_edge + b.mean_edge);
+  const double eps = 1e-6 * h;
+  const KdTree tree(a.pos, false);
+  std::vector<std::array<double, 3>> pts(a.pos.begin(), a.pos.end());
+  std::vector<std::uint32_t> to(b.size());
+  std::size_t shared_points = 0;
+  for (std::uint32_t w = 0; w < b.size(); ++w) {
+    double d2;
+    const auto k = tree.nearest(b.pos[w], eps * eps, d2);
+    if (k != KdTree::none) {
+      to[w] = static_cast<std::uint32_t>(k), ++shared_points;
+    } else {
+      to[w] = static_cast<std::uint32_t>(pts.size()), pts.push_back(b.pos[w]);
+    }
+  }
+  if (shared_points < 3) return false;
+  auto key = [](std::array<std::uint32_t, 3> t) {
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  std::set<std::array<std::uint32_t, 3>> of_a;
+  for (const auto& t : a.tris) of_a.insert(key(t));
+  std::vector<std::array<std::uint32_t, 3>> tris(a.tris.begin(), a.tris.end());
+  std::size_t shared_triangles = 0;
+  for (const auto& t : b.tris) {
+    const std::array<std::uint32_t, 3> m{to[t[0]], to[t[1]], to[t[2]]};
+    if (m[0] == m[1] || m[1] == m[2] || m[0] == m[2]) return false;  // B's triangle collapses
+    if (of_a.count(key(m))) {
+      ++shared_triangles;
+      continue;
+    }
+    tris.push_back(m);
+  }
+  if (shared_triangles == 0) return false;
+  // An oriented manifold soup: each directed edge once, each edge in at most two triangles.
+  std::set<std::pair<std::uint32_t, std::uint32_t>> directed;
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k)
+      if (!directed.insert({t[k], t[(k + 1) % 3]}).second) return false;
+  soup_to_mesh(pts, tris, out);
+  r.shared_triangles = shared_triangles;
+  r.seam_loops = r.pairs.size();  // the snapped pairs, joined on what they share
+  r.open_loops = border_loop_count(out);
+  // Crossings that the join made: a triangle of A's against one of B's, near where they meet
+  // (and, on refined parts, whose faces there are not the user's, any pair).
+  CGAL::Bbox_3 box;
+  for (std::uint32_t w = 0; w < b.size(); ++w)
+    if (to[w] < a.size()) box += CGAL::Bbox_3(b.pos[w][0], b.pos[w][1], b.pos[w][2], b.pos[w][0], b.pos[w][1], b.pos[w][2]);
+  box = CGAL::Bbox_3(box.xmin() - 2 * h, box.ymin() - 2 * h, box.zmin() - 2 * h, box.xmax() + 2 * h, box.ymax() + 2 * h,
+                     box.zmax() + 2 * h);
+  std::vector<SurfaceMesh::Face_index> near;
+  for (auto f : out.faces())
+    if (CGAL::do_overlap(face_box(out, f), box)) near.push_back(f);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
+  crossing_faces(out, near, all);
+  const std::size_t from_a = a.tris.size();  // soup_to_mesh keeps the triangles' order
+  r.new_self_intersections = 0;
+  for (const auto& [f, g] : all) r.new_self_intersections += refined || (f.idx() < from_a) != (g.idx() < from_a);
+  return true;
+}
+
 // The merge (§6): both parts cut where they overlap, the cut borders zipped, the band around
 // the seam re-meshed and crossings unfolded. Two cuts: the overlap cut (internal/
 // overlap_cut.h: each point of the overlap goes to the part it lies deeper in, whatever the
@@ -1223,7 +1350,7 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
 // triangles near the overlap are clipped and zipped (the rest of each part is copied), so
 // the cost follows the overlap.
 inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone& zb, const SnapOptions& opt,
-                        bool overlap_first, SurfaceMesh& out, SnapResult& r) {
+                        bool overlap_first, bool refined, SurfaceMesh& out, SnapResult& r) {
   const double h = 0.5 * (a.mean_edge + b.mean_edge);
   double Rmax = 0;
   for (double R : za.R) Rmax = std::max(Rmax, R);
@@ -1248,6 +1375,19 @@ inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone
   // it is tried.
   PartCut region_a, region_b;
   if (!overlap_first) region_cut(a, za, b, zb, region_a, region_b);
+  // Parts that share their overlap exactly are joined on what they share.
+  if (overlap_first) {
+    SurfaceMesh joined;
+    SnapResult s = r;
+    if (merge_shared(a, b, refined, joined, s)) {
+      const MergeFlaws shared_flaws = merge_flaws(joined, a, b, target, check_a, check_b, s);
+      if (!shared_flaws.flawed) {
+        out = std::move(joined);
+        r = std::move(s);
+        return shared_flaws;
+      }
+    }
+  }
   const PartCut* first_a = overlap_first ? &cut_a : &region_a;
   const PartCut* first_b = overlap_first ? &cut_b : &region_b;
   merge_cut(a, za, b, zb, opt, *first_a, *first_b, out, r);
@@ -1356,7 +1496,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
                             snapping::refine_near_border(b, 6 * edge, edge / 2, fine_b);
   if (added == 0) return r;
   SurfaceMesh try_a, try_b, try_m;
-  SnapResult again = snap_once(fine_a, fine_b, opt, try_a, try_b, merged ? &try_m : nullptr);
+  SnapResult again = snap_once(fine_a, fine_b, opt, try_a, try_b, merged ? &try_m : nullptr, true);
   if (again.status == SnapStatus::not_enough_overlap || again.status == SnapStatus::cancelled) return r;
   again.refined_points = added;
   out_a = std::move(try_a), out_b = std::move(try_b);
@@ -1365,7 +1505,7 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
 }
 
 SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& opt, SurfaceMesh& out_a,
-                     SurfaceMesh& out_b, SurfaceMesh* merged) {
+                     SurfaceMesh& out_b, SurfaceMesh* merged, bool refined) {
   using namespace snapping;
   const auto t0 = std::chrono::steady_clock::now();
   check_snap_options(opt);
@@ -1587,7 +1727,7 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
           to_mesh(a, pa, out_a);
           to_mesh(b, pb, out_b);
         },
-        [&] { flaws = merge(pa, za, pb, zb, opt, held, *merged, r); });
+        [&] { flaws = merge(pa, za, pb, zb, opt, held, refined, *merged, r); });
   else
     both([&] { to_mesh(a, pa, out_a); }, [&] { to_mesh(b, pb, out_b); });
   if (opt.merge && merged) {

@@ -103,6 +103,7 @@ inline bool overlap_cut_within(const Part& a, const Part& b, double bound, doubl
   // Ties go to A (the anchor when there is one), so that no point of the overlap is cut from
   // both parts.
   const double tie = 1e-9 * (a.mean_edge + b.mean_edge);
+  const double coincident = 1e-6 * (a.mean_edge + b.mean_edge);
   std::atomic<bool> too_deep{false};  // a covered point deeper than `deep` in both parts
   auto cut_of = [&](const Part& p, const Growth& gp, const Part& q, const Growth& gq, PartCut& out) {
     const double bias = &p == &a ? tie : -tie;
@@ -130,7 +131,11 @@ inline bool overlap_cut_within(const Part& a, const Part& b, double bound, doubl
         for (std::size_t i = begin; i < end; ++i) {
           const std::uint32_t v = gp.order[i];
           const Foot ft = foot_on(q, ids, tree, field, p.pos[v], reach);
-          if (ft.border || !(ft.distance <= tolerance) || dot(vertex_normal(p, v), ft.normal) < 0.5) continue;
+          // A foot on q's border is taken only when the point lies on q to rounding (the
+          // parts share that point): nearer than the tolerance, it may lie beyond q's border.
+          if ((ft.border && !(ft.distance <= coincident)) || !(ft.distance <= tolerance) ||
+              dot(vertex_normal(p, v), ft.normal) < 0.5)
+            continue;
           out.f[v] = std::min(gp.dist[v], deep) - ft.value + bias;
           if (ft.value >= deep && gp.dist[v] >= deep) too_deep = true;
           covered[i] = ft.vertex;
