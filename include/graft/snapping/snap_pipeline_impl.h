@@ -12,7 +12,9 @@
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 
 #include <queue>
+#include <mutex>
 #include <set>
+#include <unordered_set>
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 
 namespace graft {
@@ -861,28 +863,59 @@ inline MergeFlaws merge_flaws(const SurfaceMesh& merged, const Part& a, const Pa
       lost = check_a.size() + check_b.size();
     } else {
       Tree to_merged(in_merged.begin(), in_merged.end()), to_a(in_a.begin(), in_a.end()), to_b(in_b.begin(), in_b.end());
-      for (Tree* t : {&to_merged, &to_a, &to_b})
-        if (!t->empty()) t->accelerate_distance_queries();
+      for_blocks(3, 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          Tree& t = i == 0 ? to_merged : i == 1 ? to_a : to_b;
+          if (!t.empty()) t.build(), t.accelerate_distance_queries();
+        }
+      });
       auto distance = [](const Tree& t, const Point_3& x) {
         return t.empty() ? inf : std::sqrt(CGAL::to_double(t.squared_distance(x)));
       };
-      for (const auto* side : {&check_a, &check_b}) {
-        const Part& p = side == &check_a ? a : b;
-        const Tree& other = side == &check_a ? to_b : to_a;
-        for (auto v : *side) {
-          // A point cut from its part may lie as far from the merged mesh as from the other
-          // part (the parts bent onto each other keep a gap), and a quarter edge more.
-          const Point_3 x = pt(p.pos[v]);
-          const double d = distance(to_merged, x), base = std::min(distance(other, x), d);
-          lost += d > base + 0.25 * edge;
-          lost_by = std::max(lost_by, d - base);
+      // A point that the other mesh holds at the same place is at distance 0: no query.
+      struct PointHash {
+        std::size_t operator()(const V3& p) const {
+          std::size_t h = std::hash<double>()(p[0]);
+          h = h * 0x9e3779b97f4a7c15ULL ^ std::hash<double>()(p[1]);
+          return h * 0x9e3779b97f4a7c15ULL ^ std::hash<double>()(p[2]);
         }
-      }
+      };
+      std::unordered_set<V3, PointHash> in_out, in_parts;
       for (auto v : merged.vertices()) {
         const Point_3& x = merged.point(v);
-        if (!CGAL::do_overlap(x.bbox(), grown)) continue;
-        added_by = std::max(added_by, std::min(distance(to_a, x), distance(to_b, x)));
+        if (CGAL::do_overlap(x.bbox(), grown)) in_out.insert(V3{x.x(), x.y(), x.z()});
       }
+      for (const Part* p : {&a, &b})
+        for (const auto& q : p->pos)
+          if (in_out.count(q)) in_parts.insert(q);
+      // The queries, in parallel: what is left to measure (counts and maxima, in any order).
+      std::vector<std::pair<V3, char>> todo;  // a point and its kind: 0 of A, 1 of B, 2 of the merged mesh
+      for (const auto* side : {&check_a, &check_b}) {
+        const Part& p = side == &check_a ? a : b;
+        for (auto v : *side)
+          if (!in_out.count(p.pos[v])) todo.push_back({p.pos[v], side == &check_a ? 0 : 1});
+      }
+      for (const auto& q : in_out)
+        if (!in_parts.count(q)) todo.push_back({q, 2});
+      std::mutex m;
+      for_blocks(todo.size(), 256, [&](std::size_t begin, std::size_t end) {
+        std::size_t n = 0;
+        double by = 0, add = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+          const Point_3 x = pt(todo[i].first);
+          if (todo[i].second == 2) {
+            add = std::max(add, std::min(distance(to_a, x), distance(to_b, x)));
+            continue;
+          }
+          // A point cut from its part may lie as far from the merged mesh as from the other
+          // part (the parts bent onto each other keep a gap), and a quarter edge more.
+          const double d = distance(to_merged, x), base = std::min(distance(todo[i].second == 0 ? to_b : to_a, x), d);
+          n += d > base + 0.25 * edge;
+          by = std::max(by, d - base);
+        }
+        const std::lock_guard<std::mutex> lock(m);
+        lost += n, lost_by = std::max(lost_by, by), added_by = std::max(added_by, add);
+      });
     }
   }
   r.pieces = piece_count(merged);
@@ -1280,18 +1313,41 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
 // loops. False (nothing written) when no triangle is shared, or when the union is not an
 // oriented manifold soup (an edge in more than two triangles, or twice in one direction);
 // the caller checks the result like any merge. O((n_A + n_B) log n_A).
-inline bool merge_shared(const Part& a, const Part& b, bool refined, SurfaceMesh& out, SnapResult& r) {
+inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::uint32_t>& check_a,
+                         const std::vector<std::uint32_t>& check_b, bool refined, SurfaceMesh& out, SnapResult& r) {
   const double h = 0.5 * (a.mean_edge + b.mean_edge);
   const double eps = 1e-6 * h;
-  const KdTree tree(a.pos, false);
+  // Shared points can only be near the overlap: A's points in the box of both parts' points
+  // there (check_a, check_b: the corners of the triangles the merge would clip), grown by an
+  // edge; without three of B's points there on A's, the parts share nothing.
+  CGAL::Bbox_3 box;
+  for (auto v : check_a) box += CGAL::Bbox_3(a.pos[v][0], a.pos[v][1], a.pos[v][2], a.pos[v][0], a.pos[v][1], a.pos[v][2]);
+  for (auto v : check_b) box += CGAL::Bbox_3(b.pos[v][0], b.pos[v][1], b.pos[v][2], b.pos[v][0], b.pos[v][1], b.pos[v][2]);
+  auto inside = [&](const V3& p) {
+    return p[0] >= box.xmin() - h && p[0] <= box.xmax() + h && p[1] >= box.ymin() - h && p[1] <= box.ymax() + h &&
+           p[2] >= box.zmin() - h && p[2] <= box.zmax() + h;
+  };
+  std::vector<KdTree::Point> near_pts;
+  std::vector<std::uint32_t> near_ids;
+  for (std::uint32_t v = 0; v < a.size(); ++v)
+    if (inside(a.pos[v])) near_pts.push_back(a.pos[v]), near_ids.push_back(v);
+  if (near_pts.empty()) return false;
+  const KdTree tree(near_pts, false);
+  auto on_a = [&](const V3& p) {
+    double d2;
+    const auto k = tree.nearest(p, eps * eps, d2);
+    return k == KdTree::none ? none : near_ids[k];
+  };
+  std::size_t on = 0;
+  for (std::size_t i = 0; i < check_b.size() && on < 3; ++i) on += on_a(b.pos[check_b[i]]) != none;
+  if (on < 3) return false;
   std::vector<std::array<double, 3>> pts(a.pos.begin(), a.pos.end());
   std::vector<std::uint32_t> to(b.size());
   std::size_t shared_points = 0;
   for (std::uint32_t w = 0; w < b.size(); ++w) {
-    double d2;
-    const auto k = tree.nearest(b.pos[w], eps * eps, d2);
-    if (k != KdTree::none) {
-      to[w] = static_cast<std::uint32_t>(k), ++shared_points;
+    const std::uint32_t k = inside(b.pos[w]) ? on_a(b.pos[w]) : none;
+    if (k != none) {
+      to[w] = k, ++shared_points;
     } else {
       to[w] = static_cast<std::uint32_t>(pts.size()), pts.push_back(b.pos[w]);
     }
@@ -1301,8 +1357,9 @@ inline bool merge_shared(const Part& a, const Part& b, bool refined, SurfaceMesh
     std::sort(t.begin(), t.end());
     return t;
   };
-  std::set<std::array<std::uint32_t, 3>> of_a;
-  for (const auto& t : a.tris) of_a.insert(key(t));
+  std::set<std::array<std::uint32_t, 3>> of_a;  // A's triangles near the overlap
+  for (const auto& t : a.tris)
+    if (inside(a.pos[t[0]]) && inside(a.pos[t[1]]) && inside(a.pos[t[2]])) of_a.insert(key(t));
   std::vector<std::array<std::uint32_t, 3>> tris(a.tris.begin(), a.tris.end());
   std::size_t shared_triangles = 0;
   for (const auto& t : b.tris) {
@@ -1326,14 +1383,14 @@ inline bool merge_shared(const Part& a, const Part& b, bool refined, SurfaceMesh
   r.open_loops = border_loop_count(out);
   // Crossings that the join made: a triangle of A's against one of B's, near where they meet
   // (and, on refined parts, whose faces there are not the user's, any pair).
-  CGAL::Bbox_3 box;
+  CGAL::Bbox_3 joins;
   for (std::uint32_t w = 0; w < b.size(); ++w)
-    if (to[w] < a.size()) box += CGAL::Bbox_3(b.pos[w][0], b.pos[w][1], b.pos[w][2], b.pos[w][0], b.pos[w][1], b.pos[w][2]);
-  box = CGAL::Bbox_3(box.xmin() - 2 * h, box.ymin() - 2 * h, box.zmin() - 2 * h, box.xmax() + 2 * h, box.ymax() + 2 * h,
-                     box.zmax() + 2 * h);
+    if (to[w] < a.size()) joins += CGAL::Bbox_3(b.pos[w][0], b.pos[w][1], b.pos[w][2], b.pos[w][0], b.pos[w][1], b.pos[w][2]);
+  joins = CGAL::Bbox_3(joins.xmin() - 2 * h, joins.ymin() - 2 * h, joins.zmin() - 2 * h, joins.xmax() + 2 * h,
+                       joins.ymax() + 2 * h, joins.zmax() + 2 * h);
   std::vector<SurfaceMesh::Face_index> near;
   for (auto f : out.faces())
-    if (CGAL::do_overlap(face_box(out, f), box)) near.push_back(f);
+    if (CGAL::do_overlap(face_box(out, f), joins)) near.push_back(f);
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
   crossing_faces(out, near, all);
   const std::size_t from_a = a.tris.size();  // soup_to_mesh keeps the triangles' order
@@ -1379,7 +1436,7 @@ inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone
   if (overlap_first) {
     SurfaceMesh joined;
     SnapResult s = r;
-    if (merge_shared(a, b, refined, joined, s)) {
+    if (merge_shared(a, b, check_a, check_b, refined, joined, s)) {
       const MergeFlaws shared_flaws = merge_flaws(joined, a, b, target, check_a, check_b, s);
       if (!shared_flaws.flawed) {
         out = std::move(joined);
