@@ -218,12 +218,11 @@ if run compose_conflict 3 compose "$data/cow.off" "$data/bull.off" --keep-a "box
   has compose_conflict out "status: conflict"
   if [ -e "$tmp/never.ply" ]; then ko "a failed composition wrote its output"; else ok; fi
 fi
-# A result that breaks the guarantee: written, exit 4, its status and counts. man.off crosses
-# itself (848 pairs), so CGAL's corefinement cannot cut it and the voxel clip and zipper join
-# it with a copy turned by 30 degrees: the seam folds. The written file's crossings are the
-# man's own that were kept plus the new ones.
-if run compose_flawed 4 compose "$data/man.off" "$data/man.off" --keep-a box:-1,-1,-1,1,1,-0.2 \
-     --keep-b box:-1,-1,0.2,1,1,1 --move-b rotate:-0.46598425848416497,0.88479301016958933,0,30 \
+# A result that breaks the guarantee: written, exit 4, its status and counts. The cow's head on
+# the bull in a transition volume of voxels of 0.01 (the voxel clip and zipper): the seam folds.
+# The written file's crossings are the inputs' own that were kept plus the new ones.
+if run compose_flawed 4 compose "$data/cow.off" "$data/bull.off" --keep-a box:0.3,-1,-1,1,1,1 \
+     --keep-b box:0,-1,-1,1,1,1 --move-b mirror:1,0,0 --volume -0.52,-0.38,-0.46,0.52,0.38,0.46 --voxel-size 0.01 \
      -o "$tmp/flawed.off" --json "$tmp/flawed.json"; then
   has compose_flawed out "status: self_intersecting"
   if run flawed_info 0 info "$tmp/flawed.off" --self-intersections; then
@@ -361,11 +360,11 @@ if run deform_apart 3 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 
   has deform_apart out "status: no_overlap"
   if [ ! -e "$tmp/apart.off" ]; then ok; else ko "deform: wrote a mesh for a failed composition"; fi
 fi
-# The man (crossing himself) with his upper half turned by 30 degrees: the seam, zipped,
-# folds; written, exit 4, status self_intersecting.
-if run deform_flawed 4 deform "$data/man.off" --keep-fixed box:-1,-1,-1,1,1,-0.2 --keep-moved box:-1,-1,0.2,1,1,1 \
-     --move rotate:-0.46598425848416497,0.88479301016958933,0,30 -o "$tmp/layers.off"; then
-  has deform_flawed out "status: self_intersecting"
+# knot1 with its upper part turned by 30 degrees: the strands move off each other and no cut
+# joins them without caps; written, exit 4, status capped.
+if run deform_flawed 4 deform "$data/knot1.off" --keep-fixed box:-9,-9,-9,9,-0.2,9 --keep-moved box:-9,0.2,-9,9,9,9 \
+     --move rotate:0.34191128179701474,0,0.9397322360012571,30,0,0,0 -o "$tmp/layers.off"; then
+  has deform_flawed out "status: capped"
   if [ -s "$tmp/layers.off" ]; then ok; else ko "deform: a flawed result was not written"; fi
 fi
 # A move too small to separate the clone from the original: one model, not two layers.
@@ -397,18 +396,18 @@ if run scene_ok 0 run "$tmp/scene_ok.json"; then
   has scene_ok out "step 3 save bent: ok"
   if run info_scene_bent 0 info "$tmp/scene_bent.off"; then has info_scene_bent out "closed: true"; fi
 fi
-# A scene whose deform step is flawed (the man turned, as deform_flawed): it goes on, saves, exits 4.
-cp "$data/man.off" "$tmp/man.off"
+# A scene whose deform step is flawed (knot1 turned, as deform_flawed): it goes on, saves, exits 4.
+cp "$data/knot1.off" "$tmp/knot1.off"
 cat >"$tmp/scene_flawed.json" <<'JSON'
 {"steps": [
-{"op": "load", "file": "man.off", "as": "man"},
-{"op": "deform", "mesh": "man", "keep_fixed": "box:-1,-1,-1,1,1,-0.2", "keep_moved": "box:-1,-1,0.2,1,1,1",
- "move": "rotate:-0.46598425848416497,0.88479301016958933,0,30", "as": "turned"},
+{"op": "load", "file": "knot1.off", "as": "knot"},
+{"op": "deform", "mesh": "knot", "keep_fixed": "box:-9,-9,-9,9,-0.2,9", "keep_moved": "box:-9,0.2,-9,9,9,9",
+ "move": "rotate:0.34191128179701474,0,0.9397322360012571,30,0,0,0", "as": "turned"},
 {"op": "save", "mesh": "turned", "file": "scene_turned.off"}
 ]}
 JSON
 if run scene_flawed 4 run "$tmp/scene_flawed.json" --json "$tmp/scene_flawed_report.json"; then
-  has scene_flawed out "step 2 deform turned: flawed, self_intersecting"
+  has scene_flawed out "step 2 deform turned: flawed, capped"
   has scene_flawed out "step 3 save turned: ok"
   if [ -s "$tmp/scene_turned.off" ]; then ok; else ko "run: the flawed step's result was not saved"; fi
   if grep -q '"flawed": true' "$tmp/scene_flawed_report.json"; then ok; else ko "run: JSON flawed missing"; fi
