@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The snapping pipeline's stages on their own (internal headers): the region fit
-// (snapping/internal/region_fit.h) and the overlap cut (snapping/internal/overlap_cut.h), on
+// (snapping/internal/region_fit.h), the overlap cut (snapping/internal/overlap_cut.h) and the
+// shared join (snapping/internal/shared_join.h), on
 // the cow cut across its middle into two parts that share a band, against what the cut made:
 // the band's middle, and the motion the test applied.
 #include "support/snap_scenes.h"
@@ -10,6 +11,7 @@
 #include <graft/snapping/snap_impl.h>  // the stages, through the pipeline it includes
 #include <graft/snapping/internal/overlap_cut.h>
 #include <graft/snapping/internal/region_fit.h>
+#include <graft/snapping/internal/shared_join.h>
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 
@@ -58,6 +60,41 @@ double largest_gap(const Affine& x, const Affine& y, const std::vector<V3>& at) 
     worst = std::max(worst, std::sqrt(dot(sub(u, v), sub(u, v))));
   }
   return worst;
+}
+
+TEST(SnapStages, SharedJoinGivesTheMeshBack) {
+  const Band& s = band();
+  SurfaceMesh cow;
+  read_mesh(sample("cow.off"), cow);
+  const Part a = make_part(s.a), b = make_part(s.b);
+  std::vector<std::uint32_t> all_a(a.size()), all_b(b.size());
+  for (std::uint32_t v = 0; v < a.size(); ++v) all_a[v] = v;
+  for (std::uint32_t v = 0; v < b.size(); ++v) all_b[v] = v;
+  SurfaceMesh out;
+  SnapResult r;
+  ASSERT_TRUE(merge_shared(a, b, all_a, all_b, false, out, r));
+  // The band's triangles once: the cow's faces, each of its points where it was, closed.
+  EXPECT_GT(r.shared_triangles, 100u);
+  EXPECT_EQ(out.number_of_faces(), cow.number_of_faces());
+  EXPECT_EQ(out.number_of_vertices(), cow.number_of_vertices());
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_EQ(r.open_loops, 0u);
+  EXPECT_EQ(r.new_self_intersections, 0u);
+  std::map<std::array<double, 3>, int> at;
+  for (auto v : cow.vertices()) at[{cow.point(v).x(), cow.point(v).y(), cow.point(v).z()}] = 1;
+  std::size_t moved = 0;
+  for (auto v : out.vertices()) moved += !at.count({out.point(v).x(), out.point(v).y(), out.point(v).z()});
+  EXPECT_EQ(moved, 0u);
+  // B moved by a thousandth of the diagonal shares nothing: no join, nothing written.
+  SurfaceMesh shifted = s.b;
+  for (auto v : shifted.vertices()) shifted.point(v) = shifted.point(v) + Kernel::Vector_3(1e-3 * s.diag, 0, 0);
+  const Part c = make_part(shifted);
+  std::vector<std::uint32_t> all_c(c.size());
+  for (std::uint32_t v = 0; v < c.size(); ++v) all_c[v] = v;
+  SurfaceMesh none_out;
+  SnapResult q;
+  EXPECT_FALSE(merge_shared(a, c, all_a, all_c, false, none_out, q));
+  EXPECT_TRUE(none_out.is_empty());
 }
 
 }  // namespace

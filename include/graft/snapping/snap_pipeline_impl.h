@@ -2,7 +2,9 @@
 // Soft-ICP snapping and merging: the pipeline (definitions; included by snap_impl.h).
 #pragma once
 
+#include <graft/snapping/internal/crossings.h>
 #include <graft/snapping/internal/overlap_cut.h>
+#include <graft/snapping/internal/shared_join.h>
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/snap_impl.h>
 
@@ -728,56 +730,6 @@ inline void remesh_band(const std::vector<V3>& points, const std::vector<std::ar
   if (out.number_of_faces() != res.size()) marked.assign(out.number_of_faces(), 1);  // rebuilt: check all
 }
 
-// The corners of triangle f of m (a direct walk: CGAL's face circulator is several times
-// slower over whole meshes).
-inline std::array<SurfaceMesh::Vertex_index, 3> corners(const SurfaceMesh& m, SurfaceMesh::Face_index f) {
-  const auto h = m.halfedge(f);
-  return {m.target(h), m.target(m.next(h)), m.source(h)};
-}
-inline CGAL::Bbox_3 face_box(const SurfaceMesh& m, SurfaceMesh::Face_index f) {
-  const auto c = corners(m, f);
-  return m.point(c[0]).bbox() + m.point(c[1]).bbox() + m.point(c[2]).bbox();
-}
-
-// The pairs of crossing faces among `faces` of `m` (CGAL's self_intersections), each pair once
-// as (smaller, larger), sorted. Large sets are split in two halves along their box's longest
-// side, searched at the same time: a face goes into each half its box reaches, so two faces
-// that cross meet in the half that holds a point they share.
-inline void crossing_faces(const SurfaceMesh& m, const std::vector<SurfaceMesh::Face_index>& faces,
-                           std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>>& out) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
-  using FacePair = std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>;
-  out.clear();
-  std::vector<FacePair> lo, hi;
-  if (faces.size() < 4096) {
-    PMP::self_intersections(faces, m, std::back_inserter(out));
-  } else {
-    std::vector<CGAL::Bbox_3> box(faces.size());
-    CGAL::Bbox_3 all;
-    for (std::size_t i = 0; i < faces.size(); ++i) box[i] = face_box(m, faces[i]), all += box[i];
-    int axis = 0;
-    for (int k = 1; k < 3; ++k)
-      if (all.max(k) - all.min(k) > all.max(axis) - all.min(axis)) axis = k;
-    std::vector<double> centre(faces.size());
-    for (std::size_t i = 0; i < faces.size(); ++i) centre[i] = 0.5 * (box[i].min(axis) + box[i].max(axis));
-    std::nth_element(centre.begin(), centre.begin() + centre.size() / 2, centre.end());
-    const double split = centre[centre.size() / 2];
-    std::vector<SurfaceMesh::Face_index> low, high;
-    for (std::size_t i = 0; i < faces.size(); ++i) {
-      if (box[i].min(axis) <= split) low.push_back(faces[i]);
-      if (box[i].max(axis) >= split) high.push_back(faces[i]);
-    }
-    both([&] { PMP::self_intersections(low, m, std::back_inserter(lo)); },
-         [&] { PMP::self_intersections(high, m, std::back_inserter(hi)); });
-    out = std::move(lo);
-    out.insert(out.end(), hi.begin(), hi.end());
-  }
-  for (auto& [f, g] : out)
-    if (g < f) std::swap(f, g);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-}
-
 // Merge (§6): A keeps the side of its overlap away from its loop, B the side away from its own,
 // split in the middle by A's normalised distance to its loop (carried over to B by closest
 // points), with a gap of about one edge that the zipper bridges; then the band around the seam
@@ -1304,99 +1256,6 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
     find_new(again);
   }
   r.new_self_intersections = pairs.size();
-}
-
-// The merge of parts that share their overlap exactly: after the snap, B's points that lie on
-// A's to rounding (1e-6 of an edge) are A's points, and the triangles of B that are triangles
-// of A (the same three points) are A's; the rest of B's triangles join A's. Two parts cut from
-// one mesh with a band in common come back as that mesh, whatever the band's shape and its
-// loops. False (nothing written) when no triangle is shared, or when the union is not an
-// oriented manifold soup (an edge in more than two triangles, or twice in one direction);
-// the caller checks the result like any merge. O((n_A + n_B) log n_A).
-inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::uint32_t>& check_a,
-                         const std::vector<std::uint32_t>& check_b, bool refined, SurfaceMesh& out, SnapResult& r) {
-  const double h = 0.5 * (a.mean_edge + b.mean_edge);
-  const double eps = 1e-6 * h;
-  // Shared points can only be near the overlap: A's points in the box of both parts' points
-  // there (check_a, check_b: the corners of the triangles the merge would clip), grown by an
-  // edge; without three of B's points there on A's, the parts share nothing.
-  CGAL::Bbox_3 box;
-  for (auto v : check_a) box += CGAL::Bbox_3(a.pos[v][0], a.pos[v][1], a.pos[v][2], a.pos[v][0], a.pos[v][1], a.pos[v][2]);
-  for (auto v : check_b) box += CGAL::Bbox_3(b.pos[v][0], b.pos[v][1], b.pos[v][2], b.pos[v][0], b.pos[v][1], b.pos[v][2]);
-  auto inside = [&](const V3& p) {
-    return p[0] >= box.xmin() - h && p[0] <= box.xmax() + h && p[1] >= box.ymin() - h && p[1] <= box.ymax() + h &&
-           p[2] >= box.zmin() - h && p[2] <= box.zmax() + h;
-  };
-  std::vector<KdTree::Point> near_pts;
-  std::vector<std::uint32_t> near_ids;
-  for (std::uint32_t v = 0; v < a.size(); ++v)
-    if (inside(a.pos[v])) near_pts.push_back(a.pos[v]), near_ids.push_back(v);
-  if (near_pts.empty()) return false;
-  const KdTree tree(near_pts, false);
-  auto on_a = [&](const V3& p) {
-    double d2;
-    const auto k = tree.nearest(p, eps * eps, d2);
-    return k == KdTree::none ? none : near_ids[k];
-  };
-  std::size_t on = 0;
-  for (std::size_t i = 0; i < check_b.size() && on < 3; ++i) on += on_a(b.pos[check_b[i]]) != none;
-  if (on < 3) return false;
-  std::vector<std::array<double, 3>> pts(a.pos.begin(), a.pos.end());
-  std::vector<std::uint32_t> to(b.size());
-  std::size_t shared_points = 0;
-  for (std::uint32_t w = 0; w < b.size(); ++w) {
-    const std::uint32_t k = inside(b.pos[w]) ? on_a(b.pos[w]) : none;
-    if (k != none) {
-      to[w] = k, ++shared_points;
-    } else {
-      to[w] = static_cast<std::uint32_t>(pts.size()), pts.push_back(b.pos[w]);
-    }
-  }
-  if (shared_points < 3) return false;
-  auto key = [](std::array<std::uint32_t, 3> t) {
-    std::sort(t.begin(), t.end());
-    return t;
-  };
-  std::set<std::array<std::uint32_t, 3>> of_a;  // A's triangles near the overlap
-  for (const auto& t : a.tris)
-    if (inside(a.pos[t[0]]) && inside(a.pos[t[1]]) && inside(a.pos[t[2]])) of_a.insert(key(t));
-  std::vector<std::array<std::uint32_t, 3>> tris(a.tris.begin(), a.tris.end());
-  std::size_t shared_triangles = 0;
-  for (const auto& t : b.tris) {
-    const std::array<std::uint32_t, 3> m{to[t[0]], to[t[1]], to[t[2]]};
-    if (m[0] == m[1] || m[1] == m[2] || m[0] == m[2]) return false;  // B's triangle collapses
-    if (of_a.count(key(m))) {
-      ++shared_triangles;
-      continue;
-    }
-    tris.push_back(m);
-  }
-  if (shared_triangles == 0) return false;
-  // An oriented manifold soup: each directed edge once, each edge in at most two triangles.
-  std::set<std::pair<std::uint32_t, std::uint32_t>> directed;
-  for (const auto& t : tris)
-    for (int k = 0; k < 3; ++k)
-      if (!directed.insert({t[k], t[(k + 1) % 3]}).second) return false;
-  soup_to_mesh(pts, tris, out);
-  r.shared_triangles = shared_triangles;
-  r.seam_loops = r.pairs.size();  // the snapped pairs, joined on what they share
-  r.open_loops = border_loop_count(out);
-  // Crossings that the join made: a triangle of A's against one of B's, near where they meet
-  // (and, on refined parts, whose faces there are not the user's, any pair).
-  CGAL::Bbox_3 joins;
-  for (std::uint32_t w = 0; w < b.size(); ++w)
-    if (to[w] < a.size()) joins += CGAL::Bbox_3(b.pos[w][0], b.pos[w][1], b.pos[w][2], b.pos[w][0], b.pos[w][1], b.pos[w][2]);
-  joins = CGAL::Bbox_3(joins.xmin() - 2 * h, joins.ymin() - 2 * h, joins.zmin() - 2 * h, joins.xmax() + 2 * h,
-                       joins.ymax() + 2 * h, joins.zmax() + 2 * h);
-  std::vector<SurfaceMesh::Face_index> near;
-  for (auto f : out.faces())
-    if (CGAL::do_overlap(face_box(out, f), joins)) near.push_back(f);
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
-  crossing_faces(out, near, all);
-  const std::size_t from_a = a.tris.size();  // soup_to_mesh keeps the triangles' order
-  r.new_self_intersections = 0;
-  for (const auto& [f, g] : all) r.new_self_intersections += refined || (f.idx() < from_a) != (g.idx() < from_a);
-  return true;
 }
 
 // The merge (§6): both parts cut where they overlap, the cut borders zipped, the band around
