@@ -451,6 +451,29 @@ TEST(Snap, AThinOverlapOnACoarsePartIsRefined) {
   EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
 }
 
+// A coarse part whose band is thinner than two edges is refined for the snap; when the refined
+// parts' merge is flawed, the user's own parts, put where the snap put them, share the band
+// exactly and are joined on it: the outputs are the user's parts (their vertices, in order),
+// the merged mesh the helmet itself.
+TEST(Snap, ACoarsePartRefinedForTheSnapIsJoinedUnrefined) {
+  const Split s = split("helmet.off", 0, 0.65, 0.02);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, 3, {s.z0, 0, 0}).then(Transform::translation(0.004 * s.diag, 0, 0)));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_GT(r.refined_points, 0u);
+  EXPECT_GT(r.shared_triangles, 0u);
+  EXPECT_EQ(oa.number_of_vertices(), s.lower.number_of_vertices());
+  EXPECT_EQ(ob.number_of_vertices(), moved.number_of_vertices());
+  EXPECT_EQ(merged.number_of_faces(), s.original.number_of_faces());
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  EXPECT_LT(test::hausdorff_distance(merged, s.original), 1e-6 * s.diag);
+}
+
 // The puppet of Table 1 at the sample meshes' own size: a camel's head and neck dragged into a
 // hand's open wrist; the two ends differ in shape, so the snap has to bend both.
 TEST(Snap, PuppetHandAndCamel) {

@@ -35,7 +35,9 @@ struct SnapOptions {
   bool merge = true;        ///< cut, zip and re-mesh the overlap into one mesh (§6)
   /// When the parts face each other but overlap by less than two edges (coarse parts), split
   /// the edges within six mean edges of both borders to half the mean edge (the surface
-  /// is unchanged; the outputs then have more points there) and try once more.
+  /// is unchanged; the outputs then have more points there) and try once more. When that
+  /// merge is flawed but the user's parts, put where the snap put them, share their overlap
+  /// exactly, they are joined on it instead (outputs with the user's vertices and faces).
   bool refine_thin_overlap = true;
   bool allow_scale = true;  ///< per-point transforms include a scale (§6); false: rigid
   /// false (the paper): A and B take turns to move. true: only B moves, A is the fixed target.

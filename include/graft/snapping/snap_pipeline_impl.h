@@ -1415,6 +1415,36 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   SnapResult again = snap_once(fine_a, fine_b, opt, try_a, try_b, merged ? &try_m : nullptr, true);
   if (again.status == SnapStatus::not_enough_overlap || again.status == SnapStatus::cancelled) return r;
   again.refined_points = added;
+  // A flawed merge of the refined parts: the user's parts, each point where the snap put it
+  // (refining keeps the vertices and their indices and adds the new ones after them), may
+  // share their overlap exactly; joined on it, the result holds only the user's faces.
+  if (merged && again.status == SnapStatus::merge_flawed) {
+    SurfaceMesh ma = a, mb = b;
+    for (auto v : ma.vertices()) ma.point(v) = try_a.point(SurfaceMesh::Vertex_index(v.idx()));
+    for (auto v : mb.vertices()) mb.point(v) = try_b.point(SurfaceMesh::Vertex_index(v.idx()));
+    const snapping::Part pa = snapping::make_part(ma), pb = snapping::make_part(mb);
+    std::vector<std::uint32_t> all_a(pa.size()), all_b(pb.size());
+    std::iota(all_a.begin(), all_a.end(), 0u);
+    std::iota(all_b.begin(), all_b.end(), 0u);
+    SurfaceMesh joined;
+    SnapResult s = again;
+    if (snapping::merge_shared(pa, pb, all_a, all_b, false, joined, s) && s.new_self_intersections == 0) {
+      // Each snapped pair of loops joined: that many loops fewer on each side, and no more
+      // pieces than the parts' own less one per pair.
+      const std::size_t loops = boundary_loops_of(a).size() + boundary_loops_of(b).size();
+      const std::size_t pieces = piece_count(a) + piece_count(b);
+      const std::size_t pairs = s.pairs.size();
+      s.pieces = piece_count(joined);
+      if (loops >= 2 * pairs && pieces >= pairs && s.open_loops <= loops - 2 * pairs && s.pieces <= pieces - pairs) {
+        s.status = SnapStatus::snapped;
+        s.message.clear();
+        s.lost_points = 0, s.lost_distance = 0, s.added_distance = 0, s.welded_points = 0;
+        out_a = std::move(ma), out_b = std::move(mb);
+        *merged = std::move(joined);
+        return s;
+      }
+    }
+  }
   out_a = std::move(try_a), out_b = std::move(try_b);
   if (merged) *merged = std::move(try_m);
   return again;
