@@ -186,7 +186,7 @@ inline std::size_t drop_loose_pieces(StitchedMesh& s, const std::vector<std::uin
 // cannot cut a model there; min_cut's `avoid` keeps the cut away when it can. O(n log n + k)
 // for the crossing test of the n faces (CGAL's box intersection, k crossing pairs), plus the
 // voxels of the crossing faces' boxes.
-std::vector<std::uint8_t> crossing_voxels(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelGrid& g,
+inline std::vector<std::uint8_t> crossing_voxels(const SurfaceMesh& a, const SurfaceMesh& b, const VoxelGrid& g,
                                           std::size_t& crossing_faces) {
   std::vector<std::uint8_t> avoid(g.size(), 0);
   crossing_faces = 0;

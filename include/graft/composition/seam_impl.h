@@ -730,14 +730,10 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
         }
       }
     if (merged) {
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < out.triangles.size(); ++i) {
-        auto tri = out.triangles[i];
-        for (auto& v : tri) v = rep[v];
-        if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
-        out.triangles[k] = tri, out.origin[k] = out.origin[i], J.fixed[k] = J.fixed[i], corefined[k] = corefined[i], ++k;
-      }
-      out.triangles.resize(k), out.origin.resize(k), J.fixed.resize(k), corefined.resize(k);
+      const std::size_t k = internal::remap_triangles(out.triangles, rep, [&](std::size_t i, std::size_t into) {
+        out.origin[into] = out.origin[i], J.fixed[into] = J.fixed[i], corefined[into] = corefined[i];
+      });
+      out.origin.resize(k), J.fixed.resize(k), corefined.resize(k);
       // (the points no triangle uses any more go with the renumbering of 8.)
     }
   }

@@ -1010,19 +1010,10 @@ inline void merge_cut(const Part& a, const Zone& za, const Part& b, const Zone& 
       }
     }
     if (all_a) {
-      std::size_t kept = 0;
-      for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-        auto tri = s.triangles[t];
-        for (auto& v : tri) v = to[v];
-        if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
-        s.triangles[kept] = tri;
-        if (t < s.origin.size()) s.origin[kept] = s.origin[t];
-        ++kept;
-      }
-      s.triangles.resize(kept);
+      const std::size_t kept = internal::remap_triangles(s.triangles, to, [&](std::size_t t, std::size_t into) {
+        if (t < s.origin.size()) s.origin[into] = s.origin[t];
+      });
       if (s.origin.size() > kept) s.origin.resize(kept);
-    }
-    if (all_a) {
       r.welded_points = welded;
     } else {
       r.welded_points = 0;

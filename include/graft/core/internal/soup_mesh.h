@@ -137,6 +137,25 @@ inline bool build_oriented_manifold(const std::vector<Point_3>& points,
   return !pinched;
 }
 
+// Renumbers the triangles' corners by `to` (one entry per point) and drops the triangles that
+// then repeat a corner, keeping the others in order; keep(from, into) is called for each kept
+// triangle (into <= from) so that per-triangle arrays can follow. Returns how many were kept.
+template <class Keep>
+std::size_t remap_triangles(std::vector<std::array<std::uint32_t, 3>>& tris, const std::vector<std::uint32_t>& to,
+                            Keep&& keep) {
+  std::size_t kept = 0;
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    std::array<std::uint32_t, 3> tri = tris[t];
+    for (auto& v : tri) v = to[v];
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
+    tris[kept] = tri;
+    keep(t, kept);
+    ++kept;
+  }
+  tris.resize(kept);
+  return kept;
+}
+
 // Triangles keep their order; pinched vertices are split (orient_polygon_soup) when the soup
 // is not already a valid polygon mesh.
 inline void soup_to_mesh(const std::vector<std::array<double, 3>>& pts,
