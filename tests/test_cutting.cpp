@@ -215,6 +215,24 @@ TEST(StrokeCut, CutsTheCowsLegNearItsShortestLoop) {
   EXPECT_EQ(again.side, r.side);
 }
 
+// The closed section of `m` by the plane through a stroke's first, middle and last points: the
+// closed line passing nearest the middle point (empty when there is none).
+static std::vector<Point_3> section_through(const SurfaceMesh& m, const std::vector<std::array<double, 3>>& stroke) {
+  auto P = [&](std::size_t i) { return Point_3(stroke[i][0], stroke[i][1], stroke[i][2]); };
+  const Point_3 p = P(0), q = P(stroke.size() / 2), s = P(stroke.size() - 1);
+  CGAL::Polygon_mesh_slicer<SurfaceMesh, Kernel> slicer(m);
+  std::vector<std::vector<Point_3>> lines;
+  slicer(Kernel::Plane_3(p, q, s), std::back_inserter(lines));
+  std::vector<Point_3> section;
+  double nearest = 1e300;
+  for (const auto& l : lines) {
+    if (l.size() < 4 || CGAL::squared_distance(l.front(), l.back()) > 1e-12) continue;  // closed only
+    for (const auto& x : l)
+      if (CGAL::squared_distance(x, q) < nearest) nearest = CGAL::squared_distance(x, q), section = l;
+  }
+  return section;
+}
+
 // Three points drawn across the camel's front leg, on one side: the paper's loop completion
 // goes round more than the leg (twice the section's length); the section by the stroke's plane
 // is shorter, and the cut follows it.
@@ -228,22 +246,55 @@ TEST(StrokeCut, TheStrokesPlaneGivesTheShorterLoop) {
   const StrokeCutResult r = cutter.cut(stroke);
   expect_clean_parts(r, m.number_of_faces());
   EXPECT_EQ(r.loop_way, 2);
-  const Point_3 p(stroke[0][0], stroke[0][1], stroke[0][2]), q(stroke[1][0], stroke[1][1], stroke[1][2]),
-      s(stroke[2][0], stroke[2][1], stroke[2][2]);
-  // The closed section line through the stroke (the one passing nearest its middle point).
-  CGAL::Polygon_mesh_slicer<SurfaceMesh, Kernel> slicer(m);
-  std::vector<std::vector<Point_3>> lines;
-  slicer(Kernel::Plane_3(p, q, s), std::back_inserter(lines));
-  std::vector<Point_3> section;
-  double nearest = 1e300;
-  for (const auto& l : lines) {
-    if (l.size() < 4 || CGAL::squared_distance(l.front(), l.back()) > 1e-12) continue;  // closed only
-    for (const auto& x : l)
-      if (CGAL::squared_distance(x, q) < nearest) nearest = CGAL::squared_distance(x, q), section = l;
-  }
+  const std::vector<Point_3> section = section_through(m, stroke);
   ASSERT_FALSE(section.empty());
   EXPECT_LT(r.cut_length, 1.25 * length(section)) << "section " << length(section);
   EXPECT_GT(r.cut_length, 0.8 * length(section)) << "section " << length(section);
+}
+
+// Five points over a third of the armadillo's right wrist. Both of the stroke's banks grow
+// round the wrist's far side and far up the arm; only near the stroke do they say which side
+// a face is on. The cut goes round the wrist (it once went round the waist, 5.7 times as long).
+TEST(StrokeCut, TheSidesAreToldNearTheStroke) {
+  SurfaceMesh m;
+  read_mesh(test::sample("armadillo.off").string(), m);
+  const std::vector<std::array<double, 3>> stroke{{43.170291077142267, 64.082502391482436, -3.0553123058472638},
+                                                  {45.715307053198359, 61.60426006232305, -1.0353500303216758},
+                                                  {47.344556179528453, 57.66403183178614, -0.60679752234720297},
+                                                  {47.638256646340572, 53.626394475282687, -1.7517446606492464},
+                                                  {46.69285282604374, 50.188708788754646, -4.1029927552153858}};
+  const StrokeCutter cutter(m);
+  const StrokeCutResult r = cutter.cut(stroke);
+  expect_clean_parts(r, m.number_of_faces());
+  const std::vector<Point_3> section = section_through(m, stroke);
+  ASSERT_FALSE(section.empty());
+  EXPECT_LT(r.cut_length, 1.2 * length(section)) << "section " << length(section);
+  // The hand is the small part: under a tenth of the model.
+  EXPECT_LT(std::min(r.parts[0].number_of_faces(), r.parts[1].number_of_faces()), m.number_of_faces() / 10);
+}
+
+// Five points across the cow's ear. The band is several rings wide on this coarse mesh; the cut
+// along its creases would be a third longer than the shortest cut in the band (a detour round
+// the ear's folds), so the shortest is made: about the section's length.
+TEST(StrokeCut, ACreaseIsNotFollowedRoundADetour) {
+  const SurfaceMesh m = cow();
+  const std::vector<std::array<double, 3>> stroke{{0.33672908914852251, 0.24437442108732751, 0.063965619520426537},
+                                                  {0.33517713197294391, 0.25463702155927292, 0.065370252494568556},
+                                                  {0.32935390808142101, 0.26121411873477685, 0.069093882024471004},
+                                                  {0.32032426117610663, 0.26064811160710394, 0.074346363754210609},
+                                                  {0.31308692603781435, 0.25497017132250394, 0.078303187187964765}};
+  const StrokeCutter cutter(m);
+  const StrokeCutResult r = cutter.cut(stroke);
+  expect_clean_parts(r, m.number_of_faces());
+  const std::vector<Point_3> section = section_through(m, stroke);
+  ASSERT_FALSE(section.empty());
+  EXPECT_LT(r.cut_length, 1.15 * length(section)) << "section " << length(section);
+  // With no room for a detour, the crease cut is taken as it is: longer here.
+  StrokeCutOptions creases;
+  creases.crease_detour = 10;
+  const StrokeCutResult c = cutter.cut(stroke, creases);
+  ASSERT_EQ(c.status, StrokeCutStatus::cut);
+  EXPECT_GT(c.cut_length, 1.2 * r.cut_length);
 }
 
 TEST(StrokeCut, AScreenStrokeProjectedThroughACamera) {

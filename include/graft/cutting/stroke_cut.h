@@ -34,6 +34,10 @@ struct StrokeCutOptions {
   /// above the band's typical bend count as creases (mesh noise does not make the cut zig-zag).
   /// Concavity: 1 - cos of the angle between the face normals; a tenth of that for convex edges.
   double crease_weight = 1.0;
+  /// How much longer than the shortest cut in the band the crease-following cut may be (a
+  /// fraction): a cut along creases that is longer than that takes a detour, and the shortest
+  /// cut is made instead. >= 0.
+  double crease_detour = 0.15;
   /// Passes of the smoothing that moves a band face to the side of two of its three neighbours.
   int smoothing_passes = 3;
   ProgressCallback progress;  ///< stages "stroke", "loop", "band", "cut", "split"
@@ -80,11 +84,14 @@ struct StrokeCutResult {
 /// length + ID + ND (see StrokeCutOptions); that loop widened by `width` rings into the fuzzy
 /// band (narrowed when it would swallow a side, as on a short limb); the rest of the mesh
 /// falls into the two sides of the loop, tied to source and sink; Boost's Boykov-Kolmogorov
-/// min cut of the band's face graph, capacities favouring short edges on concave creases;
-/// smoothing; the split.
+/// min cut of the band's face graph, capacities favouring short edges on concave creases (that
+/// cut is kept when it is at most `crease_detour` longer than the band's shortest cut, which is
+/// made otherwise); smoothing; the split.
 /// The two sides are checked against the stroke's banks (the faces beside it, left and
-/// right, grown over the surface with the stroke as a wall): a loop that came back beside the
-/// stroke instead of going round leaves one side with both banks' faces. Then the loop is
+/// right, grown over the surface with the stroke as a wall; a face's say fades with its
+/// distance from the stroke, over the stroke's length, since banks that grew round the stroke's
+/// ends meet anywhere far off): a loop that came back beside the stroke instead of going round
+/// leaves one side with both banks' faces. Then the loop is
 /// sought again as the shortest path within two rings of the line where the banks' regions
 /// meet (thin limbs, where the ID term alone cannot tell round from back). On finely
 /// tessellated limbs that line can bulge along the limb, and the cut with it. A stroke of three

@@ -177,7 +177,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   };
   if (opt.width < 1) throw Error(ErrorCategory::invalid_argument, "stroke cut: width must be >= 1");
   if (!(opt.max_distance >= 0) || !(opt.inverse_distance_weight >= 0) || !(opt.normal_weight >= 0) ||
-      !(opt.crease_weight >= 0) || opt.smoothing_passes < 0)
+      !(opt.crease_weight >= 0) || !(opt.crease_detour >= 0) || opt.smoothing_passes < 0)
     throw Error(ErrorCategory::invalid_argument, "stroke cut: distances, weights and passes must be >= 0");
   for (const auto& p : stroke)
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
@@ -309,8 +309,10 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   std::vector<char> on_stroke(nf, 0);
   for (auto f : S) on_stroke[f] = 1;
   std::vector<int> bank(nf, -1);
+  std::vector<double> bank_distance(nf, std::numeric_limits<double>::infinity());  // from the stroke's side
+  double stroke_length = 0;
   {
-    std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
+    std::vector<double>& dist = bank_distance;
     using Item = std::pair<double, std::uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
     for (std::size_t i = 0; i < S.size(); ++i) {
@@ -325,7 +327,6 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     }
     // Far enough to meet round a limb up to six times the stroke's length around; farther faces
     // stay unlabelled (the stroke's sides are decided near it).
-    double stroke_length = 0;
     for (std::size_t i = 1; i < S.size(); ++i) stroke_length += norm3(sub3(d.centroid[S[i]], d.centroid[S[i - 1]]));
     const double reach = std::max(6 * stroke_length, 10 * d.mean_edge);
     while (!q.empty()) {
@@ -340,6 +341,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       }
     }
   }
+  const double vote_scale = std::max(stroke_length, 2 * d.mean_edge);
   // The corridor: within two rings of where the banks' regions meet.
   std::vector<int> near_meeting(nf, -1);
   {
@@ -516,7 +518,12 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     // mixed in one piece: then the second try, along the banks' meeting line.
     std::vector<double> vote(piece_size.size(), 0.0), labelled(piece_size.size(), 0.0);
     for (std::uint32_t f = 0; f < nf; ++f)
-      if (piece[f] != cut_none && bank[f] >= 0) vote[piece[f]] += bank[f] == 0 ? 1.0 : -1.0, labelled[piece[f]] += 1;
+      if (piece[f] != cut_none && bank[f] >= 0) {
+        // Near the stroke a bank says which side a face is on; farther round, a bank that grew
+        // past the stroke's ends says little: the vote fades with the distance from the stroke.
+        const double x = bank_distance[f] / vote_scale, w = std::exp(-x * x);
+        vote[piece[f]] += bank[f] == 0 ? w : -w, labelled[piece[f]] += w;
+      }
     piece_side.assign(piece_size.size(), 0);
     bool sides[2] = {false, false};
     double agree = 0, total = 0;
@@ -568,11 +575,6 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     for (int k = 0; k < 3; ++k)
       if (d.neighbour[f][k] != cut_none) mean_conc += concavity(f, k), ++band_edges;
   mean_conc = band_edges ? std::max(mean_conc / static_cast<double>(band_edges), 1e-12) : 1.0;
-  auto capacity = [&](std::uint32_t f, int k) {
-    // Only edges well above the band's typical concavity count as creases: noise does not make
-    // the cut zig-zag.
-    return d.edge_length[f][k] / h / (1.0 + opt.crease_weight * std::max(0.0, concavity(f, k) / mean_conc - 3.0));
-  };
   using Traits = boost::adjacency_list_traits<boost::vecS, boost::vecS, boost::directedS>;
   struct EdgeProp {
     double capacity = 0, residual = 0;
@@ -585,39 +587,80 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   };
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, VertexProp, EdgeProp>;
   const std::size_t nb = band.size();
+  // The band's face graph, built once; its capacities are set for each cut made on it.
   Graph g(nb + 2);
   const std::size_t source = nb, sink = nb + 1;
-  auto add = [&](std::size_t a, std::size_t b, double c_ab, double c_ba) {
-    const auto e = boost::add_edge(a, b, g).first, r = boost::add_edge(b, a, g).first;
-    g[e].capacity = c_ab, g[r].capacity = c_ba, g[e].reverse = r, g[r].reverse = e;
+  struct Link {
+    Traits::edge_descriptor e, r;
+    std::uint32_t f;
+    int k;
   };
-  std::vector<double> to_side[2] = {std::vector<double>(nb, 0.0), std::vector<double>(nb, 0.0)};
-  for (std::uint32_t i = 0; i < nb; ++i) {
-    const std::uint32_t f = band[i];
+  std::vector<Link> links;  // between two band faces
+  std::vector<std::pair<Traits::edge_descriptor, Traits::edge_descriptor>> terminal(nb);  // from the source, to the sink
+  auto add = [&](std::size_t a, std::size_t b) {
+    const auto e = boost::add_edge(a, b, g).first, r = boost::add_edge(b, a, g).first;
+    g[e].reverse = r, g[r].reverse = e;
+    return std::make_pair(e, r);
+  };
+  for (std::uint32_t i = 0; i < nb; ++i)
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t o = d.neighbour[f][k];
-      if (o == cut_none) continue;
-      const double c = capacity(f, k);
-      if (node[o] != cut_none) {
-        if (node[o] > i) add(i, node[o], c, c);
-      } else {
-        to_side[piece_side[piece[o]]][i] += c;
+      const std::uint32_t o = d.neighbour[band[i]][k];
+      if (o != cut_none && node[o] != cut_none && node[o] > i) {
+        const auto er = add(i, node[o]);
+        links.push_back({er.first, er.second, band[i], k});
       }
     }
+  for (std::uint32_t i = 0; i < nb; ++i) terminal[i] = {add(source, i).first, add(i, sink).first};
+  // The band's min cut with the given crease weight: the side of each band face (by band
+  // index) and the cut's length.
+  auto band_cut = [&](double crease_weight, std::vector<int>& side_of) {
+    auto capacity = [&](std::uint32_t f, int k) {
+      // Only edges well above the band's typical concavity count as creases: noise does not
+      // make the cut zig-zag.
+      return d.edge_length[f][k] / h / (1.0 + crease_weight * std::max(0.0, concavity(f, k) / mean_conc - 3.0));
+    };
+    for (const auto& l : links) g[l.e].capacity = g[l.r].capacity = capacity(l.f, l.k);
+    for (std::uint32_t i = 0; i < nb; ++i) {
+      double to_side[2] = {0, 0};
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t o = d.neighbour[band[i]][k];
+        if (o != cut_none && node[o] == cut_none) to_side[piece_side[piece[o]]] += capacity(band[i], k);
+      }
+      g[terminal[i].first].capacity = to_side[0];
+      g[terminal[i].second].capacity = to_side[1];
+    }
+    boost::boykov_kolmogorov_max_flow(g, get(&EdgeProp::capacity, g), get(&EdgeProp::residual, g),
+                                      get(&EdgeProp::reverse, g), get(&VertexProp::predecessor, g),
+                                      get(&VertexProp::color, g), get(&VertexProp::distance, g),
+                                      get(boost::vertex_index, g), source, sink);
+    side_of.assign(nb, 0);
+    for (std::uint32_t i = 0; i < nb; ++i) side_of[i] = g[i].color == boost::black_color ? 0 : 1;  // black: from the source
+    double length = 0;
+    for (std::uint32_t i = 0; i < nb; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t o = d.neighbour[band[i]][k];
+        if (o == cut_none) continue;
+        const int other = node[o] != cut_none ? side_of[node[o]] : piece_side[piece[o]];
+        if (other != side_of[i] && (node[o] == cut_none || node[o] > i)) length += d.edge_length[band[i]][k];
+      }
+    return length;
+  };
+  // The cut along the creases, unless it is clearly longer than the shortest cut in the band: a
+  // crease is followed where that costs little length, not round a detour.
+  std::vector<int> band_side, shortest_side;
+  const double crease_cut = band_cut(opt.crease_weight, band_side);
+  bool creased = false;  // any band edge counted as a crease (else the cut made is the shortest)
+  for (auto f : band)
+    for (int k = 0; k < 3; ++k) creased = creased || (d.neighbour[f][k] != cut_none && concavity(f, k) > 3.0 * mean_conc);
+  if (opt.crease_weight > 0 && creased) {
+    const double shortest = band_cut(0.0, shortest_side);
+    if (crease_cut > (1 + opt.crease_detour) * shortest) band_side.swap(shortest_side);
   }
-  for (std::uint32_t i = 0; i < nb; ++i) {
-    if (to_side[0][i] > 0) add(source, i, to_side[0][i], 0.0);
-    if (to_side[1][i] > 0) add(i, sink, to_side[1][i], 0.0);
-  }
-  boost::boykov_kolmogorov_max_flow(g, get(&EdgeProp::capacity, g), get(&EdgeProp::residual, g),
-                                    get(&EdgeProp::reverse, g), get(&VertexProp::predecessor, g),
-                                    get(&VertexProp::color, g), get(&VertexProp::distance, g),
-                                    get(boost::vertex_index, g), source, sink);
   std::vector<int> label(nf, 0);
   std::vector<char> free_face(nf, 0);
   for (std::uint32_t f = 0; f < nf; ++f) {
     if (node[f] != cut_none) {
-      label[f] = g[node[f]].color == boost::black_color ? 0 : 1;  // black: reached from the source
+      label[f] = band_side[node[f]];
       free_face[f] = 1;
     } else {
       label[f] = piece_side[piece[f]];
