@@ -37,7 +37,7 @@ struct StrokeCutOptions {
   /// How much longer than the shortest cut in the band the crease-following cut may be (a
   /// fraction): a cut along creases that is longer than that takes a detour, and the shortest
   /// cut is made instead. >= 0.
-  double crease_detour = 0.15;
+  double crease_detour = 0.05;
   /// Passes of the smoothing that moves a band face to the side of two of its three neighbours.
   int smoothing_passes = 3;
   ProgressCallback progress;  ///< stages "stroke", "loop", "band", "cut", "split"
