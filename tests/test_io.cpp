@@ -240,6 +240,24 @@ TEST(Read, RepairsSoupsIntoOrientedManifoldMeshes) {
   EXPECT_EQ(pr.components, 2u);
   EXPECT_GT(*pr.volume, 0.0);
 
+  // Two closed tetrahedra touching along an edge, each with its own copies of the edge's two
+  // points (as a clean file has them): the file joins each surface already, so the copies are
+  // not merged (merged, the edge would have four faces, and orienting would open the surface).
+  test::Soup touching;
+  touching.points = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0.5}, {0, 1, 0.5},
+                     {0, 0, 0}, {0, 0, 1}, {-1, 0, 0.5}, {0, -1, 0.5}};
+  touching.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {4, 5, 6}, {4, 7, 5}, {4, 6, 7}, {5, 7, 6}};
+  write_text(dir / "touching.off", test::to_off(touching));
+  const ReadReport rt = read_mesh(dir / "touching.off", m);
+  EXPECT_EQ(rt.merged_points, 0u);
+  EXPECT_EQ(rt.split_points, 0u);
+  const MeshReport tr = inspect_mesh(m);
+  EXPECT_TRUE(tr.manifold());
+  EXPECT_TRUE(tr.closed) << tr.border_edges << " border edges";
+  EXPECT_EQ(tr.components, 2u);
+  EXPECT_EQ(tr.vertices, 8u);
+  EXPECT_GT(*tr.volume, 0.0);
+
   // With repairs off, a file that is not a clean mesh is an error, not silently changed.
   ReadOptions strict;
   strict.repair = false;

@@ -19,7 +19,9 @@ namespace graft {
 
 /// How read_mesh turns a file's polygons into a mesh.
 struct ReadOptions {
-  /// Merge exactly coincident points, drop polygons with fewer than three distinct corners
+  /// Merge exactly coincident points where the file's surface is open there (both on a border
+  /// of the file's own polygons: an STL's separate triangles, a seam; points the file already
+  /// joins its surface round are kept apart), drop polygons with fewer than three distinct corners
   /// and repeated polygons, drop unused points. Off: a file that is not already a clean
   /// polygon mesh is an error.
   bool repair = true;
@@ -36,7 +38,7 @@ struct ReadReport {
   std::string format;                     ///< "off", "obj", "ply" or "stl"
   std::size_t file_points = 0;            ///< points in the file
   std::size_t file_polygons = 0;          ///< polygons in the file
-  std::size_t merged_points = 0;          ///< exact duplicates merged into one
+  std::size_t merged_points = 0;          ///< exact duplicates on the file's borders merged into one
   std::size_t removed_polygons = 0;       ///< degenerate (< 3 distinct corners) or repeated
   std::size_t removed_points = 0;         ///< points used by no polygon
   std::size_t split_points = 0;           ///< points duplicated to make the surface manifold

@@ -28,6 +28,7 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
@@ -275,7 +276,30 @@ inline void check_soup(const Soup& s, const std::string& name) {
 
 /// The repairs of ReadOptions::repair, keeping the colours aligned with the polygons.
 inline void repair_soup(Soup& s, ReadReport& report) {
-  // 1. Merge exactly coincident points (stable: the first occurrence wins).
+  // 1. Merge exactly coincident points where the file leaves its surface open (stable: the
+  //    first occurrence wins). A point whose every edge the file's own polygons use twice, once
+  //    each way, is where the file's surface is already joined up: a twin of it belongs to a
+  //    separate sheet touching there, and merging the two would pinch a clean surface (which
+  //    orienting then opens up again, with new border edges). Such points are kept apart.
+  std::vector<char> on_border(s.points.size(), 0);  // open, or not cleanly joined, by the file's indices
+  {
+    std::vector<std::tuple<std::size_t, std::size_t, bool>> edges;  // (low, high, drawn low to high)
+    for (const auto& poly : s.polygons)
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const std::size_t a = poly[i], b = poly[(i + 1) % poly.size()];
+        if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b), a < b);
+      }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i;
+      while (j < edges.size() && std::get<0>(edges[j]) == std::get<0>(edges[i]) &&
+             std::get<1>(edges[j]) == std::get<1>(edges[i]))
+        ++j;
+      const bool joined = j - i == 2 && std::get<2>(edges[i]) != std::get<2>(edges[i + 1]);
+      if (!joined) on_border[std::get<0>(edges[i])] = on_border[std::get<1>(edges[i])] = 1;
+      i = j;
+    }
+  }
   std::vector<std::size_t> order(s.points.size());
   std::iota(order.begin(), order.end(), 0);
   auto less = [&](std::size_t a, std::size_t b) {
@@ -287,13 +311,17 @@ inline void repair_soup(Soup& s, ReadReport& report) {
   };
   std::sort(order.begin(), order.end(), less);
   std::vector<std::size_t> rep(s.points.size());
-  for (std::size_t k = 0; k < order.size(); ++k) {
+  constexpr std::size_t none = static_cast<std::size_t>(-1);
+  for (std::size_t k = 0, first = none; k < order.size(); ++k) {  // first: of the equal points, on a border
     const std::size_t i = order[k];
-    if (k > 0 && s.points[order[k - 1]] == s.points[i]) {
-      rep[i] = rep[order[k - 1]];
-      ++report.merged_points;
+    rep[i] = i;
+    if (k > 0 && !(s.points[order[k - 1]] == s.points[i])) first = none;
+    if (!on_border[i]) continue;
+    if (first == none) {
+      first = i;
     } else {
-      rep[i] = i;
+      rep[i] = first;
+      ++report.merged_points;
     }
   }
   // 2. Drop polygons with repeated corners or fewer than three, and repeated polygons (the
