@@ -910,6 +910,33 @@ TEST(Compose, CutsAwayFromWhereAModelCrossesItself) {
   }
 }
 
+TEST(Compose, TwoSheetsOfAModelTouchingStayApart) {
+  // diplodocus.off is closed and manifold, but two of its sheets touch at two places, each
+  // sheet with its own vertex there. Composed with a copy turned by 20 degrees, kept at its two
+  // ends, the result keeps those vertices apart (merged by their place, the surface was pinched
+  // and came out with two open loops).
+  SurfaceMesh d;
+  read_mesh(test::sample("diplodocus.off"), d);
+  const MeshReport in = inspect_mesh(d);
+  ASSERT_TRUE(in.closed && in.manifold());
+  std::map<std::array<double, 3>, int> at;
+  for (auto v : d.vertices()) ++at[{d.point(v).x(), d.point(v).y(), d.point(v).z()}];
+  std::size_t shared = 0;
+  for (const auto& [p, n] : at) shared += n > 1;
+  ASSERT_EQ(shared, 2u);  // the two places
+  const auto tail = faces_where(d, [](const Point_3& p) { return p.x() < -0.2; });
+  const auto head = faces_where(d, [](const Point_3& p) { return p.x() > 0.2; });
+  SurfaceMesh turned = d, out;
+  transform_mesh(turned, Transform::rotation(0, -0.35307821509154869, 0.93559380824573979, 20, {0, 0, 0}));
+  const ComposeResult r = compose(d, tail, turned, head, ComposeOptions(), out);
+  EXPECT_EQ(r.status, ComposeStatus::composed) << r.message;
+  EXPECT_TRUE(r.exact_seam);
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed && rep.manifold()) << rep.border_edges << " border edges";
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(new_self_intersections(out, r), 0u);
+}
+
 TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
   SurfaceMesh out;
   SurfaceMesh cow;

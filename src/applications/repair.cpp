@@ -166,34 +166,41 @@ ComposeResult compose_in_box(const SurfaceMesh& input, const Crop& a, const std:
   ComposeResult r = compose(a.mesh, keep_a, b.mesh, keep_b, co, patch);
   out.clear();
   if (patch.is_empty()) return r;
-  // The input outside the crop, then the patch, points merged by their exact coordinates.
+  // The input outside the crop, then the patch, points at one place merged: the patch's
+  // vertices onto the input's, but two of the input's own vertices, or of the patch's away
+  // from the input, kept apart (internal::PointWelder).
   std::vector<std::array<double, 3>> pts;
   std::vector<std::array<std::uint32_t, 3>> tris;
-  std::unordered_map<std::array<double, 3>, std::uint32_t, internal::PointKey> number;
-  auto point = [&](const Point_3& q) {
-    const std::array<double, 3> p{q.x(), q.y(), q.z()};
-    auto [it, fresh] = number.try_emplace(p, static_cast<std::uint32_t>(pts.size()));
-    if (fresh) pts.push_back(p);
-    return it->second;
-  };
+  internal::PointWelder welder(pts);
   std::vector<char> cropped(input.number_of_faces() + input.number_of_removed_faces(), 0);
   for (auto f : a.from) cropped[f] = 1;
   std::vector<FaceOrigin> origin;
-  auto add_faces = [&](const SurfaceMesh& m, const std::vector<char>* skip, const std::vector<FaceOrigin>* o) {
+  auto add_faces = [&](const SurfaceMesh& m, std::uint32_t mesh, const std::vector<char>* skip,
+                       const std::vector<FaceOrigin>* o) {
+    std::vector<std::uint32_t> point_of(m.number_of_vertices() + m.number_of_removed_vertices(),
+                                        std::numeric_limits<std::uint32_t>::max());
     std::size_t i = 0;
     for (auto f : m.faces()) {
       const std::size_t index = i++;
       if (skip && (*skip)[f.idx()]) continue;
       std::array<std::uint32_t, 3> t{};
       int k = 0;
-      for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
-        if (k < 3) t[k++] = point(m.point(v));
+      for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+        if (k == 3) break;
+        std::uint32_t& at = point_of[v.idx()];
+        if (at == std::numeric_limits<std::uint32_t>::max()) {
+          const auto& q = m.point(v);
+          // The patch is welded onto the input where the input has a point (the crop's border).
+          at = mesh == 0 ? welder.vertex(0, {q.x(), q.y(), q.z()}) : welder.vertex_onto(0, mesh, {q.x(), q.y(), q.z()});
+        }
+        t[k++] = at;
+      }
       tris.push_back(t);
       origin.push_back(o && index < o->size() ? (*o)[index] : FaceOrigin::a);
     }
   };
-  add_faces(input, &cropped, nullptr);
-  add_faces(patch, nullptr, &r.face_origin);
+  add_faces(input, 0, &cropped, nullptr);
+  add_faces(patch, 1, nullptr, &r.face_origin);
   internal::soup_to_mesh(pts, tris, out);
   r.face_origin = std::move(origin);
   return r;

@@ -562,12 +562,12 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
 
   // 7. The result as a soup, points merged by their exact coordinates.
   StitchedMesh& out = J.mesh;
-  std::unordered_map<P3, std::uint32_t, internal::PointKey> number;
+  internal::PointWelder welder(out.points);
   auto point = [&](const P3& p, bool cut_point) {
-    auto [it, fresh] = number.try_emplace(p, static_cast<std::uint32_t>(out.points.size()));
-    if (fresh) out.points.push_back(p), J.on_cut.push_back(0);
-    if (cut_point) J.on_cut[it->second] = 1;
-    return it->second;
+    const std::uint32_t at = welder.place(p);
+    J.on_cut.resize(out.points.size(), 0);
+    if (cut_point) J.on_cut[at] = 1;
+    return at;
   };
   // Per triangle: 1 when it comes out of a corefined mesh (a model's near part, the surface),
   // whose faces CGAL creates in an order that changes from run to run (see 8.).
@@ -580,6 +580,8 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     J.fixed.push_back(fixed);
     corefined.push_back(from_corefinement);
   };
+  // A model's own vertices keep apart where the model has two at one place (two sheets of a
+  // clean surface touching there); the corefined faces join the first (internal::PointWelder).
   for (const auto* side : {&a, &b}) {
     const bool is_a = side == &a;
     const SurfaceMesh& m = *side;
@@ -587,13 +589,22 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     const auto& fixed = is_a ? fixed_a : fixed_b;
     const FaceOrigin o = is_a ? FaceOrigin::a : FaceOrigin::b;
     const std::uint8_t ours = is_a ? 0 : 1;
+    std::vector<std::uint32_t> far_point(m.number_of_vertices() + m.number_of_removed_vertices(),
+                                         std::numeric_limits<std::uint32_t>::max());
+    auto model_point = [&](SurfaceMesh::Vertex_index v) {
+      std::uint32_t& at = far_point[v.idx()];
+      if (at == std::numeric_limits<std::uint32_t>::max()) {
+        at = welder.vertex(ours, as_array(m.point(v)));
+        J.on_cut.resize(out.points.size(), 0);
+      }
+      return at;
+    };
     for (auto fi : p.far) {
       const SurfaceMesh::Face_index f(static_cast<SurfaceMesh::size_type>(fi));
-      std::array<P3, 3> q;
-      int i = 0;
-      for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) q[i++] = as_array(m.point(v));
-      if ((side_of(q[0]) > 0) != (ours == 1)) continue;
-      add({point(q[0], false), point(q[1], false), point(q[2], false)}, o, fi < fixed.size() && fixed[fi]);
+      const auto h = m.halfedge(f);
+      if ((side_of(as_array(m.point(m.target(h)))) > 0) != (ours == 1)) continue;
+      add({model_point(m.target(h)), model_point(m.target(m.next(h))), model_point(m.source(h))}, o,
+          fi < fixed.size() && fixed[fi]);
     }
     from_corefinement = 1;
     const auto& sides = is_a ? side_a : side_b;

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstring>
 #include <numeric>
+#include <unordered_map>
 #include <vector>
 
 namespace graft::internal {
@@ -32,6 +33,49 @@ struct PointKey {
     }
     return static_cast<std::size_t>(h);
   }
+};
+
+// Numbers the points of meshes put together into one soup: points at the same place are one,
+// except two vertices of one mesh there (two sheets of a clean surface touching: merged, they
+// would pinch it). The first vertex of a mesh at a place takes the place's point (shared with
+// other meshes' vertices and with points asked for by place); another vertex of that mesh
+// there gets a point of its own. Meshes are told apart by a number below 64; the caller asks
+// once per vertex (and keeps the answer). `points` grows as points are made.
+class PointWelder {
+ public:
+  explicit PointWelder(std::vector<std::array<double, 3>>& points) : points_(points) {}
+  // The point at `p` (the first one made there).
+  std::uint32_t place(const std::array<double, 3>& p) {
+    auto [it, fresh] = number_.try_emplace(p, static_cast<std::uint32_t>(points_.size()));
+    if (fresh) points_.push_back(p);
+    return it->second;
+  }
+  // The point of a vertex of mesh `mesh` (< 64) at `p`: the point a vertex of mesh `onto` took
+  // there, if one did (a weld onto that mesh, however many of this mesh's vertices are there);
+  // otherwise as vertex().
+  std::uint32_t vertex_onto(std::uint32_t onto, std::uint32_t mesh, const std::array<double, 3>& p) {
+    const auto it = number_.find(p);
+    if (it != number_.end() && it->second < claimed_.size() && (claimed_[it->second] >> onto & 1)) return it->second;
+    return vertex(mesh, p);
+  }
+  // The point of a vertex of mesh `mesh` (< 64) at `p`.
+  std::uint32_t vertex(std::uint32_t mesh, const std::array<double, 3>& p) {
+    std::uint32_t at = place(p);
+    claimed_.resize(points_.size(), 0);
+    const std::uint64_t bit = std::uint64_t{1} << mesh;
+    if (claimed_[at] & bit) {  // another vertex of this mesh is here
+      at = static_cast<std::uint32_t>(points_.size());
+      points_.push_back(p);
+      claimed_.push_back(0);
+    }
+    claimed_[at] |= bit;
+    return at;
+  }
+
+ private:
+  std::vector<std::array<double, 3>>& points_;
+  std::unordered_map<std::array<double, 3>, std::uint32_t, PointKey> number_;
+  std::vector<std::uint64_t> claimed_;  // per point: the meshes one of whose vertices took it
 };
 
 // Builds `out` from a soup that is an oriented manifold with every point used (vertex i is
