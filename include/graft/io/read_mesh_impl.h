@@ -28,7 +28,6 @@
 #include <numeric>
 #include <sstream>
 #include <string>
-#include <tuple>
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
@@ -281,25 +280,6 @@ inline void repair_soup(Soup& s, ReadReport& report) {
   //    each way, is where the file's surface is already joined up: a twin of it belongs to a
   //    separate sheet touching there, and merging the two would pinch a clean surface (which
   //    orienting then opens up again, with new border edges). Such points are kept apart.
-  std::vector<char> on_border(s.points.size(), 0);  // open, or not cleanly joined, by the file's indices
-  {
-    std::vector<std::tuple<std::size_t, std::size_t, bool>> edges;  // (low, high, drawn low to high)
-    for (const auto& poly : s.polygons)
-      for (std::size_t i = 0; i < poly.size(); ++i) {
-        const std::size_t a = poly[i], b = poly[(i + 1) % poly.size()];
-        if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b), a < b);
-      }
-    std::sort(edges.begin(), edges.end());
-    for (std::size_t i = 0; i < edges.size();) {
-      std::size_t j = i;
-      while (j < edges.size() && std::get<0>(edges[j]) == std::get<0>(edges[i]) &&
-             std::get<1>(edges[j]) == std::get<1>(edges[i]))
-        ++j;
-      const bool joined = j - i == 2 && std::get<2>(edges[i]) != std::get<2>(edges[i + 1]);
-      if (!joined) on_border[std::get<0>(edges[i])] = on_border[std::get<1>(edges[i])] = 1;
-      i = j;
-    }
-  }
   std::vector<std::size_t> order(s.points.size());
   std::iota(order.begin(), order.end(), 0);
   auto less = [&](std::size_t a, std::size_t b) {
@@ -310,6 +290,36 @@ inline void repair_soup(Soup& s, ReadReport& report) {
     return a < b;
   };
   std::sort(order.begin(), order.end(), less);
+  // Only points with a twin need their edges looked at (most files have none).
+  std::vector<char> twin(s.points.size(), 0);
+  bool any_twin = false;
+  for (std::size_t k = 1; k < order.size(); ++k)
+    if (s.points[order[k - 1]] == s.points[order[k]]) twin[order[k - 1]] = twin[order[k]] = 1, any_twin = true;
+  std::vector<char> on_border(s.points.size(), 0);  // open, or not cleanly joined, by the file's indices
+  if (any_twin) {
+    // The edges at twins, each as (low << 32 | high << 1 | drawn low to high), sorted.
+    std::vector<std::uint64_t> edges;
+    const bool packable = s.points.size() < (std::size_t{1} << 31);
+    for (const auto& poly : s.polygons)
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const std::size_t a = poly[i], b = poly[(i + 1) % poly.size()];
+        if (a == b || !(twin[a] || twin[b])) continue;
+        if (!packable) {
+          on_border[a] = on_border[b] = 1;  // (a file of two billion points: every twin merged)
+          continue;
+        }
+        const std::uint64_t lo = std::min(a, b), hi = std::max(a, b);
+        edges.push_back(lo << 32 | hi << 1 | (a < b ? 1u : 0u));
+      }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i;
+      while (j < edges.size() && edges[j] >> 1 == edges[i] >> 1) ++j;
+      const bool joined = j - i == 2 && (edges[i] & 1) != (edges[i + 1] & 1);
+      if (!joined) on_border[edges[i] >> 32] = on_border[(edges[i] >> 1) & 0x7fffffffu] = 1;
+      i = j;
+    }
+  }
   std::vector<std::size_t> rep(s.points.size());
   constexpr std::size_t none = static_cast<std::size_t>(-1);
   for (std::size_t k = 0, first = none; k < order.size(); ++k) {  // first: of the equal points, on a border
