@@ -191,6 +191,21 @@ if run cut_off 3 cut "$data/cow.off" --stroke "5,5,5 6,6,6" -o "$tmp/off"; then
   if [ ! -e "$tmp/off_1.off" ]; then ok; else ko "cut: wrote parts for a stroke off the surface"; fi
 fi
 fails_cleanly cut_bad_point "is not a point" cut "$data/cow.off" --stroke "1,2 3,4,5" -o "$tmp/bad"
+# The same stroke drawn on the picture graft render --view side --size 400 makes (pixels across
+# the front leg, on the left of the picture, drawn the same way round): the same cut.
+if run cut_screen 0 cut "$data/cow.off" --screen-stroke "160,317 155,317 150,317" --view side --size 400 \
+     -o "$tmp/screen"; then
+  has cut_screen out "screen_points_on_surface: 3 of 3"
+  has cut_screen out "status: cut"
+  check "$(field cut_screen faces_1) == $(field cut_leg faces_1) && $(field cut_screen faces_2) == $(field cut_leg faces_2)" \
+    "cut: the screen stroke's parts differ from the stroke's ($(field cut_screen faces_1), $(field cut_screen faces_2))"
+fi
+if run cut_screen_off 3 cut "$data/cow.off" --screen-stroke "2,2 3,3" --view side --size 400 -o "$tmp/screen_off"; then
+  has cut_screen_off out "screen_points_on_surface: 0 of 2"
+  has cut_screen_off out "status: stroke_off_surface"
+fi
+fails_cleanly cut_both "excludes" cut "$data/cow.off" --stroke "0,0,0" --screen-stroke "1,1" -o "$tmp/both"
+fails_cleanly cut_view_alone "requires" cut "$data/cow.off" --stroke "0,0,0" --view side -o "$tmp/alone"
 
 # --- compose: a cow's head on a bull ---
 if run compose 0 compose "$data/cow.off" "$data/bull.off" --keep-a "box:0.3,-1,-1,1,1,1" --keep-b "box:0,-1,-1,1,1,1" \

@@ -193,6 +193,38 @@ TEST(Render, FrontCubeIsCentredSquareOfExpectedArea) {
     }
 }
 
+// A pixel's ray (pixel_ray) goes back through what the picture shows there: the cube's corners
+// land on the pixels where render() draws the cube's silhouette corners, and the ray through a
+// corner's pixel passes through the corner, in every view, starting in front of the cube.
+TEST(Render, APixelsRayGoesThroughWhatItShows) {
+  const int n = 200;
+  const RenderMesh c = cube();
+  for (View v : {View::front, View::side, View::top, View::iso}) {
+    const ViewFrame f = view_frame({c}, opts(v, n, 2));
+    for (const auto& p : c.points) {
+      // The corner's pixel, as render() places it (centre of pixel (x, y) at x + 0.5).
+      double s[3];
+      for (int k = 0; k < 3; ++k) {
+        const auto& axis = k == 0 ? f.right : k == 1 ? f.up : f.toward;
+        s[k] = p[0] * axis[0] + p[1] * axis[1] + p[2] * axis[2];
+      }
+      const double x = (s[0] - f.centre[0]) * f.pixels_per_unit + 0.5 * n - 0.5;
+      const double y = 0.5 * n - 0.5 - (s[1] - f.centre[1]) * f.pixels_per_unit;
+      EXPECT_GE(x, -0.5);
+      EXPECT_LE(x, n - 0.5);
+      std::array<double, 3> o, d;
+      pixel_ray(f, x, y, o, d);
+      const std::array<double, 3> q{p[0] - o[0], p[1] - o[1], p[2] - o[2]};
+      const double along = q[0] * d[0] + q[1] * d[1] + q[2] * d[2];
+      EXPECT_GT(along, 0) << to_string(v);  // the corner is ahead of the ray's origin
+      const double off = std::sqrt(std::max(0.0, q[0] * q[0] + q[1] * q[1] + q[2] * q[2] - along * along));
+      EXPECT_LT(off, 1e-9) << to_string(v);
+    }
+    // The frame is render()'s: the square the cube's front fills in the front view.
+    if (v == View::front) EXPECT_NEAR(f.pixels_per_unit, (1 - 2 * frame_margin) * n / 1.0, 1e-9);
+  }
+}
+
 TEST(Render, FaceColorsAppear) {
   RenderMesh m = cube();
   m.face_colors.assign(m.triangles.size(), Rgb{180, 180, 180});

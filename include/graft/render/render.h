@@ -81,6 +81,26 @@ struct Image {
   std::vector<std::uint8_t> rgb;
 };
 
+/// Where render() puts the camera for `meshes` and `options` (see render()): the screen axes,
+/// the centre of the framed rectangle (and of the depth range) in those axes, pixels per model
+/// unit, and the image size. From it a pixel gives back the ray through it (pixel_ray()), so a
+/// stroke drawn on a picture can be put on the surface it shows. Same preconditions and errors
+/// as render() (but for supersample). O(points).
+struct ViewFrame {
+  std::array<double, 3> right{}, up{}, toward{};  ///< toward: from the model to the camera
+  std::array<double, 3> centre{};                 ///< along right, up, toward
+  double pixels_per_unit = 1, depth = 0;          ///< depth: the depth range's extent
+  double extent = 0;                              ///< the framed rectangle's longer side (model units)
+  int size = 0;
+};
+ViewFrame view_frame(const std::vector<RenderMesh>& meshes, const RenderOptions& options);
+
+/// The ray through the centre of pixel (x, y) (pixels, origin at the image's top left corner,
+/// fractions allowed) of an image framed by `frame`: `origin` in front of everything framed,
+/// `direction` (unit) looking into the picture. O(1).
+void pixel_ray(const ViewFrame& frame, double x, double y, std::array<double, 3>& origin,
+               std::array<double, 3>& direction);
+
 /// Draws all `meshes` into one image, with one camera framing them all.
 ///
 /// Camera: orthographic along `options.view`, centred on the projected bounding rectangle of

@@ -246,20 +246,17 @@ View parse_view(const std::string& name) {
   throw Error(ErrorCategory::invalid_argument, "unknown view '" + name + "'", "valid views are: front, side, top, iso");
 }
 
-Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options) {
-  using detail::Vec3;
+namespace detail {
+// The checks of render()'s input, the points triangles use (they alone frame the camera), and
+// the frame.
+inline ViewFrame frame(const std::vector<RenderMesh>& meshes, const RenderOptions& options,
+                       std::vector<std::vector<char>>& used) {
   if (options.size < 16 || options.size > 8192)
     throw Error(ErrorCategory::invalid_argument,
                 "render: image size " + std::to_string(options.size) + " is out of range",
                 "the size must be in [16, 8192] pixels");
-  if (options.supersample < 1 || options.supersample > 4)
-    throw Error(ErrorCategory::invalid_argument,
-                "render: supersample " + std::to_string(options.supersample) + " is out of range",
-                "supersample must be in [1, 4]");
-
-  // Check the input, and mark the points that triangles use (they alone frame the camera).
   std::size_t triangle_count = 0;
-  std::vector<std::vector<char>> used(meshes.size());
+  used.assign(meshes.size(), {});
   for (std::size_t m = 0; m < meshes.size(); ++m) {
     const RenderMesh& mesh = meshes[m];
     triangle_count += mesh.triangles.size();
@@ -311,12 +308,51 @@ Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options
   if (!std::isfinite(extent) || !std::isfinite(depth_extent))
     throw Error(ErrorCategory::invalid_argument,
                 "render: the coordinates are too large to frame (their differences overflow)", "scale the model down");
+  ViewFrame f;
+  f.right = cam.right, f.up = cam.up, f.toward = cam.toward;
+  for (int k = 0; k < 3; ++k) f.centre[static_cast<std::size_t>(k)] = 0.5 * (lo[k] + hi[k]);
+  f.pixels_per_unit = extent > 0 ? options.size * (1.0 - 2.0 * frame_margin) / extent : 1.0;
+  f.depth = depth_extent;
+  f.extent = extent;
+  f.size = options.size;
+  return f;
+}
+}  // namespace detail
+
+ViewFrame view_frame(const std::vector<RenderMesh>& meshes, const RenderOptions& options) {
+  std::vector<std::vector<char>> used;
+  return detail::frame(meshes, options, used);
+}
+
+void pixel_ray(const ViewFrame& f, double x, double y, std::array<double, 3>& origin,
+               std::array<double, 3>& direction) {
+  const double half = 0.5 * f.size;
+  const double a = f.centre[0] + (x + 0.5 - half) / f.pixels_per_unit;
+  const double b = f.centre[1] - (y + 0.5 - half) / f.pixels_per_unit;
+  const double c = f.centre[2] + f.depth + 1.0 / f.pixels_per_unit;  // in front of everything framed
+  for (std::size_t k = 0; k < 3; ++k) {
+    origin[k] = a * f.right[k] + b * f.up[k] + c * f.toward[k];
+    direction[k] = -f.toward[k];
+  }
+}
+
+Image render(const std::vector<RenderMesh>& meshes, const RenderOptions& options) {
+  using detail::Vec3;
+  if (options.supersample < 1 || options.supersample > 4)
+    throw Error(ErrorCategory::invalid_argument,
+                "render: supersample " + std::to_string(options.supersample) + " is out of range",
+                "supersample must be in [1, 4]");
+
+  std::vector<std::vector<char>> used;
+  const ViewFrame frame = detail::frame(meshes, options, used);
+  const detail::Camera cam{frame.right, frame.up, frame.toward};
+  const double depth_extent = frame.depth;
   const int ss = options.supersample;
   const int w = options.size * ss;  // samples per side
   const double ws = static_cast<double>(w);
-  const double scale = extent > 0 ? ws * (1.0 - 2.0 * frame_margin) / extent : 1.0;
+  const double scale = frame.extent > 0 ? ws * (1.0 - 2.0 * frame_margin) / frame.extent : 1.0;
   const double depth_scale = depth_extent > 0 ? 1.0 / depth_extent : 1.0;
-  const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+  const std::array<double, 3>& centre = frame.centre;
   const double fixed_max = ws * static_cast<double>(detail::fixed_one);
 
   // Light: a key light near the camera, a little above and to the left of it.
