@@ -233,6 +233,18 @@ static std::vector<Point_3> section_through(const SurfaceMesh& m, const std::vec
   return section;
 }
 
+// Cuts `m` along `stroke` with the default options, checks the parts are clean, and gives the
+// result and the length of the section through the stroke (section_through).
+static StrokeCutResult cut_beside_section(const SurfaceMesh& m, const std::vector<std::array<double, 3>>& stroke,
+                                          double& section_length) {
+  const StrokeCutResult r = StrokeCutter(m).cut(stroke);
+  expect_clean_parts(r, m.number_of_faces());
+  const std::vector<Point_3> section = section_through(m, stroke);
+  EXPECT_FALSE(section.empty());
+  section_length = section.empty() ? 0 : length(section);
+  return r;
+}
+
 // Three points drawn across the camel's front leg, on one side: the paper's loop completion
 // goes round more than the leg (twice the section's length); the section by the stroke's plane
 // is shorter, and the cut follows it.
@@ -263,12 +275,9 @@ TEST(StrokeCut, TheSidesAreToldNearTheStroke) {
                                                   {47.344556179528453, 57.66403183178614, -0.60679752234720297},
                                                   {47.638256646340572, 53.626394475282687, -1.7517446606492464},
                                                   {46.69285282604374, 50.188708788754646, -4.1029927552153858}};
-  const StrokeCutter cutter(m);
-  const StrokeCutResult r = cutter.cut(stroke);
-  expect_clean_parts(r, m.number_of_faces());
-  const std::vector<Point_3> section = section_through(m, stroke);
-  ASSERT_FALSE(section.empty());
-  EXPECT_LT(r.cut_length, 1.2 * length(section)) << "section " << length(section);
+  double section = 0;
+  const StrokeCutResult r = cut_beside_section(m, stroke, section);
+  EXPECT_LT(r.cut_length, 1.2 * section) << "section " << section;
   // The hand is the small part: under a tenth of the model.
   EXPECT_LT(std::min(r.parts[0].number_of_faces(), r.parts[1].number_of_faces()), m.number_of_faces() / 10);
 }
@@ -283,16 +292,13 @@ TEST(StrokeCut, ACreaseIsNotFollowedRoundADetour) {
                                                   {0.32935390808142101, 0.26121411873477685, 0.069093882024471004},
                                                   {0.32032426117610663, 0.26064811160710394, 0.074346363754210609},
                                                   {0.31308692603781435, 0.25497017132250394, 0.078303187187964765}};
-  const StrokeCutter cutter(m);
-  const StrokeCutResult r = cutter.cut(stroke);
-  expect_clean_parts(r, m.number_of_faces());
-  const std::vector<Point_3> section = section_through(m, stroke);
-  ASSERT_FALSE(section.empty());
-  EXPECT_LT(r.cut_length, 1.15 * length(section)) << "section " << length(section);
+  double section = 0;
+  const StrokeCutResult r = cut_beside_section(m, stroke, section);
+  EXPECT_LT(r.cut_length, 1.15 * section) << "section " << section;
   // With no room for a detour, the crease cut is taken as it is: longer here.
   StrokeCutOptions creases;
   creases.crease_detour = 10;
-  const StrokeCutResult c = cutter.cut(stroke, creases);
+  const StrokeCutResult c = StrokeCutter(m).cut(stroke, creases);
   ASSERT_EQ(c.status, StrokeCutStatus::cut);
   EXPECT_GT(c.cut_length, 1.2 * r.cut_length);
 }

@@ -223,6 +223,19 @@ TEST(Render, APixelsRayGoesThroughWhatItShows) {
     // The frame is render()'s: the square the cube's front fills in the front view.
     if (v == View::front) EXPECT_NEAR(f.pixels_per_unit, (1 - 2 * frame_margin) * n / 1.0, 1e-9);
   }
+  // Against the picture: the rays through the first and last pixels the front view's square
+  // covers pass within a pixel of the cube's corners (0, 1) and (1, 0).
+  const Image im = render({c}, opts(View::front, n, 2));
+  const Stats s = measure(im, [](const Px& p) { return !is_bg(p); });
+  const ViewFrame f = view_frame({c}, opts(View::front, n, 2));
+  std::array<double, 3> o, d;
+  pixel_ray(f, s.min_x, s.min_y, o, d);
+  EXPECT_NEAR(o[0], 0.0, 1.0 / f.pixels_per_unit);
+  EXPECT_NEAR(o[1], 1.0, 1.0 / f.pixels_per_unit);
+  pixel_ray(f, s.max_x, s.max_y, o, d);
+  EXPECT_NEAR(o[0], 1.0, 1.0 / f.pixels_per_unit);
+  EXPECT_NEAR(o[1], 0.0, 1.0 / f.pixels_per_unit);
+  EXPECT_NEAR(d[2], -1.0, 1e-12);
 }
 
 TEST(Render, FaceColorsAppear) {

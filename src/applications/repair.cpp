@@ -177,8 +177,6 @@ ComposeResult compose_in_box(const SurfaceMesh& input, const Crop& a, const std:
   std::vector<FaceOrigin> origin;
   auto add_faces = [&](const SurfaceMesh& m, std::uint32_t mesh, const std::vector<char>* skip,
                        const std::vector<FaceOrigin>* o) {
-    std::vector<std::uint32_t> point_of(m.number_of_vertices() + m.number_of_removed_vertices(),
-                                        std::numeric_limits<std::uint32_t>::max());
     std::size_t i = 0;
     for (auto f : m.faces()) {
       const std::size_t index = i++;
@@ -187,13 +185,10 @@ ComposeResult compose_in_box(const SurfaceMesh& input, const Crop& a, const std:
       int k = 0;
       for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
         if (k == 3) break;
-        std::uint32_t& at = point_of[v.idx()];
-        if (at == std::numeric_limits<std::uint32_t>::max()) {
-          const auto& q = m.point(v);
-          // The patch is welded onto the input where the input has a point (the crop's border).
-          at = mesh == 0 ? welder.vertex(0, {q.x(), q.y(), q.z()}) : welder.vertex_onto(0, mesh, {q.x(), q.y(), q.z()});
-        }
-        t[k++] = at;
+        const auto& q = m.point(v);
+        const std::array<double, 3> p{q.x(), q.y(), q.z()};
+        // The patch is welded onto the input where the input has a point (the crop's border).
+        t[k++] = mesh == 0 ? welder.vertex(0, v.idx(), p) : welder.vertex_onto(0, mesh, v.idx(), p);
       }
       tris.push_back(t);
       origin.push_back(o && index < o->size() ? (*o)[index] : FaceOrigin::a);

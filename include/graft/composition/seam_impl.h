@@ -560,7 +560,8 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
   const std::vector<std::uint8_t> side_a = classify_near(pa.near, ecm_a, J.curves_a);
   const std::vector<std::uint8_t> side_b = classify_near(pb.near, ecm_b, J.curves_b);
 
-  // 7. The result as a soup, points merged by their exact coordinates.
+  // 7. The result as a soup, points merged by their exact coordinates (but for two vertices of
+  //    one model at one place, see internal::PointWelder).
   StitchedMesh& out = J.mesh;
   internal::PointWelder welder(out.points);
   auto point = [&](const P3& p, bool cut_point) {
@@ -589,14 +590,9 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
     const auto& fixed = is_a ? fixed_a : fixed_b;
     const FaceOrigin o = is_a ? FaceOrigin::a : FaceOrigin::b;
     const std::uint8_t ours = is_a ? 0 : 1;
-    std::vector<std::uint32_t> far_point(m.number_of_vertices() + m.number_of_removed_vertices(),
-                                         std::numeric_limits<std::uint32_t>::max());
     auto model_point = [&](SurfaceMesh::Vertex_index v) {
-      std::uint32_t& at = far_point[v.idx()];
-      if (at == std::numeric_limits<std::uint32_t>::max()) {
-        at = welder.vertex(ours, as_array(m.point(v)));
-        J.on_cut.resize(out.points.size(), 0);
-      }
+      const std::uint32_t at = welder.vertex(ours, v.idx(), as_array(m.point(v)));
+      J.on_cut.resize(out.points.size(), 0);
       return at;
     };
     for (auto fi : p.far) {

@@ -575,6 +575,16 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     for (int k = 0; k < 3; ++k)
       if (d.neighbour[f][k] != cut_none) mean_conc += concavity(f, k), ++band_edges;
   mean_conc = band_edges ? std::max(mean_conc / static_cast<double>(band_edges), 1e-12) : 1.0;
+  // How far each band edge's concavity is above three times the band's mean: only edges well
+  // above the band's typical bend count as creases (mesh noise does not make the cut zig-zag).
+  std::vector<std::array<double, 3>> crease(band.size(), {0.0, 0.0, 0.0});
+  bool creased = false;  // any band edge counts as a crease (else the crease cut is the shortest)
+  for (std::size_t i = 0; i < band.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (d.neighbour[band[i]][k] != cut_none) {
+        crease[i][k] = std::max(0.0, concavity(band[i], k) / mean_conc - 3.0);
+        creased = creased || crease[i][k] > 0;
+      }
   using Traits = boost::adjacency_list_traits<boost::vecS, boost::vecS, boost::directedS>;
   struct EdgeProp {
     double capacity = 0, residual = 0;
@@ -592,7 +602,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   const std::size_t source = nb, sink = nb + 1;
   struct Link {
     Traits::edge_descriptor e, r;
-    std::uint32_t f;
+    std::uint32_t i;  // band index
     int k;
   };
   std::vector<Link> links;  // between two band faces
@@ -607,24 +617,22 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       const std::uint32_t o = d.neighbour[band[i]][k];
       if (o != cut_none && node[o] != cut_none && node[o] > i) {
         const auto er = add(i, node[o]);
-        links.push_back({er.first, er.second, band[i], k});
+        links.push_back({er.first, er.second, i, k});
       }
     }
   for (std::uint32_t i = 0; i < nb; ++i) terminal[i] = {add(source, i).first, add(i, sink).first};
   // The band's min cut with the given crease weight: the side of each band face (by band
   // index) and the cut's length.
   auto band_cut = [&](double crease_weight, std::vector<int>& side_of) {
-    auto capacity = [&](std::uint32_t f, int k) {
-      // Only edges well above the band's typical concavity count as creases: noise does not
-      // make the cut zig-zag.
-      return d.edge_length[f][k] / h / (1.0 + crease_weight * std::max(0.0, concavity(f, k) / mean_conc - 3.0));
+    auto capacity = [&](std::uint32_t i, int k) {
+      return d.edge_length[band[i]][k] / h / (1.0 + crease_weight * crease[i][k]);
     };
-    for (const auto& l : links) g[l.e].capacity = g[l.r].capacity = capacity(l.f, l.k);
+    for (const auto& l : links) g[l.e].capacity = g[l.r].capacity = capacity(l.i, l.k);
     for (std::uint32_t i = 0; i < nb; ++i) {
       double to_side[2] = {0, 0};
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t o = d.neighbour[band[i]][k];
-        if (o != cut_none && node[o] == cut_none) to_side[piece_side[piece[o]]] += capacity(band[i], k);
+        if (o != cut_none && node[o] == cut_none) to_side[piece_side[piece[o]]] += capacity(i, k);
       }
       g[terminal[i].first].capacity = to_side[0];
       g[terminal[i].second].capacity = to_side[1];
@@ -649,9 +657,6 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   // crease is followed where that costs little length, not round a detour.
   std::vector<int> band_side, shortest_side;
   const double crease_cut = band_cut(opt.crease_weight, band_side);
-  bool creased = false;  // any band edge counted as a crease (else the cut made is the shortest)
-  for (auto f : band)
-    for (int k = 0; k < 3; ++k) creased = creased || (d.neighbour[f][k] != cut_none && concavity(f, k) > 3.0 * mean_conc);
   if (opt.crease_weight > 0 && creased) {
     const double shortest = band_cut(0.0, shortest_side);
     if (crease_cut > (1 + opt.crease_detour) * shortest) band_side.swap(shortest_side);

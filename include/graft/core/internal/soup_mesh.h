@@ -39,8 +39,9 @@ struct PointKey {
 // except two vertices of one mesh there (two sheets of a clean surface touching: merged, they
 // would pinch it). The first vertex of a mesh at a place takes the place's point (shared with
 // other meshes' vertices and with points asked for by place); another vertex of that mesh
-// there gets a point of its own. Meshes are told apart by a number below 64; the caller asks
-// once per vertex (and keeps the answer). `points` grows as points are made.
+// there gets a point of its own. Meshes are told apart by a number below 64, their vertices by
+// index (each answer is kept: asking again for a vertex gives its point). `points` grows as
+// points are made.
 class PointWelder {
  public:
   explicit PointWelder(std::vector<std::array<double, 3>>& points) : points_(points) {}
@@ -50,17 +51,11 @@ class PointWelder {
     if (fresh) points_.push_back(p);
     return it->second;
   }
-  // The point of a vertex of mesh `mesh` (< 64) at `p`: the point a vertex of mesh `onto` took
-  // there, if one did (a weld onto that mesh, however many of this mesh's vertices are there);
-  // otherwise as vertex().
-  std::uint32_t vertex_onto(std::uint32_t onto, std::uint32_t mesh, const std::array<double, 3>& p) {
-    const auto it = number_.find(p);
-    if (it != number_.end() && it->second < claimed_.size() && (claimed_[it->second] >> onto & 1)) return it->second;
-    return vertex(mesh, p);
-  }
-  // The point of a vertex of mesh `mesh` (< 64) at `p`.
-  std::uint32_t vertex(std::uint32_t mesh, const std::array<double, 3>& p) {
-    std::uint32_t at = place(p);
+  // The point of vertex `v` of mesh `mesh` (< 64), at `p`.
+  std::uint32_t vertex(std::uint32_t mesh, std::size_t v, const std::array<double, 3>& p) {
+    std::uint32_t& at = cached(mesh, v);
+    if (at != none) return at;
+    at = place(p);
     claimed_.resize(points_.size(), 0);
     const std::uint64_t bit = std::uint64_t{1} << mesh;
     if (claimed_[at] & bit) {  // another vertex of this mesh is here
@@ -71,11 +66,28 @@ class PointWelder {
     claimed_[at] |= bit;
     return at;
   }
+  // As vertex(), but onto mesh `onto`: the point a vertex of `onto` took at `p`, if one did (a
+  // weld onto that mesh, however many of this mesh's vertices are there).
+  std::uint32_t vertex_onto(std::uint32_t onto, std::uint32_t mesh, std::size_t v, const std::array<double, 3>& p) {
+    std::uint32_t& at = cached(mesh, v);
+    if (at != none) return at;
+    const auto it = number_.find(p);
+    if (it != number_.end() && it->second < claimed_.size() && (claimed_[it->second] >> onto & 1))
+      return at = it->second;
+    return vertex(mesh, v, p);
+  }
 
  private:
+  static constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  std::uint32_t& cached(std::uint32_t mesh, std::size_t v) {
+    if (cache_.size() <= mesh) cache_.resize(mesh + 1);
+    if (cache_[mesh].size() <= v) cache_[mesh].resize(v + 1, none);
+    return cache_[mesh][v];
+  }
   std::vector<std::array<double, 3>>& points_;
   std::unordered_map<std::array<double, 3>, std::uint32_t, PointKey> number_;
-  std::vector<std::uint64_t> claimed_;  // per point: the meshes one of whose vertices took it
+  std::vector<std::uint64_t> claimed_;              // per point: the meshes one of whose vertices took it
+  std::vector<std::vector<std::uint32_t>> cache_;  // per mesh, per vertex: its point
 };
 
 // Builds `out` from a soup that is an oriented manifold with every point used (vertex i is
