@@ -118,18 +118,34 @@ TEST(MinCut, PaysForTheCapItLeaves) {
     one_solid_count += ia != ib;
   }
   ASSERT_GT(one_solid_count, 1000u);
-  // The cost of labels under the cap weights, evaluated here.
+  // The cost of labels under the cap weights, evaluated here: a boundary voxel with the other
+  // model's surface among its 26 neighbours weighs beside_weight.
   const std::size_t k = capped.kinds[2], n = r.bits.size();
+  auto beside = [&](std::size_t v) {
+    const std::uint8_t other = (r.bits[v] & voxel_a) ? voxel_b : voxel_a;
+    const auto c = g.coords(v);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const long x = long(c[0]) + dx, y = long(c[1]) + dy, z = long(c[2]) + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= long(g.dims[0]) || y >= long(g.dims[1]) || z >= long(g.dims[2])) continue;
+          if (r.bits[g.index(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))] & other) return true;
+        }
+    return false;
+  };
+  std::size_t beside_count = 0;
   auto weight = [&](std::size_t v) {
     switch (voxel_kind(r.bits[v])) {
       case VoxelKind::intersection:
         return 1.0 / (10.0 * k);
       case VoxelKind::boundary:
-        return 1.0;
+        return beside(v) ? double(beside_weight) : 1.0;
       default:
         return one_solid[v] ? 1.0 : 1.0 / (100.0 * n * k);
     }
   };
+  for (std::size_t v = 0; v < n; ++v) beside_count += voxel_kind(r.bits[v]) == VoxelKind::boundary && beside(v);
+  EXPECT_GT(beside_count, 0u);  // round the ring where B leaves A
   auto cost = [&](const std::vector<std::uint8_t>& labels) {
     double c = 0;
     for (std::size_t v = 0; v < n; ++v) {
@@ -857,6 +873,31 @@ TEST(Compose, CutsAcrossWhereEq2SlidesBetweenTheSurfaces) {
   bad.cap_cost = -1;
   test::expect_error([&] { compose(scene.a, scene.keep_a, scene.b, scene.keep_b, bad, out); },
                      ErrorCategory::invalid_argument, {"cap_cost"});
+}
+
+TEST(Compose, ATurnedCopyIsJoinedWhereTheSurfacesLieBeside) {
+  // The blobby with copies of itself turned by about 40 degrees about axes across its length,
+  // kept at its two ends: no cut meets both surfaces all round, and where they part the cut
+  // crosses the surface of one model only. Charged the same whether the other surface is a
+  // voxel away or three, the cut went where the transition surface left caps over 1% of the
+  // vertices (54 on the first turn); with a boundary voxel beside the other surface weighing
+  // less, the seam follows both models.
+  SurfaceMesh blobby;
+  read_mesh(test::sample("blobby.off"), blobby);
+  const auto left = select_faces(blobby, parse_selection("box:-0.502,-0.236,-0.209,-0.2474,0.246,0.211"));
+  const auto right = select_faces(blobby, parse_selection("box:0.0772,-0.236,-0.209,0.331,0.246,0.211"));
+  const Point_3 centre(-0.0850875, 0.0049395, 0.0007645);
+  for (const auto& [ay, az, deg] : {std::array<double, 3>{-0.42, -0.9075, 40}, std::array<double, 3>{-0.3, -0.954, 36}}) {
+    SurfaceMesh turned = blobby, out;
+    transform_mesh(turned, Transform::rotation(0, ay, az, deg, {centre.x(), centre.y(), centre.z()}));
+    const ComposeResult r = compose(blobby, left, turned, right, ComposeOptions(), out);
+    EXPECT_EQ(r.status, ComposeStatus::composed) << deg << ": " << r.message;
+    EXPECT_LT(100 * r.cap_points, out.number_of_vertices()) << deg;
+    const MeshReport rep = inspect_mesh(out);
+    EXPECT_TRUE(rep.closed && rep.manifold()) << deg;
+    EXPECT_EQ(rep.components, 1u) << deg;
+    EXPECT_EQ(new_self_intersections(out, r), 0u) << deg;
+  }
 }
 
 TEST(Compose, ANearlyCoincidentCopyGivesOneModel) {

@@ -81,6 +81,10 @@ std::vector<std::uint8_t> outside_flags(const VoxelRaster& raster);
 /// two surfaces a few voxels apart, and cuts a horn only one model has as readily as a place
 /// where both surfaces meet. 0 is eq. 2 as the paper gives it. Ignored with a `voxel_distance`.
 /// The flags cost one byte per voxel (kept in `outside`); the graph grows by the one-solid voxels.
+/// With caps charged, a boundary voxel that has the other model's surface among its 26
+/// neighbours weighs beside_weight times eq. 2's: of two cuts through as much surface of one
+/// model, the one where the other's is a voxel away leaves borders at most two voxels apart,
+/// whose seam stays within a voxel of both models; the other leaves a cap.
 ///
 /// `avoid` (one byte per voxel, nonzero to avoid; null for none) raises those voxels' distance
 /// to at least avoid_distance, so the cut crosses them only where every other cut costs more
@@ -91,5 +95,11 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
 
 /// The distance min_cut() gives an avoided voxel: that of 64 boundary voxels of eq. 2.
 inline constexpr float avoid_distance = 64;
+
+/// With cap_cost > 0, the factor on the distance of a boundary voxel that has the other
+/// model's surface in one of its 26 neighbours (see min_cut()). On the scoreboard's compose
+/// family (2026-12-24) 0.75 left fewer cap vertices than 1 on the turned copies and lost no
+/// case; 0.5 lost one (its seam strayed a little more).
+inline constexpr float beside_weight = 0.75f;
 
 }  // namespace graft

@@ -304,6 +304,26 @@ inline bool one_solid_voxel(const VoxelRaster& raster, const std::vector<std::ui
   return !(raster.bits[v] & (voxel_a | voxel_b)) && (outside[v] == 1 || outside[v] == 2);
 }
 
+// A boundary voxel (one model's surface) with the other model's surface in one of its 26
+// neighbours: a cut there leaves the two borders at most two voxels apart, a seam within a
+// voxel of both models; farther, the seam is a cap that strays from both.
+inline bool other_surface_beside(const VoxelRaster& raster, std::size_t v) {
+  const std::uint8_t own = raster.bits[v] & (voxel_a | voxel_b);
+  if (own != voxel_a && own != voxel_b) return false;
+  const std::uint8_t other = own ^ (voxel_a | voxel_b);
+  const VoxelGrid& g = raster.grid;
+  const auto c = g.coords(v);
+  long lo[3], hi[3];
+  for (int k = 0; k < 3; ++k)
+    lo[k] = c[k] > 0 ? -1 : 0, hi[k] = c[k] + 1 < g.dims[k] ? 1 : 0;
+  const long sy = g.dims[0], sz = static_cast<long>(g.dims[0]) * g.dims[1];
+  for (long dz = lo[2]; dz <= hi[2]; ++dz)
+    for (long dy = lo[1]; dy <= hi[1]; ++dy)
+      for (long dx = lo[0]; dx <= hi[0]; ++dx)
+        if (raster.bits[static_cast<std::size_t>(static_cast<long>(v) + dx + dy * sy + dz * sz)] & other) return true;
+  return false;
+}
+
 }  // namespace internal
 
 const char* to_string(CutStatus s) noexcept {
@@ -374,16 +394,20 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
   if (r.keep_a_voxels == 0) return r.status = CutStatus::no_keep_a, r;
   if (r.keep_b_voxels == 0) return r.status = CutStatus::no_keep_b, r;
   if (!voxel_distance && r.kinds[2] == 0) return r.status = CutStatus::no_overlap, r;
+
   if (!(cap_cost >= 0) || !std::isfinite(cap_cost))
     throw Error(ErrorCategory::invalid_argument,
                 "min_cut: cap_cost must be finite and >= 0 (it is " + std::to_string(cap_cost) + ")");
   const bool caps = cap_cost > 0 && !voxel_distance;
-
   const KindDistances kd = eq2_distances(n, r.kinds[2]);
   const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
                           static_cast<float>(kd.intersection)};
+  // With caps charged, a boundary voxel beside the other model's surface weighs beside_weight:
+  // of two cuts through as much single surface, the one where the other surface is a voxel
+  // away leaves a seam that follows both models, the other a cap.
   auto dist_of = [&](std::size_t v) {
-    const float d = voxel_distance ? (*voxel_distance)[v] : table[static_cast<int>(voxel_kind(raster.bits[v]))];
+    float d = voxel_distance ? (*voxel_distance)[v] : table[static_cast<int>(voxel_kind(raster.bits[v]))];
+    if (caps && internal::other_surface_beside(raster, v)) d *= beside_weight;
     return avoid && (*avoid)[v] ? std::max(d, avoid_distance) : d;
   };
   // Runs Boykov-Kolmogorov on g with per-node distances; returns the node colours.
