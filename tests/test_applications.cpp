@@ -281,6 +281,47 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
 
+// A hole that reaches out of the box: the capsule's top opened over x in [-0.8, 0.8], the box
+// only over x < 0.2. What is in the box is filled and the rest of the hole stays; the result
+// has border edges the input did not have (where the patch meets the hole beyond the box), so
+// it is flawed, not `repaired` (before, a box that did not hold all of the input's borders
+// skipped the check, and such a result was called repaired).
+TEST(HoleFilling, AHoleReachingOutOfTheBoxIsNotCalledFilled) {
+  const SurfaceMesh capsule = scenes::capsule(1.0, 3.0);
+  const SurfaceMesh holed = scenes::with_hole(capsule, {-0.8, 0.2, -0.7, 0.8, 1.3, 0.7}, 1.0);
+  auto d = scenes::sample_database(GRAFT_SAMPLE_DATA_DIR, capsule, "capsule", 1);
+  d.models.back() = capsule;
+  transform_mesh(d.models.back(), Transform::translation(0.002, 0.001, -0.001));
+  const ModelDatabase db(std::move(d.models), std::move(d.names));
+  SurfaceMesh out;
+  const std::array<double, 6> half{-1.4, -0.2, -1.3, 0.2, 1.3, 1.3};
+  const RepairResult r = fill_hole(holed, half, db, RepairOptions(), out);
+  ASSERT_EQ(r.match.name, "capsule_copy");
+  ASSERT_EQ(r.status, RepairStatus::flawed) << r.message;
+  EXPECT_NE(r.message.find("border edges the input did not have"), std::string::npos) << r.message;
+  // Measured here: the result written has border edges that are not the input's.
+  std::set<std::array<double, 6>> input_borders;
+  for (auto h : holed.halfedges())
+    if (holed.is_border(h)) {
+      const auto &p = holed.point(holed.source(h)), &q = holed.point(holed.target(h));
+      input_borders.insert({p.x(), p.y(), p.z(), q.x(), q.y(), q.z()});
+    }
+  std::size_t fresh = 0;
+  for (auto h : out.halfedges())
+    if (out.is_border(h)) {
+      const auto &p = out.point(out.source(h)), &q = out.point(out.target(h));
+      fresh += !input_borders.count({p.x(), p.y(), p.z(), q.x(), q.y(), q.z()});
+    }
+  EXPECT_GT(fresh, 0u);
+  // The part of the hole in the box is covered: the top is back at x = -0.4.
+  double top = -1;
+  for (auto v : out.vertices()) {
+    const auto& p = out.point(v);
+    if (std::abs(p.x() + 0.4) < 0.15 && std::abs(p.z()) < 0.15) top = std::max(top, p.y());
+  }
+  EXPECT_GT(top, 0.97);
+}
+
 // A database model that is the input itself (the undamaged original of a mesh with a hole,
 // made here as `graft fill-hole`'s users would: the faces with all corners in the box
 // removed): the hole is filled with one closed surface that has no face twice.

@@ -221,7 +221,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     r.status = RepairStatus::no_match;
     r.message = "the best model, '" + r.match.name + "', matches the box with score " + std::to_string(score) +
                 " (above max_score " + std::to_string(opt.max_score) +
-                "): add a model of this shape to the database, check the box, or raise max_score";
+                "): add a model of this shape to the database, check the box, or raise max_score (graft: --max-score)";
     r.placement = r.match.placement;
     r.ms_total = internal::ms_since(t0);
     return r;
@@ -277,7 +277,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
                             : "the chosen model '" + r.match.name + "' strays from the input's surface in the box by " +
                                   std::to_string(100 * r.deviation) + "% of the box's diagonal (99th percentile; above max_deviation " +
                                   std::to_string(100 * opt.max_deviation) +
-                                  "%): its patch would not follow the input; add a closer model or raise max_deviation";
+                                  "%): its patch would not follow the input; add a closer model or raise max_deviation (graft: --max-deviation)";
       r.ms_total = internal::ms_since(t0);
       return r;
     }
@@ -363,26 +363,40 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   }
 
   auto t = std::chrono::steady_clock::now();
-  // The promise of `repaired`, checked on the result: when the input's only borders are in the
-  // box (a closed input, or one with holes there), the result is closed, manifold and in no
-  // more pieces than the input. "" when it holds.
-  bool borders_in_box = true;
+  // The promise of `repaired`, checked on the result: manifold, in no more pieces than the
+  // input, no border edge the input did not have (the seam closed all round), and none of the
+  // input's border edges inside the box left open (the holes there filled). Edges are told by
+  // their end points' coordinates: the input's unchanged points keep theirs exactly. "" when
+  // it holds.
+  using EdgeKey = std::array<double, 6>;
+  auto edge_key = [](const Point_3& p, const Point_3& q) {
+    EdgeKey k{p.x(), p.y(), p.z(), q.x(), q.y(), q.z()};
+    if (std::lexicographical_compare(k.begin() + 3, k.end(), k.begin(), k.begin() + 3))
+      std::rotate(k.begin(), k.begin() + 3, k.end());
+    return k;
+  };
+  std::vector<EdgeKey> input_borders;
   for (auto h : input.halfedges())
-    if (input.is_border(h)) {
-      const auto& p = input.point(input.target(h));
-      const auto& q = input.point(input.source(h));
-      if (!in_box({p.x(), p.y(), p.z()}, box) || !in_box({q.x(), q.y(), q.z()}, box)) {
-        borders_in_box = false;
-        break;
-      }
-    }
+    if (input.is_border(h)) input_borders.push_back(edge_key(input.point(input.source(h)), input.point(input.target(h))));
+  std::sort(input_borders.begin(), input_borders.end());
   const std::size_t pieces_before = inspect_mesh(input).components;
-  auto broken = [&](const MeshReport& rep) -> std::string {
+  auto broken = [&](const SurfaceMesh& m, const MeshReport& rep) -> std::string {
     if (!rep.manifold()) return "the composed result is not manifold";
-    if (borders_in_box && !rep.closed)
-      return "the composed result is open (" + std::to_string(rep.border_edges) +
-             " border edges) where the input was closed but for the box";
-    if (borders_in_box && rep.components > pieces_before)
+    std::size_t fresh = 0, left_open = 0;
+    for (auto h : m.halfedges()) {
+      if (!m.is_border(h)) continue;
+      const Point_3 &p = m.point(m.source(h)), &q = m.point(m.target(h));
+      if (!std::binary_search(input_borders.begin(), input_borders.end(), edge_key(p, q)))
+        ++fresh;
+      else if (in_box({p.x(), p.y(), p.z()}, box) && in_box({q.x(), q.y(), q.z()}, box))
+        ++left_open;
+    }
+    if (fresh > 0)
+      return "the composed result has " + std::to_string(fresh) +
+             " border edges the input did not have (the seam is open)";
+    if (left_open > 0)
+      return "the composed result leaves " + std::to_string(left_open) + " of the input's border edges in the box open";
+    if (rep.components > pieces_before)
       return "the composed result is in " + std::to_string(rep.components) + " pieces where the input had " +
              std::to_string(pieces_before);
     return "";
@@ -432,7 +446,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
       continue;
     }
     const MeshReport rep = inspect_mesh(m);
-    const std::string w = cr.status == ComposeStatus::composed ? broken(rep) : "";
+    const std::string w = cr.status == ComposeStatus::composed ? broken(m, rep) : "";
     const bool clean = cr.status == ComposeStatus::composed && w.empty();
     const std::array<std::size_t, 3> rank{clean ? 0u : 1u, rep.closed ? 0u : 1u, cr.new_self_intersections};
     if (!have || rank < best_rank) {

@@ -65,8 +65,9 @@ enum class RepairStatus {
   flawed,         ///< a result that breaks compose's guarantee is in `out` (see below)
 };
 // flawed: no attempt made a clean result: each broke compose's guarantee (compose.status is
-// open_seam or self_intersecting, with the counts), or was not manifold, or, where the input's
-// only borders are in the box, open or in more pieces than the input. The attempts (see
+// open_seam or self_intersecting, with the counts), or was not manifold, or had a border edge
+// the input did not have, or left one of the input's border edges in the box open, or came
+// out in more pieces than the input. The attempts (see
 // ComposeOptions below): at the grid given, or, without one, the crops at 96, 120 and 72 voxels
 // and the whole models with the box as the transition volume at 64. `out` holds the
 // least bad result (closed before open, then the fewest new crossings), for inspection, and
@@ -93,9 +94,10 @@ struct RepairResult {
 /// Requires a manifold triangle mesh input with surface in the box, a non-empty database and a valid
 /// box (Error otherwise, as search()). Guarantees with status repaired: `out` is the
 /// composition (see compose(): outside the box and away from the seam it is the input's own
-/// surface), manifold, with no new crossing faces, and, when the input's only borders lie in
-/// the box (a closed input, or holes in the box), closed and in no more pieces than the input:
-/// checked on the result, never assumed. Expected failures are a status (no_match,
+/// surface), manifold, with no new crossing faces, no border edge the input did not have,
+/// none of the input's border edges inside the box left open (so a closed input with holes in
+/// the box comes out closed), and in no more pieces than the input: checked on the result,
+/// never assumed. Expected failures are a status (no_match,
 /// no_constraint, not_composed with `out` empty; flawed with the result in `out`).
 /// Deterministic. Complexity: the search, then one to four compositions.
 RepairResult fill_hole(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
