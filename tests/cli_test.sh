@@ -500,6 +500,19 @@ if run restore_cow 0 restore "$tmp/dented.off" --box="$rbox" --database "$tmp/db
     has info_restored out "components: 1"
   fi
 fi
+# The two gates of the match are the user's to set: a copy 2 mm off strays by more than 0.01%
+# of the box's diagonal, and scores above 0; a negative gate is bad input.
+if run restore_strict 3 restore "$tmp/dented.off" --box="$rbox" --database "$tmp/db" --max-deviation 0.01 \
+     -o "$tmp/never_restored.off"; then
+  has restore_strict out "status: no_match"
+  has restore_strict out "above max_deviation 0.010000%"
+  if [ ! -e "$tmp/never_restored.off" ]; then ok; else ko "restore: a no_match wrote a mesh"; fi
+fi
+if run restore_score 3 restore "$tmp/dented.off" --box="$rbox" --database "$tmp/db" --max-score 0 -o "$tmp/never_restored.off"; then
+  has restore_score out "above max_score 0.000000"
+fi
+fails_cleanly restore_negative "at least 0" restore "$tmp/dented.off" --box="$rbox" --database "$tmp/db" --max-score -1 \
+  -o "$tmp/never_restored.off"
 # A clean fill: the capsule with a hole in its top (the faces within the inner box), filled from a
 # database of the bull and a copy of the capsule moved by 2 mm, the query box around the hole.
 mkdir -p "$tmp/db_capsule" && cp "$data/bull.off" "$tmp/db_capsule/"

@@ -8,6 +8,7 @@
 #include <graft/core/selection.h>
 #include <graft/io/write_mesh.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -63,6 +64,7 @@ void add_repair(CLI::App& app, int& status, bool fill) {
   struct Args {
     std::string mesh, box, database, out, json, cache;
     bool no_cache = false;
+    double max_score = RepairOptions{}.max_score, max_deviation_pct = 100 * RepairOptions{}.max_deviation;
   };
   auto x = std::make_shared<Args>();
   exit_statuses(cmd, {{0, "a clean repair (closed when the input is, no new crossing faces)"},
@@ -75,8 +77,19 @@ void add_repair(CLI::App& app, int& status, bool fill) {
   cmd->add_option("--cache", x->cache, "the database's samples (default: DIR/.graft-database.cache; never a mesh file)");
   cmd->add_flag("--no-cache", x->no_cache, "sample the database anew and write no cache");
   cmd->add_option("-o,--output", x->out, "the repaired mesh")->required();
+  cmd->add_option("--max-score", x->max_score,
+                  "the best model's match score must be at most this (0 the surfaces agree, 1 nothing alike)")
+      ->capture_default_str();
+  cmd->add_option("--max-deviation", x->max_deviation_pct,
+                  "the placed model must follow the input's good surface in the box to within this percentage of "
+                  "the box's diagonal (99th percentile)")
+      ->capture_default_str();
   add_json_option(cmd, x->json);
   cmd->callback([x, fill, &status] {
+    for (const double v : {x->max_score, x->max_deviation_pct})
+      if (!(v >= 0) || !std::isfinite(v))
+        throw Error(ErrorCategory::invalid_argument, "--max-score and --max-deviation must be finite and at least 0",
+                    "give e.g. --max-score 0.3 --max-deviation 1");
     const std::array<double, 6> box = parse_box6(x->box, "--box");
     LoadedMesh m = load(x->mesh);
     std::vector<std::filesystem::path> inputs{m.path};
@@ -92,6 +105,8 @@ void add_repair(CLI::App& app, int& status, bool fill) {
       throw Error(ErrorCategory::invalid_argument, "the cache is also an output", "choose another --cache");
     const ModelDatabase db = ModelDatabase::open(dir, {}, cache);
     RepairOptions opt;
+    opt.max_score = x->max_score;
+    opt.max_deviation = x->max_deviation_pct / 100;
     opt.compose.progress = terminal_progress();
     SurfaceMesh out;
     const RepairResult r = fill ? fill_hole(m.mesh, box, db, opt, out) : restore(m.mesh, box, db, opt, out);
