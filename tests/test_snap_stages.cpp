@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The snapping pipeline's stages on their own (internal headers): the region fit
-// (snapping/internal/region_fit.h), the overlap cut (snapping/internal/overlap_cut.h) and the
-// shared join (snapping/internal/shared_join.h), on
+// The snapping pipeline's stages on their own (internal headers): the loop pairing
+// (snapping/internal/loop_pairing.h), the region fit (snapping/internal/region_fit.h), the
+// overlap cut (snapping/internal/overlap_cut.h) and the shared join
+// (snapping/internal/shared_join.h), on
 // the cow cut across its middle into two parts that share a band, against what the cut made:
 // the band's middle, and the motion the test applied.
 #include "support/snap_scenes.h"
@@ -9,9 +10,11 @@
 
 #include <graft/io/read_mesh.h>
 #include <graft/snapping/snap_impl.h>  // the stages, through the pipeline it includes
+#include <graft/snapping/internal/loop_pairing.h>
 #include <graft/snapping/internal/overlap_cut.h>
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/internal/shared_join.h>
+#include <graft/snapping/internal/soft_icp.h>
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 
@@ -155,6 +158,100 @@ TEST(SnapStages, RegionFitUndoesTheMotionOfB) {
   const RegionFit none = fit_regions(a, far, border_distance(far, 1.5 * R), {R}, edge);
   EXPECT_FALSE(none.improved);
   EXPECT_LT(largest_gap(none.motion, Affine(), at), 1e-12);
+}
+
+// Soft-ICP steps on the band's two parts, B turned by 3 degrees and shifted by 1% of the
+// diagonal, A held (as with anchor_a): every step brings B's matches on A closer (each moves a
+// share of the way, the share growing with the iteration), and the steps of a whole run bring
+// them to a fifth of where they started.
+TEST(SnapStages, SoftIcpStepsBringThePartsCloser) {
+  const Band& s = band();
+  const V3 centre{s.x0, 0, 0};
+  const Affine m = motion(3, centre, {0.01 * s.diag, 0, 0});
+  SurfaceMesh moved = s.b;
+  for (auto v : moved.vertices()) {
+    const auto& q = moved.point(v);
+    const V3 x = m(V3{q.x(), q.y(), q.z()});
+    moved.point(v) = Point_3(x[0], x[1], x[2]);
+  }
+  Part pa = make_part(s.a), pb = make_part(moved);
+  const SnapOptions opt;
+  const Plan plan = pair_loops(pa, pb, opt);
+  ASSERT_EQ(plan.loop_a.size(), 1u);
+  const Probe qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt), qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
+  Zone za, zb;
+  build_zone(pa, plan.loop_a, qa, opt, za);
+  build_zone(pb, plan.loop_b, qb, opt, zb);
+  const MatchScales sc = match_scales(za, zb);
+  const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
+  vertex_normals(pa, za, za.normal);
+  std::vector<double> mean;
+  for (int it = 1; it <= opt.iterations; ++it) {
+    vertex_normals(pb, zb, zb.normal);
+    Matches mt;
+    match(pb, zb, pa, za, region_tree(pa, za), opt.weights, sc.length, sc.curvature, mt);
+    reject_far(mt, 3.0, edge);
+    const Stats st = stats_of(mt);
+    ASSERT_GT(st.count, 50u) << "iteration " << it;
+    mean.push_back(st.mean);
+    if (it > 1) EXPECT_LT(mean[it - 1], mean[it - 2]) << "iteration " << it;
+    if (st.median <= opt.tolerance * edge) break;
+    soft_icp_step(pb, zb, mt, static_cast<double>(it) / opt.iterations, opt.elasticity, opt);
+  }
+  std::printf("soft-icp: mean distance %g at the start, %g after %zu steps\n", mean.front(), mean.back(),
+              mean.size() - 1);
+  EXPECT_LT(mean.back(), 0.2 * mean.front());
+}
+
+// The cow cut across its four legs: A is the four feet (the faces below y0 + d), B the rest
+// (above y0 - d), with a hole opened at B's top as well. Each foot's loop is paired with the
+// loop of its own leg on B (the two loops 2d apart, one above the other), the hole's loop with
+// none, each loop at most once; a pair named in the options is that pair alone.
+TEST(SnapStages, EachLoopIsPairedWithTheOneFacingIt) {
+  SurfaceMesh cow;
+  read_mesh(sample("cow.off"), cow);
+  const auto box = CGAL::Polygon_mesh_processing::bbox(cow);
+  const double h = box.ymax() - box.ymin(), y0 = box.ymin() + 0.15 * h, d = 0.03 * h;
+  const SurfaceMesh feet = scenes::faces_where(cow, [&](const Point_3& c) { return c.y() < y0 + d; });
+  Point_3 top = cow.point(*cow.vertices().begin());
+  for (auto v : cow.vertices())
+    if (cow.point(v).y() > top.y()) top = cow.point(v);
+  const SurfaceMesh rest = scenes::faces_where(cow, [&](const Point_3& c) {
+    return c.y() > y0 - d && CGAL::squared_distance(c, top) > 0.05 * 0.05;
+  });
+  const Part a = make_part(feet), b = make_part(rest);
+  ASSERT_EQ(a.loops.size(), 4u);
+  ASSERT_EQ(b.loops.size(), 5u);
+  const Plan plan = pair_loops(a, b, SnapOptions());
+  ASSERT_EQ(plan.loop_a.size(), 4u);
+  ASSERT_EQ(plan.loop_b.size(), 4u);
+  std::vector<int> used_a(a.loops.size(), 0), used_b(b.loops.size(), 0);
+  for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
+    const int i = plan.loop_a[k], j = plan.loop_b[k];
+    ++used_a[i], ++used_b[j];
+    // The same leg: the centres differ by about 2d, upwards, and no other loop of B is nearer.
+    const V3 ca = a.loop_centre[i], cb = b.loop_centre[j];
+    EXPECT_NEAR(cb[1] - ca[1], -2 * d, 0.5 * d) << "pair " << k;
+    EXPECT_LT(std::hypot(cb[0] - ca[0], cb[2] - ca[2]), a.loop_radius[i]) << "pair " << k;
+    for (std::size_t o = 0; o < b.loops.size(); ++o)
+      if (static_cast<int>(o) != j) EXPECT_GT(dist(ca, b.loop_centre[o]), dist(ca, cb)) << "pair " << k;
+  }
+  for (int u : used_a) EXPECT_EQ(u, 1);
+  int unpaired = 0;
+  for (std::size_t j = 0; j < b.loops.size(); ++j) {
+    EXPECT_LE(used_b[j], 1);
+    if (!used_b[j]) {
+      ++unpaired;
+      EXPECT_LT(dist(b.loop_centre[j], {top.x(), top.y(), top.z()}), 0.05);  // the hole at the top
+    }
+  }
+  EXPECT_EQ(unpaired, 1);
+  SnapOptions given;
+  given.loop_a = plan.loop_a[1], given.loop_b = plan.loop_b[1];
+  const Plan one = pair_loops(a, b, given);
+  ASSERT_EQ(one.loop_a.size(), 1u);
+  EXPECT_EQ(one.loop_a[0], given.loop_a);
+  EXPECT_EQ(one.loop_b[0], given.loop_b);
 }
 
 // The overlap cut keeps each point of the shared band on the part it lies deeper in: A keeps
