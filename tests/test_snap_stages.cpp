@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The snapping pipeline's stages on their own (internal headers): the loop pairing
-// (snapping/internal/loop_pairing.h), the region fit (snapping/internal/region_fit.h), the
+// (snapping/internal/loop_pairing.h), the snapping region (snapping/internal/snap_region.h),
+// Soft-ICP (snapping/internal/soft_icp.h), the region fit (snapping/internal/region_fit.h), the
 // overlap cut (snapping/internal/overlap_cut.h) and the shared join
 // (snapping/internal/shared_join.h), on
 // the cow cut across its middle into two parts that share a band, against what the cut made:
@@ -14,6 +15,7 @@
 #include <graft/snapping/internal/overlap_cut.h>
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/internal/shared_join.h>
+#include <graft/snapping/internal/snap_region.h>
 #include <graft/snapping/internal/soft_icp.h>
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
@@ -158,6 +160,58 @@ TEST(SnapStages, RegionFitUndoesTheMotionOfB) {
   const RegionFit none = fit_regions(a, far, border_distance(far, 1.5 * R), {R}, edge);
   EXPECT_FALSE(none.improved);
   EXPECT_LT(largest_gap(none.motion, Affine(), at), 1e-12);
+}
+
+// The snapping region of each part is the band the parts share: from A's loop (at x0 + d)
+// it reaches B's loop (at x0 - d), a geodesic size R of about the band's width 2d; each of its
+// points' distances from the loop lies between the straight distance to the nearest loop
+// vertex and the path along the edges, and none lies beyond B's loop; the same for B from the
+// other side.
+TEST(SnapStages, TheRegionIsTheBandThePartsShare) {
+  const Band& s = band();
+  const Part pa = make_part(s.a), pb = make_part(s.b);
+  const SnapOptions opt;
+  const Plan plan = pair_loops(pa, pb, opt);
+  ASSERT_EQ(plan.loop_a.size(), 1u);
+  const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
+  for (int side = 0; side < 2; ++side) {
+    const Part& x = side ? pb : pa;
+    const Part& y = side ? pa : pb;
+    const std::vector<int>& lx = side ? plan.loop_b : plan.loop_a;
+    const std::vector<int>& ly = side ? plan.loop_a : plan.loop_b;
+    const Probe pr = probe(x, lx, y, ly, opt);
+    ASSERT_FALSE(pr.closest[0].empty()) << side;
+    Zone z;
+    build_zone(x, lx, pr, opt, z);
+    ASSERT_EQ(z.R.size(), 1u);
+    EXPECT_GT(z.R[0], 2 * s.d - 2 * edge) << side;
+    EXPECT_LT(z.R[0], 1.5 * 2 * s.d) << side;
+    const double far_x = side ? s.x0 + s.d : s.x0 - s.d;
+    const auto& loop = x.loops[lx[0]];
+    std::size_t inside = 0;
+    for (std::uint32_t i = 0; i < z.vertex.size(); ++i) {
+      if (!(z.d[i] <= z.R[0])) continue;
+      ++inside;
+      const V3& p = x.pos[z.vertex[i]];
+      // Between the straight distance to the loop and the path along the edges. Known short:
+      // the unfolding (BoundedDijkstra's fast-marching update) places one virtual point source
+      // per triangle from two corners' distances, which, from a loop's many sources, can fall
+      // below even the straight distance (by up to 16% here); the bound says how far.
+      double straight = 1e300;  // to the loop's polyline
+      for (std::size_t j = 0; j < loop.size(); ++j) {
+        const V3 &u = x.pos[loop[j]], &w = x.pos[loop[(j + 1) % loop.size()]];
+        const V3 e = sub(w, u);
+        const double t = std::clamp(dot(sub(p, u), e) / std::max(dot(e, e), 1e-300), 0.0, 1.0);
+        straight = std::min(straight, dist(p, V3{u[0] + t * e[0], u[1] + t * e[1], u[2] + t * e[2]}));
+      }
+      EXPECT_GE(z.d[i], 0.8 * straight) << side << " vertex " << z.vertex[i];
+      const double along_edges = pr.growth.dist[z.vertex[i]];
+      if (std::isfinite(along_edges)) EXPECT_LE(z.d[i], along_edges + 1e-9) << side << " vertex " << z.vertex[i];
+      // not past the other loop (whose faces reach an edge beyond x0 -+ d) by more than two edges
+      EXPECT_LE(side ? p[0] - far_x : far_x - p[0], 3 * edge) << side << " vertex " << z.vertex[i];
+    }
+    EXPECT_GT(inside, 50u) << side;
+  }
 }
 
 // Soft-ICP steps on the band's two parts, B turned by 3 degrees and shifted by 1% of the
