@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The snapping pipeline's stages on their own (internal headers): the loop pairing
 // (snapping/internal/loop_pairing.h), the snapping region (snapping/internal/snap_region.h),
-// Soft-ICP (snapping/internal/soft_icp.h), the region fit (snapping/internal/region_fit.h), the
+// the correspondence (snapping/internal/correspondence.h), Soft-ICP (snapping/internal/soft_icp.h), the region fit (snapping/internal/region_fit.h), the
 // overlap cut (snapping/internal/overlap_cut.h) and the shared join
 // (snapping/internal/shared_join.h), on
 // the cow cut across its middle into two parts that share a band, against what the cut made:
@@ -11,6 +11,7 @@
 
 #include <graft/io/read_mesh.h>
 #include <graft/snapping/snap_impl.h>  // the stages, through the pipeline it includes
+#include <graft/snapping/internal/correspondence.h>
 #include <graft/snapping/internal/loop_pairing.h>
 #include <graft/snapping/internal/overlap_cut.h>
 #include <graft/snapping/internal/region_fit.h>
@@ -212,6 +213,53 @@ TEST(SnapStages, TheRegionIsTheBandThePartsShare) {
     }
     EXPECT_GT(inside, 50u) << side;
   }
+}
+
+// The correspondence on a known displacement: B moved by a tenth of an edge across the band,
+// each of its region points that has a counterpart in A's region (the band's points are
+// shared) is matched to that counterpart, at the displacement's length; matches with no
+// counterpart (beyond A's border) carry no weight or are rejected as far.
+TEST(SnapStages, CorrespondenceFindsTheKnownDisplacement) {
+  const Band& s = band();
+  Part pa = make_part(s.a), pb = make_part(s.b);
+  const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
+  const V3 shift{0, 0.1 * edge, 0.05 * edge};
+  const std::vector<V3> home_of = pb.pos;  // where B's points were: A's, in the band
+  for (auto& p : pb.pos) p = {p[0] + shift[0], p[1] + shift[1], p[2] + shift[2]};
+  pb.rest = pb.pos;
+  const SnapOptions opt;
+  const Plan plan = pair_loops(pa, pb, opt);
+  ASSERT_EQ(plan.loop_a.size(), 1u);
+  const Probe qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt), qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
+  Zone za, zb;
+  build_zone(pa, plan.loop_a, qa, opt, za);
+  build_zone(pb, plan.loop_b, qb, opt, zb);
+  const MatchScales sc = match_scales(za, zb);
+  vertex_normals(pa, za, za.normal);
+  vertex_normals(pb, zb, zb.normal);
+  Matches m;
+  match(pb, zb, pa, za, region_tree(pa, za), opt.weights, sc.length, sc.curvature, m);
+  reject_far(m, 3.0, edge);
+  std::map<std::array<double, 3>, std::uint32_t> in_a;  // A's region points by position
+  for (auto r : za.region) {
+    const V3& p = pa.pos[za.vertex[r]];
+    in_a[{p[0], p[1], p[2]}] = za.vertex[r];
+  }
+  std::size_t twins = 0, found = 0;
+  for (std::size_t r = 0; r < zb.region.size(); ++r) {
+    if (!zb.inner[r]) continue;
+    const V3& home = home_of[zb.vertex[zb.region[r]]];
+    const auto it = in_a.find({home[0], home[1], home[2]});
+    if (it == in_a.end() || pa.on_border[it->second]) continue;
+    ++twins;
+    if (m.weight[r] > 0 && dist(m.target[r], home) < 1e-12) {
+      ++found;
+      EXPECT_NEAR(m.distance[r], norm(shift), 1e-12 + 1e-9 * norm(shift));
+    }
+  }
+  std::printf("correspondence: %zu of %zu counterparts found\n", found, twins);
+  EXPECT_GT(twins, 50u);
+  EXPECT_GE(found, twins * 95 / 100);
 }
 
 // Soft-ICP steps on the band's two parts, B turned by 3 degrees and shifted by 1% of the

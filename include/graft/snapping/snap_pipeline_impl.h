@@ -2,6 +2,7 @@
 // Soft-ICP snapping and merging: the pipeline (definitions; included by snap_impl.h).
 #pragma once
 
+#include <graft/snapping/internal/correspondence.h>
 #include <graft/snapping/internal/crossings.h>
 #include <graft/snapping/internal/loop_pairing.h>
 #include <graft/snapping/internal/overlap_cut.h>

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <graft/core/internal/parallel.h>
+#include <graft/snapping/internal/correspondence.h>
 #include <graft/snapping/snap_impl.h>
 
 #include <algorithm>
