@@ -163,6 +163,26 @@ TEST(SnapStages, RegionFitUndoesTheMotionOfB) {
   EXPECT_LT(largest_gap(none.motion, Affine(), at), 1e-12);
 }
 
+// The one loop pair of two parts, their zones as the driver builds them, the match scales and
+// A's normals (B's are the caller's: it moves).
+struct OnePair {
+  Plan plan;
+  Zone za, zb;
+  MatchScales sc;
+};
+OnePair one_pair(Part& pa, Part& pb, const SnapOptions& opt) {
+  OnePair o;
+  o.plan = pair_loops(pa, pb, opt);
+  EXPECT_EQ(o.plan.loop_a.size(), 1u);
+  if (o.plan.loop_a.size() != 1) return o;
+  const Probe qa = probe(pa, o.plan.loop_a, pb, o.plan.loop_b, opt), qb = probe(pb, o.plan.loop_b, pa, o.plan.loop_a, opt);
+  build_zone(pa, o.plan.loop_a, qa, opt, o.za);
+  build_zone(pb, o.plan.loop_b, qb, opt, o.zb);
+  o.sc = match_scales(o.za, o.zb);
+  vertex_normals(pa, o.za, o.za.normal);
+  return o;
+}
+
 // The snapping region of each part is the band the parts share: from A's loop (at x0 + d)
 // it reaches B's loop (at x0 - d), a geodesic size R of about the band's width 2d; each of its
 // points' distances from the loop lies between the straight distance to the nearest loop
@@ -228,15 +248,11 @@ TEST(SnapStages, CorrespondenceFindsTheKnownDisplacement) {
   for (auto& p : pb.pos) p = {p[0] + shift[0], p[1] + shift[1], p[2] + shift[2]};
   pb.rest = pb.pos;
   const SnapOptions opt;
-  const Plan plan = pair_loops(pa, pb, opt);
-  ASSERT_EQ(plan.loop_a.size(), 1u);
-  const Probe qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt), qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
-  Zone za, zb;
-  build_zone(pa, plan.loop_a, qa, opt, za);
-  build_zone(pb, plan.loop_b, qb, opt, zb);
-  const MatchScales sc = match_scales(za, zb);
-  vertex_normals(pa, za, za.normal);
-  vertex_normals(pb, zb, zb.normal);
+  OnePair o = one_pair(pa, pb, opt);
+  ASSERT_EQ(o.plan.loop_a.size(), 1u);
+  const Zone &za = o.za, &zb = o.zb;
+  const MatchScales& sc = o.sc;
+  vertex_normals(pb, o.zb, o.zb.normal);
   Matches m;
   match(pb, zb, pa, za, region_tree(pa, za), opt.weights, sc.length, sc.curvature, m);
   reject_far(m, 3.0, edge);
@@ -278,15 +294,12 @@ TEST(SnapStages, SoftIcpStepsBringThePartsCloser) {
   }
   Part pa = make_part(s.a), pb = make_part(moved);
   const SnapOptions opt;
-  const Plan plan = pair_loops(pa, pb, opt);
-  ASSERT_EQ(plan.loop_a.size(), 1u);
-  const Probe qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt), qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt);
-  Zone za, zb;
-  build_zone(pa, plan.loop_a, qa, opt, za);
-  build_zone(pb, plan.loop_b, qb, opt, zb);
-  const MatchScales sc = match_scales(za, zb);
+  OnePair o = one_pair(pa, pb, opt);
+  ASSERT_EQ(o.plan.loop_a.size(), 1u);
+  const Zone& za = o.za;
+  Zone& zb = o.zb;
+  const MatchScales& sc = o.sc;
   const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
-  vertex_normals(pa, za, za.normal);
   std::vector<double> mean;
   for (int it = 1; it <= opt.iterations; ++it) {
     vertex_normals(pb, zb, zb.normal);
