@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The snapping pipeline's stages on their own (internal headers): the loop pairing
 // (snapping/internal/loop_pairing.h), the snapping region (snapping/internal/snap_region.h),
-// the correspondence (snapping/internal/correspondence.h), Soft-ICP (snapping/internal/soft_icp.h), the region fit (snapping/internal/region_fit.h), the
+// the correspondence (snapping/internal/correspondence.h), the merge
+// (snapping/internal/snap_merge.h), Soft-ICP (snapping/internal/soft_icp.h), the region fit (snapping/internal/region_fit.h), the
 // overlap cut (snapping/internal/overlap_cut.h) and the shared join
 // (snapping/internal/shared_join.h), on
 // the cow cut across its middle into two parts that share a band, against what the cut made:
@@ -9,6 +10,7 @@
 #include "support/snap_scenes.h"
 #include "test_support.h"
 
+#include <graft/core/mesh_report.h>
 #include <graft/io/read_mesh.h>
 #include <graft/snapping/snap_impl.h>  // the stages, through the pipeline it includes
 #include <graft/snapping/internal/correspondence.h>
@@ -16,13 +18,17 @@
 #include <graft/snapping/internal/overlap_cut.h>
 #include <graft/snapping/internal/region_fit.h>
 #include <graft/snapping/internal/shared_join.h>
+#include <graft/snapping/internal/snap_merge.h>
 #include <graft/snapping/internal/snap_region.h>
 #include <graft/snapping/internal/soft_icp.h>
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <cmath>
 #include <map>
+#include <set>
 
 namespace graft::test {
 namespace {
@@ -367,6 +373,47 @@ TEST(SnapStages, EachLoopIsPairedWithTheOneFacingIt) {
   ASSERT_EQ(one.loop_a.size(), 1u);
   EXPECT_EQ(one.loop_a[0], given.loop_a);
   EXPECT_EQ(one.loop_b[0], given.loop_b);
+}
+
+// The merge of the band's two parts where they lie (the band shared point for point): the cow
+// again, one closed manifold piece with no crossing pair the cow did not have, its area the
+// cow's and every point on the cow's surface.
+TEST(SnapStages, TheMergeOfPartsSharingABandIsTheModel) {
+  const Band& s = band();
+  Part pa = make_part(s.a), pb = make_part(s.b);
+  const SnapOptions opt;
+  OnePair o = one_pair(pa, pb, opt);
+  ASSERT_EQ(o.plan.loop_a.size(), 1u);
+  vertex_normals(pb, o.zb, o.zb.normal);
+  SnapResult r;
+  SurfaceMesh out;
+  const MergeFlaws f = merge(pa, o.za, pb, o.zb, opt, true, false, out, r);
+  EXPECT_FALSE(f.flawed) << f.message;
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed && rep.manifold()) << rep.border_edges << " border edges";
+  EXPECT_EQ(rep.components, 1u);
+  // No crossing pair the cow (101 of its own) did not have: a pair of two unchanged faces of
+  // the cow, told by their corners' positions, is its own.
+  SurfaceMesh cow;
+  read_mesh(sample("cow.off"), cow);
+  auto corners_of = [](const SurfaceMesh& m, SurfaceMesh::Face_index f) {
+    std::array<std::array<double, 3>, 3> c;
+    int i = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c[i++] = {m.point(v).x(), m.point(v).y(), m.point(v).z()};
+    std::sort(c.begin(), c.end());
+    return c;
+  };
+  std::set<std::array<std::array<double, 3>, 3>> cow_faces;
+  for (auto f : cow.faces()) cow_faces.insert(corners_of(cow, f));
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(out, std::back_inserter(pairs));
+  std::size_t fresh = 0;
+  for (const auto& [f, g] : pairs) fresh += !cow_faces.count(corners_of(out, f)) || !cow_faces.count(corners_of(out, g));
+  EXPECT_EQ(fresh, 0u) << pairs.size() << " crossing pairs in all";
+  EXPECT_EQ(r.new_self_intersections, 0u);
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  EXPECT_NEAR(PMP::area(out), PMP::area(cow), 0.01 * PMP::area(cow));
+  EXPECT_LT(one_sided_distance(out, cow), 0.25 * 0.5 * (pa.mean_edge + pb.mean_edge));
 }
 
 // The overlap cut keeps each point of the shared band on the part it lies deeper in: A keeps
