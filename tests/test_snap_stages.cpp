@@ -12,7 +12,7 @@
 
 #include <graft/core/mesh_report.h>
 #include <graft/io/read_mesh.h>
-#include <graft/snapping/snap_impl.h>  // the stages, through the pipeline it includes
+#include <graft/snapping/snap_impl.h>
 #include <graft/snapping/internal/correspondence.h>
 #include <graft/snapping/internal/loop_pairing.h>
 #include <graft/snapping/internal/overlap_cut.h>

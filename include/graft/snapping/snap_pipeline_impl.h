@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Soft-ICP snapping and merging: the pipeline (definitions; included by snap_impl.h).
+// Soft-ICP snapping and merging: the driver that sequences the stages under internal/
+// (definitions; compiled once into graft::instances by src/instances/snapping.cpp).
 #pragma once
 
 #include <graft/snapping/internal/correspondence.h>
@@ -102,6 +103,25 @@ inline std::size_t refine_near_border(const SurfaceMesh& m, double reach, double
 }
 
 }  // namespace snapping
+
+std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& m) {
+  // Halfedges only: any polygon mesh. Same numbering and order as make_part's loops.
+  std::vector<std::size_t> number(m.num_vertices() + m.number_of_removed_vertices(), 0);
+  std::size_t n = 0;
+  for (auto v : m.vertices()) number[v.idx()] = n++;
+  std::vector<char> seen(m.num_halfedges() + m.number_of_removed_halfedges(), 0);
+  std::vector<std::vector<std::size_t>> out;
+  for (auto h : m.halfedges()) {
+    if (!m.is_border(h) || seen[h.idx()]) continue;
+    std::vector<std::size_t> loop;
+    for (auto x = h; !seen[x.idx()]; x = m.next(x)) seen[x.idx()] = 1, loop.push_back(number[m.source(x).idx()]);
+    std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+    out.push_back(std::move(loop));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
+  return out;
+}
+
 
 SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& opt, SurfaceMesh& out_a,
                                SurfaceMesh& out_b, SurfaceMesh* merged) {
