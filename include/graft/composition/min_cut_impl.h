@@ -402,9 +402,7 @@ MinCutResult min_cut(const VoxelRaster& raster, const std::vector<float>* voxel_
   const KindDistances kd = eq2_distances(n, r.kinds[2]);
   const float table[3] = {static_cast<float>(kd.empty), static_cast<float>(kd.boundary),
                           static_cast<float>(kd.intersection)};
-  // With caps charged, a boundary voxel beside the other model's surface weighs beside_weight:
-  // of two cuts through as much single surface, the one where the other surface is a voxel
-  // away leaves a seam that follows both models, the other a cap.
+  // With caps charged, beside_weight on a boundary voxel beside the other surface (min_cut.h).
   auto dist_of = [&](std::size_t v) {
     float d = voxel_distance ? (*voxel_distance)[v] : table[static_cast<int>(voxel_kind(raster.bits[v]))];
     if (caps && internal::other_surface_beside(raster, v)) d *= beside_weight;
