@@ -584,4 +584,37 @@ TEST(Snap, AFlawedMergeHasItsOwnStatus) {
 }
 
 }  // namespace
+// The bull split with a band thinner than two of its edges and B put down 4 degrees and 1% of
+// the diagonal off: so few of B's points lie on A that the region fit finds almost no pair and
+// moves nothing, and the merge of the unfitted parts is flawed. The snap then splits the edges
+// near both borders and tries again: the retry settles, and the bull comes back whole.
+TEST(Snap, AnUnfittedFlawedMergeIsTriedAgainRefined) {
+  const Split s = split("bull.off", 0, 0.65, 0.01);
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, 4, centre_of(s.upper))
+                  .then(Transform::translation(0.01 * s.diag, 0.005 * s.diag, 0)));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  opt.refine_thin_overlap = false;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult first = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(first.status, SnapStatus::merge_flawed) << first.message;
+  EXPECT_LT(first.fit_pairs, 12u);
+  EXPECT_FALSE(first.fit_after < first.fit_before);
+  EXPECT_EQ(first.refined_points, 0u);
+  opt.refine_thin_overlap = true;
+  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_GT(r.refined_points, 0u);
+  EXPECT_LT(r.iterations, opt.iterations);
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  // No crossing the bull does not have already (CGAL's bull crosses itself at a few places).
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
+  CGAL::Polygon_mesh_processing::self_intersections(s.original, std::back_inserter(own));
+  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+  EXPECT_LE(now.size(), own.size());
+  EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
+}
+
 }  // namespace graft::test

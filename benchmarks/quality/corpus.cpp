@@ -361,6 +361,11 @@ void snap_cases(Corpus& corpus, std::vector<Case>& cases) {
                                          .then(Transform::translation(shift[0], shift[1], shift[2]));
             save(dir / "a.off", submesh(m->mesh, in_a));
             save(dir / "b.off", moved(submesh(m->mesh, in_b), motion));
+            // The motion applied to B (rows of its 3x4 matrix), for looking into a case by hand.
+            std::ostringstream os;
+            os.precision(17);
+            for (int i = 0; i < 12; ++i) os << motion.matrix()[i] << (i % 4 == 3 ? "\n" : " ");
+            write_text(dir / "motion.txt", os.str());
           };
           c.command = [dir] {
             return std::vector<std::string>{"snap",      (dir / "a.off").string(), (dir / "b.off").string(),

@@ -38,6 +38,9 @@ struct SnapOptions {
   /// is unchanged; the outputs then have more points there) and try once more. When that
   /// merge is flawed but the user's parts, put where the snap put them, share their overlap
   /// exactly, they are joined on it instead (outputs with the user's vertices and faces).
+  /// A flawed merge after a pair was refused as thin, or after a region fit that found fewer
+  /// than a dozen pairs and did not move B, is tried once more the same way; the retry is kept
+  /// only when it is snapped and Soft-ICP met its tolerance before the iterations ran out.
   bool refine_thin_overlap = true;
   bool allow_scale = true;  ///< per-point transforms include a scale (§6); false: rigid
   /// false (the paper): A and B take turns to move. true: only B moves, A is the fixed target.
@@ -140,8 +143,9 @@ struct SnapResult {
   std::size_t welded_points = 0;           ///< cut points of B that coincided with cut points of A and were joined to them
   double added_distance = 0;               ///< the farthest point of the merged mesh near the overlap from both parts
   int unfold_rounds = 0;                   ///< smoothing rounds the merge needed to unfold crossings
-  /// not_enough_overlap because the parts face each other but overlap by less than two edges
-  /// (see SnapOptions::refine_thin_overlap).
+  /// A pair of loops that face each other was refused because the parts overlap there by less
+  /// than two edges: the status is not_enough_overlap when no pair was left, merge_flawed when
+  /// that pair's loops stayed open (see SnapOptions::refine_thin_overlap).
   bool thin_overlap = false;
   std::size_t refined_points = 0;  ///< points added near the borders for a thin overlap (0: none)
   double mean_edge_a = 0, mean_edge_b = 0;  ///< the parts' mean edge lengths

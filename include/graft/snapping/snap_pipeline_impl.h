@@ -126,9 +126,16 @@ std::vector<std::vector<std::size_t>> boundary_loops_of(const SurfaceMesh& m) {
 SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptions& opt, SurfaceMesh& out_a,
                                SurfaceMesh& out_b, SurfaceMesh* merged) {
   SnapResult r = snap_once(a, b, opt, out_a, out_b, merged);
-  if (r.status != SnapStatus::not_enough_overlap || !r.thin_overlap || !opt.refine_thin_overlap) return r;
-  // The parts face each other but overlap by less than two edges: on coarse parts that overlap
-  // holds too few points to fit and cut. Split the edges within six mean edges of both borders
+  // Too thin to fit on these tessellations: refused as a thin overlap; or merged flawed after
+  // a pair of loops was refused as thin (its loops left open), or without a fit (the region
+  // fit found fewer than a dozen pairs and did not move B).
+  const bool retry_flawed = r.status == SnapStatus::merge_flawed &&
+                            (r.thin_overlap || (r.fit_pairs < 12 && !(r.fit_after < r.fit_before)));
+  if (!opt.refine_thin_overlap || !((r.status == SnapStatus::not_enough_overlap && r.thin_overlap) || retry_flawed))
+    return r;
+  // The parts face each other but overlap by less than two edges (or so few of B's points lie
+  // on A that the fit had nothing to hold): on coarse parts that overlap holds too few points
+  // to fit and cut. Split the edges within six mean edges of both borders
   // to half the parts' mean edge (the surface is unchanged) and try once more; keep the first
   // answer if the second is no better. (On the scoreboard's snap family a third of the edge
   // made 89 cases succeed, half 92.)
@@ -171,6 +178,11 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
       }
     }
   }
+  // After a flawed merge the retry replaces it only when it settled: a clean merge on which
+  // Soft-ICP met its tolerance before the iterations ran out. (One that did not, on the
+  // scoreboard, was a part that had slid along an overlap which did not hold it: a clean seam
+  // with the far part turned.)
+  if (retry_flawed && !(again.status == SnapStatus::snapped && again.iterations < opt.iterations)) return r;
   out_a = std::move(try_a), out_b = std::move(try_b);
   if (merged) *merged = std::move(try_m);
   return again;
@@ -229,7 +241,8 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
   // asks for regions at least two edges wide on both parts.
   Probe qa, qb;
   std::string why;
-  bool thin = false;  // the first pair refused was refused for a thin overlap
+  bool thin = false;          // the first pair refused was refused for a thin overlap
+  bool thin_dropped = false;  // some pair was refused for a thin overlap
   r.mean_edge_a = pa.mean_edge, r.mean_edge_b = pb.mean_edge;
   auto select_pairs = [&](Plan plan, bool wide_needed) {
     while (!plan.loop_a.empty()) {
@@ -243,7 +256,10 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
         const bool wide = qa.R_plain[k] >= 2 * pa.mean_edge && qb.R_plain[k] >= 2 * pb.mean_edge;
         if (gap_ok && (wide || !wide_needed)) {
           kept.loop_a.push_back(i), kept.loop_b.push_back(j);
-        } else if (why.empty()) {
+          continue;
+        }
+        thin_dropped = thin_dropped || gap_ok;
+        if (why.empty()) {
           thin = gap_ok;
           why = !gap_ok ? "loop " + std::to_string(i) + " of A and loop " + std::to_string(j) +
                               " of B are too far from the other part (median gap " +
@@ -284,11 +300,16 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
         });
         for (auto& c : pp->loop_centre) c = m(c);
       }
+      // Where the fit put B, loops that were too far apart to pair as placed may face each
+      // other (a small loop, a tail's or a horn's, is allowed a gap of half its radius, and the
+      // placement's error is the whole part's): pair all loops again.
+      if (opt.loop_a < 0) plan = pair_loops(pa, pb, opt);
     }
   }
   why.clear();
-  thin = false;
+  thin = thin_dropped = false;
   plan = select_pairs(plan, !held);
+  r.thin_overlap = thin_dropped;
   if (plan.loop_a.empty()) {
     r.status = SnapStatus::not_enough_overlap;
     r.thin_overlap = thin;
