@@ -28,6 +28,7 @@
 
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 
 namespace graft::test {
@@ -414,6 +415,51 @@ TEST(SnapStages, TheMergeOfPartsSharingABandIsTheModel) {
   namespace PMP = CGAL::Polygon_mesh_processing;
   EXPECT_NEAR(PMP::area(out), PMP::area(cow), 0.01 * PMP::area(cow));
   EXPECT_LT(one_sided_distance(out, cow), 0.25 * 0.5 * (pa.mean_edge + pb.mean_edge));
+}
+
+// The shared join adds no triangle: a crossing between a triangle of A's and one of B's that
+// both kept their part's placement was there where the parts were put, and is not counted as
+// the join's; one with a corner Soft-ICP bent is. Here a point of B next to the band is pushed
+// across it along the surface, so that B's triangles round it fold over A's band triangles.
+TEST(SnapStages, TheSharedJoinCountsTheCrossingsOfBentPointsOnly) {
+  const Band& s = band();
+  const Part pa = make_part(s.a);
+  Part pb = make_part(s.b);
+  const double h = 0.5 * (pa.mean_edge + pb.mean_edge);
+  // A point of B's own (not one of A's) just past the band, the farthest in y (on the cow's
+  // flank); pushed by two edges towards -x, over the band.
+  const std::set<V3> of_a(pa.pos.begin(), pa.pos.end());
+  std::uint32_t w = none;
+  for (std::uint32_t v = 0; v < pb.size(); ++v) {
+    const double x = pb.pos[v][0];
+    if (!of_a.count(pb.pos[v]) && x < s.x0 + s.d + 2 * h && (w == none || pb.pos[v][1] > pb.pos[w][1])) w = v;
+  }
+  ASSERT_NE(w, none);
+  pb.pos[w][0] -= 2 * h;
+  std::vector<std::uint32_t> all_a(pa.size()), all_b(pb.size());
+  std::iota(all_a.begin(), all_a.end(), 0u);
+  std::iota(all_b.begin(), all_b.end(), 0u);
+  const std::vector<char> still_a(pa.size(), 0), still_b(pb.size(), 0);
+  std::vector<char> bent_b(pb.size(), 0);
+  bent_b[w] = 1;
+  SurfaceMesh kept, bent, unknown;
+  SnapResult rk, rb, ru;
+  ASSERT_TRUE(merge_shared(pa, pb, all_a, all_b, false, kept, rk, &still_a, &still_b));
+  ASSERT_TRUE(merge_shared(pa, pb, all_a, all_b, false, bent, rb, &still_a, &bent_b));
+  ASSERT_TRUE(merge_shared(pa, pb, all_a, all_b, false, unknown, ru));
+  // The fold is there: the joined mesh crosses itself more than the cow does.
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs, own;
+  CGAL::Polygon_mesh_processing::self_intersections(kept, std::back_inserter(pairs));
+  SurfaceMesh cow;
+  read_mesh(sample("cow.off"), cow);
+  CGAL::Polygon_mesh_processing::self_intersections(cow, std::back_inserter(own));
+  std::printf("crossing pairs: %zu (the cow's own: %zu); counted: %zu kept, %zu bent, %zu with no flags\n",
+              pairs.size(), own.size(), rk.new_self_intersections, rb.new_self_intersections,
+              ru.new_self_intersections);
+  ASSERT_GT(pairs.size(), own.size());
+  EXPECT_EQ(rk.new_self_intersections, 0u);
+  EXPECT_GT(rb.new_self_intersections, 0u);
+  EXPECT_EQ(rb.new_self_intersections, ru.new_self_intersections);
 }
 
 // The overlap cut keeps each point of the shared band on the part it lies deeper in: A keeps

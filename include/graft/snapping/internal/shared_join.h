@@ -25,8 +25,14 @@ namespace snapping {
 // loops. False (nothing written) when no triangle is shared, or when the union is not an
 // oriented manifold soup (an edge in more than two triangles, or twice in one direction);
 // the caller checks the result like any merge. O((n_A + n_B) log n_A).
+// Crossings counted as new (r.new_self_intersections): a triangle of A's against one of B's
+// near where they meet; with `bent_a` and `bent_b` (per point of each part: Soft-ICP moved it
+// other than rigidly), only pairs with a bent corner: the join adds no triangle, so two
+// triangles that each kept their shape and their part's rigid placement crossed already where
+// the parts were put (a part cut from a mesh that crosses itself keeps those crossings).
 inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::uint32_t>& check_a,
-                         const std::vector<std::uint32_t>& check_b, bool refined, SurfaceMesh& out, SnapResult& r) {
+                         const std::vector<std::uint32_t>& check_b, bool refined, SurfaceMesh& out, SnapResult& r,
+                         const std::vector<char>* bent_a = nullptr, const std::vector<char>* bent_b = nullptr) {
   const double h = 0.5 * (a.mean_edge + b.mean_edge);
   const double eps = 1e-6 * h;
   // Shared points can only be near the overlap: A's points in the box of both parts' points
@@ -73,8 +79,10 @@ inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::ui
   for (const auto& t : a.tris)
     if (inside(a.pos[t[0]]) && inside(a.pos[t[1]]) && inside(a.pos[t[2]])) of_a.insert(key(t));
   std::vector<std::array<std::uint32_t, 3>> tris(a.tris.begin(), a.tris.end());
+  std::vector<std::uint32_t> source_b;  // the soup's triangles after A's: which of B's each is
   std::size_t shared_triangles = 0;
-  for (const auto& t : b.tris) {
+  for (std::uint32_t i = 0; i < b.tris.size(); ++i) {
+    const auto& t = b.tris[i];
     const std::array<std::uint32_t, 3> m{to[t[0]], to[t[1]], to[t[2]]};
     if (m[0] == m[1] || m[1] == m[2] || m[0] == m[2]) return false;  // B's triangle collapses
     if (of_a.count(key(m))) {
@@ -82,6 +90,7 @@ inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::ui
       continue;
     }
     tris.push_back(m);
+    source_b.push_back(i);
   }
   if (shared_triangles == 0) return false;
   // An oriented manifold soup: each directed edge once, each edge in at most two triangles.
@@ -106,8 +115,17 @@ inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::ui
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
   crossing_faces(out, near, all);
   const std::size_t from_a = a.tris.size();  // soup_to_mesh keeps the triangles' order
+  auto bent = [&](std::size_t t) {  // a triangle of the soup with a bent corner
+    if (!bent_a || !bent_b) return true;
+    const bool of_a = t < from_a;
+    const auto& corners = of_a ? a.tris[t] : b.tris[source_b[t - from_a]];
+    const std::vector<char>& flags = of_a ? *bent_a : *bent_b;
+    return flags[corners[0]] || flags[corners[1]] || flags[corners[2]];
+  };
   r.new_self_intersections = 0;
-  for (const auto& [f, g] : all) r.new_self_intersections += refined || (f.idx() < from_a) != (g.idx() < from_a);
+  for (const auto& [f, g] : all)
+    r.new_self_intersections +=
+        refined || ((f.idx() < from_a) != (g.idx() < from_a) && (bent(f.idx()) || bent(g.idx())));
   return true;
 }
 

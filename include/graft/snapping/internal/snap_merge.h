@@ -834,9 +834,16 @@ inline MergeFlaws merge(const Part& a, const Zone& za, const Part& b, const Zone
   if (!overlap_first) region_cut(a, za, b, zb, region_a, region_b);
   // Parts that share their overlap exactly are joined on what they share.
   if (overlap_first) {
+    // Which points Soft-ICP moved other than rigidly (their part's transform beyond the zone).
+    auto bent_points = [h](const Part& p, const Zone& z) {
+      std::vector<char> bent(p.size(), 0);
+      for (auto v : z.vertex) bent[v] = dist(p.pos[v], z.global(p.rest[v])) > 1e-9 * h;
+      return bent;
+    };
+    const std::vector<char> bent_a = bent_points(a, za), bent_b = bent_points(b, zb);
     SurfaceMesh joined;
     SnapResult s = r;
-    if (merge_shared(a, b, check_a, check_b, refined, joined, s)) {
+    if (merge_shared(a, b, check_a, check_b, refined, joined, s, &bent_a, &bent_b)) {
       const MergeFlaws shared_flaws = merge_flaws(joined, a, b, target, check_a, check_b, s);
       if (!shared_flaws.flawed) {
         out = std::move(joined);
