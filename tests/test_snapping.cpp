@@ -617,4 +617,64 @@ TEST(Snap, AnUnfittedFlawedMergeIsTriedAgainRefined) {
   EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
 }
 
+// The scoreboard's snap case man/axis2_at65_band2, rebuilt: the man split across his second
+// principal axis at 65% with a band of 2% of that extent, B moved by the motion the scoreboard
+// drew (written in the case's motion.txt). The fit puts B back to rounding and the parts are
+// joined on the triangles they share, the man himself; the regions' correspondence distances
+// stay high (his arms lie against his hips: matches between those sheets), which is not a gap
+// the merge bridged, since the shared join adds no triangle: the result is `snapped`.
+TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
+  SurfaceMesh man;
+  read_mesh(sample("man.off"), man);
+  // Principal axes of the area-weighted face centroids, longest first, largest component > 0.
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double total = 0;
+  auto centroid_area = [&](SurfaceMesh::Face_index f, Eigen::Vector3d& g) {
+    std::array<Eigen::Vector3d, 3> p;
+    int i = 0;
+    for (auto v : CGAL::vertices_around_face(man.halfedge(f), man))
+      p[i++] = Eigen::Vector3d(man.point(v).x(), man.point(v).y(), man.point(v).z());
+    g = (p[0] + p[1] + p[2]) / 3;
+    return 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+  };
+  for (auto f : man.faces()) {
+    Eigen::Vector3d g;
+    const double a = centroid_area(f, g);
+    c += a * g, total += a;
+  }
+  c /= total;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (auto f : man.faces()) {
+    Eigen::Vector3d g;
+    const double a = centroid_area(f, g);
+    cov += a * (g - c) * (g - c).transpose();
+  }
+  Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(1);  // the second
+  int big = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(e[i]) > std::abs(e[big])) big = i;
+  if (e[big] < 0) e = -e;
+  auto along = [&](const Point_3& p) { return (Eigen::Vector3d(p.x(), p.y(), p.z()) - c).dot(e); };
+  double lo = 1e300, hi = -1e300;
+  for (auto v : man.vertices()) lo = std::min(lo, along(man.point(v))), hi = std::max(hi, along(man.point(v)));
+  const double cut = lo + 0.65 * (hi - lo), half = 0.01 * (hi - lo);
+  const SurfaceMesh a = faces_where(man, [&](const Point_3& g) { return along(g) <= cut + half; });
+  SurfaceMesh b = faces_where(man, [&](const Point_3& g) { return along(g) >= cut - half; });
+  const Transform::Matrix m{0.99898198580513242,  -0.013547898326136728, 0.043028438128509136, -0.0039749805706980118,
+                            0.012146110083508455, 0.99939224993608178,   0.032674191306528759, -0.0065188257137912976,
+                            -0.043444954214195822, -0.032118300369742593, 0.99853940870387559, 0.0075496139196463991};
+  move(b, Transform::from_matrix(m));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(a, b, opt, oa, ob, &merged);
+  std::printf("status %s, fit %.3g -> %.3g, regions %.4g -> %.4g, shared %zu\n", to_string(r.status), r.fit_before,
+              r.fit_after, r.mean_before, r.mean_after, r.shared_triangles);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_GT(r.shared_triangles, 0u);
+  EXPECT_GT(r.mean_after, 0.3 * r.mean_before);  // what the gap check measures
+  EXPECT_LT(test::hausdorff_distance(merged, man), 1e-6 * diagonal(man));
+  EXPECT_EQ(merged.number_of_faces(), man.number_of_faces());
+}
+
 }  // namespace graft::test

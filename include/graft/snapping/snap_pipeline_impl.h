@@ -431,9 +431,11 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
     }
     // Soft-ICP brings the regions onto each other; when it closed less than 70% of the gap
     // they had as placed (and they are still a tenth of an edge apart) the merge has bridged
-    // a gap the snap left, and the result is not where either part says.
+    // a gap the snap left, and the result is not where either part says. A shared join (the
+    // parts lie on each other to rounding where they overlap, and no triangle is added)
+    // bridges nothing: there the regions' distances measure matches between other sheets.
     const double edge = 0.5 * (pa.mean_edge + pb.mean_edge);
-    if (r.mean_after > 0.3 * r.mean_before && r.mean_after > 0.1 * edge) {
+    if (r.mean_after > 0.3 * r.mean_before && r.mean_after > 0.1 * edge && r.shared_triangles == 0) {
       r.status = SnapStatus::merge_flawed;
       r.message = "the snap closed only " + std::to_string(static_cast<int>(100 * (1 - r.mean_after / r.mean_before))) +
                   "% of the gap between the regions (mean " + std::to_string(r.mean_before) + " -> " +
