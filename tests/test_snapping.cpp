@@ -443,7 +443,11 @@ TEST(Snap, AThinOverlapOnACoarsePartIsRefined) {
   const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
   ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
   EXPECT_GT(r.refined_points, 0u);
-  EXPECT_GT(ob.number_of_vertices(), moved.number_of_vertices());  // the refined part, snapped
+  // The refined parts snapped back onto each other exactly, so the user's own parts, where the
+  // snap put them, are joined on the triangles they share: the outputs hold the user's points.
+  EXPECT_GT(r.shared_triangles, 0u);
+  EXPECT_EQ(ob.number_of_vertices(), moved.number_of_vertices());
+  EXPECT_EQ(merged.number_of_faces(), s.original.number_of_faces());
   EXPECT_TRUE(CGAL::is_closed(merged));
   EXPECT_EQ(inspect_mesh(merged).components, 1u);
   EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(merged));

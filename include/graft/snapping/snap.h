@@ -36,8 +36,9 @@ struct SnapOptions {
   /// When the parts face each other but overlap by less than two edges (coarse parts), split
   /// the edges within six mean edges of both borders to half the mean edge (the surface
   /// is unchanged; the outputs then have more points there) and try once more. When that
-  /// merge is flawed but the user's parts, put where the snap put them, share their overlap
-  /// exactly, they are joined on it instead (outputs with the user's vertices and faces).
+  /// merge is flawed, or joined on what the refined parts share, and the user's parts, put
+  /// where the snap put them, share their overlap exactly, they are joined on it instead
+  /// (outputs with the user's vertices and faces).
   /// A flawed merge after a pair was refused as thin, or after a region fit that found fewer
   /// than a dozen pairs and did not move B, is tried once more the same way; the retry is kept
   /// only when it is snapped and Soft-ICP met its tolerance before the iterations ran out.

@@ -148,10 +148,11 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   SnapResult again = snap_once(fine_a, fine_b, opt, try_a, try_b, merged ? &try_m : nullptr, true);
   if (again.status == SnapStatus::not_enough_overlap || again.status == SnapStatus::cancelled) return r;
   again.refined_points = added;
-  // A flawed merge of the refined parts: the user's parts, each point where the snap put it
-  // (refining keeps the vertices and their indices and adds the new ones after them), may
-  // share their overlap exactly; joined on it, the result holds only the user's faces.
-  if (merged && again.status == SnapStatus::merge_flawed) {
+  // A flawed merge of the refined parts, or one joined on what they share: the user's parts,
+  // each point where the snap put it (refining keeps the vertices and their indices and adds
+  // the new ones after them), may share their overlap exactly; joined on it, the result holds
+  // only the user's faces, and is preferred.
+  if (merged && (again.status == SnapStatus::merge_flawed || again.shared_triangles > 0)) {
     SurfaceMesh ma = a, mb = b;
     for (auto v : ma.vertices()) ma.point(v) = try_a.point(SurfaceMesh::Vertex_index(v.idx()));
     for (auto v : mb.vertices()) mb.point(v) = try_b.point(SurfaceMesh::Vertex_index(v.idx()));
