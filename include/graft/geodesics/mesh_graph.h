@@ -101,7 +101,6 @@ class BoundedDijkstra {
 
  private:
   void offer(std::uint32_t w, double nd, double radius);
-  void unfold_across(std::uint32_t v);
 
   const MeshGraph* graph_;
   bool unfold_ = false;
