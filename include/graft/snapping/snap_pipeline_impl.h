@@ -180,9 +180,10 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
     }
   }
   // After a flawed merge the retry replaces it only when it settled: a clean merge on which
-  // Soft-ICP met its tolerance before the iterations ran out. (One that did not, on the
-  // scoreboard, was a part that had slid along an overlap which did not hold it: a clean seam
-  // with the far part turned.)
+  // Soft-ICP met its tolerance before the iterations ran out (or, above, the user's parts
+  // sharing their overlap exactly where it put them, whatever the iterations). One that did
+  // not settle, on the scoreboard, was a part that had slid along an overlap which did not
+  // hold it: a clean seam with the far part turned.
   if (retry_flawed && !(again.status == SnapStatus::snapped && again.iterations < opt.iterations)) return r;
   out_a = std::move(try_a), out_b = std::move(try_b);
   if (merged) *merged = std::move(try_m);
@@ -304,7 +305,7 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
       // Where the fit put B, loops that were too far apart to pair as placed may face each
       // other (a small loop, a tail's or a horn's, is allowed a gap of half its radius, and the
       // placement's error is the whole part's): pair all loops again.
-      if (opt.loop_a < 0) plan = pair_loops(pa, pb, opt);
+      plan = pair_loops(pa, pb, opt);  // (the loops asked for, when given)
     }
   }
   why.clear();

@@ -79,10 +79,8 @@ inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::ui
   for (const auto& t : a.tris)
     if (inside(a.pos[t[0]]) && inside(a.pos[t[1]]) && inside(a.pos[t[2]])) of_a.insert(key(t));
   std::vector<std::array<std::uint32_t, 3>> tris(a.tris.begin(), a.tris.end());
-  std::vector<std::uint32_t> source_b;  // the soup's triangles after A's: which of B's each is
   std::size_t shared_triangles = 0;
-  for (std::uint32_t i = 0; i < b.tris.size(); ++i) {
-    const auto& t = b.tris[i];
+  for (const auto& t : b.tris) {
     const std::array<std::uint32_t, 3> m{to[t[0]], to[t[1]], to[t[2]]};
     if (m[0] == m[1] || m[1] == m[2] || m[0] == m[2]) return false;  // B's triangle collapses
     if (of_a.count(key(m))) {
@@ -90,7 +88,6 @@ inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::ui
       continue;
     }
     tris.push_back(m);
-    source_b.push_back(i);
   }
   if (shared_triangles == 0) return false;
   // An oriented manifold soup: each directed edge once, each edge in at most two triangles.
@@ -115,12 +112,17 @@ inline bool merge_shared(const Part& a, const Part& b, const std::vector<std::ui
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> all;
   crossing_faces(out, near, all);
   const std::size_t from_a = a.tris.size();  // soup_to_mesh keeps the triangles' order
+  // The soup's points: A's, then B's own (a point of B on one of A's is A's, and lies where A's
+  // does): bent as their part says.
+  std::vector<char> bent_point;
+  if (bent_a && bent_b) {
+    bent_point.assign(bent_a->begin(), bent_a->end());
+    bent_point.resize(pts.size(), 0);
+    for (std::uint32_t w = 0; w < b.size(); ++w)
+      if (to[w] >= a.size()) bent_point[to[w]] = (*bent_b)[w];
+  }
   auto bent = [&](std::size_t t) {  // a triangle of the soup with a bent corner
-    if (!bent_a || !bent_b) return true;
-    const bool of_a = t < from_a;
-    const auto& corners = of_a ? a.tris[t] : b.tris[source_b[t - from_a]];
-    const std::vector<char>& flags = of_a ? *bent_a : *bent_b;
-    return flags[corners[0]] || flags[corners[1]] || flags[corners[2]];
+    return bent_point.empty() || bent_point[tris[t][0]] || bent_point[tris[t][1]] || bent_point[tris[t][2]];
   };
   r.new_self_intersections = 0;
   for (const auto& [f, g] : all)
