@@ -68,6 +68,7 @@ add_library(graft_instances STATIC
   src/instances/snapping.cpp
   src/applications/database.cpp
   src/applications/repair.cpp
+  src/applications/rim_patch.cpp
   src/applications/scene.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)

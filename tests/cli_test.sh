@@ -458,18 +458,26 @@ if run info_hole 0 info "$tmp/with_hole.off"; then
   has info_hole out "closed: false"
   has info_hole out "border_loops: 1"
 fi
-# Today the patch is found and placed, but with the box drawn exactly on the hole and the copy
-# 2 mm off the input's surface its seam stays open (or has crossing faces) at every grid
-# tried: status flawed, exit 4, the result written all the same, open as the report says
-# (issue 16).
-if run fill_cow 4 fill-hole "$tmp/with_hole.off" --box="$box" --database "$tmp/db" -o "$tmp/filled.off" --json "$tmp/fill.json"; then
-  has fill_cow out "status: flawed"
-  has fill_cow out "model: cow_copy"
-  has fill_cow out "closed: false"
-  if grep -q '"status": "flawed"' "$tmp/fill.json" && grep -q '"reason"' "$tmp/fill.json"; then ok; else ko "fill-hole: the JSON does not say flawed and why"; fi
+# The box drawn exactly on the hole and the copy 2 mm off the input's surface: the copy's
+# surface over the hole is zipped to its rim (the rim join), and the result is closed.
+if run fill_cow_rim 0 fill-hole "$tmp/with_hole.off" --box="$box" --database "$tmp/db" -o "$tmp/filled.off" --json "$tmp/fill.json"; then
+  has fill_cow_rim out "status: repaired"
+  has fill_cow_rim out "model: cow_copy"
+  has fill_cow_rim out "closed: true"
+  if grep -q '"status": "repaired"' "$tmp/fill.json" && grep -q '"join": "rim"' "$tmp/fill.json"; then ok; else ko "fill-hole: the JSON does not say repaired by the rim join"; fi
   if [ -s "$tmp/db/.graft-database.cache" ]; then ok; else ko "fill-hole: no database cache written"; fi
   if grep -q '"scores"' "$tmp/fill.json" && grep -q '"model": "cow_copy"' "$tmp/fill.json"; then ok; else ko "fill-hole: JSON fields missing"; fi
-  if run info_filled 0 info "$tmp/filled.off"; then has info_filled out "closed: false"; fi
+  if run info_filled 0 info "$tmp/filled.off"; then has info_filled out "closed: true"; fi
+fi
+# A box over half of the hole: that hole's rim is not in the box, so it is not the rim join's
+# to close; the composition closes what is in the box and the rest stays open, so the result
+# has border edges the input did not have: status flawed, exit 4, written all the same.
+if run fill_cow 4 fill-hole "$tmp/with_hole.off" --box=-0.19,0.11,-0.1,-0.095,0.31,0.1 --database "$tmp/db" \
+  -o "$tmp/filled_half.off" --json "$tmp/fill_half.json"; then
+  has fill_cow out "status: flawed"
+  has fill_cow out "border edges the input did not have"
+  if grep -q '"status": "flawed"' "$tmp/fill_half.json" && grep -q '"join": "compose"' "$tmp/fill_half.json"; then ok; else ko "fill-hole: the JSON does not say flawed after the composition"; fi
+  if [ -s "$tmp/filled_half.off" ]; then ok; else ko "fill-hole: the flawed result was not written"; fi
 fi
 # A cache never replaces a mesh: --cache naming a mesh file is bad input, and the file stays.
 cp "$data/hand.off" "$tmp/hand_keep.off"

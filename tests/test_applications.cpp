@@ -7,6 +7,7 @@
 #include <graft/applications/database.h>
 #include <graft/applications/repair.h>
 #include <graft/applications/scene.h>
+#include <graft/core/internal/new_crossings.h>
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
@@ -26,8 +27,8 @@
 namespace graft {
 namespace {
 
-using test::sample;
 using test::one_sided_distance;
+using test::sample;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 bool inside(const Point_3& p, const std::array<double, 6>& b) {
@@ -47,7 +48,6 @@ SurfaceMesh part_in(const SurfaceMesh& m, const std::array<double, 6>& b) {
   out.collect_garbage();
   return out;
 }
-
 
 // How many vertices of `a` lying outside the box (farther than `margin`) have no vertex of `b`
 // at exactly their place.
@@ -72,19 +72,16 @@ void expect_repaired(const RepairResult& r, const SurfaceMesh& out) {
   EXPECT_EQ(rep.components, 1u);
 }
 
-// Today's state of the hole in the cow's back: the patch is found, placed and joined into one
-// closed piece, but where the re-meshed copy weaves through the input's surface near the seam
-// faces cross (71 pairs at 64 voxels, and at 80 and 48 too), so the status is flawed (issue 16:
-// a seam clean by construction). The result is still written, and checked like a repair.
-void expect_flawed_today(const RepairResult& r, const SurfaceMesh& out) {
-  ASSERT_EQ(r.status, RepairStatus::flawed) << r.message;
-  EXPECT_EQ(r.compose.status, ComposeStatus::self_intersecting);
-  EXPECT_GT(r.compose.new_self_intersections, 0u);
-  EXPECT_EQ(r.match.name, "cow_copy");
-  const MeshReport rep = inspect_mesh(out);
-  EXPECT_TRUE(rep.closed);
-  EXPECT_TRUE(rep.manifold());
-  EXPECT_EQ(rep.components, 1u);
+// Pairs of faces of `out` that cross, apart from pairs of faces that are the input's own
+// (core/internal/new_crossings.h's rule, with every face of `out` that is exactly one of the
+// input's counted as the input's).
+std::size_t count_new_crossings_of(const SurfaceMesh& input, const SurfaceMesh& out) {
+  const graft::internal::FaceCorners corners(input);
+  std::vector<std::uint8_t> source(out.number_of_faces(), graft::internal::kUnknownSource);
+  std::vector<char> unchanged(out.number_of_faces(), 0);
+  for (auto f : out.faces())
+    if (corners.contains(out, f)) source[f.idx()] = 0, unchanged[f.idx()] = 1;
+  return graft::internal::count_new_crossings(out, source, unchanged);
 }
 
 struct CowScene {
@@ -272,7 +269,10 @@ TEST(HoleFilling, FillsACowsBackFromTheDatabase) {
   ASSERT_FALSE(inspect_mesh(input).closed);
   SurfaceMesh out;
   const RepairResult r = fill_hole(input, s.box, s.db, RepairOptions(), out);
-  expect_flawed_today(r, out);
+  expect_repaired(r, out);
+  EXPECT_EQ(r.join, "rim");  // the copy's surface over the hole, zipped to its rim
+  EXPECT_GT(r.rim.patch_faces, 0u);
+  EXPECT_EQ(count_new_crossings_of(input, out), 0u);
   // Inside the box: near the original, both ways.
   const SurfaceMesh got = part_in(out, s.box), want = part_in(s.original, s.box);
   EXPECT_LT(one_sided_distance(got, s.original), 0.01 * s.diag);
@@ -324,11 +324,11 @@ TEST(HoleFilling, AHoleReachingOutOfTheBoxIsNotCalledFilled) {
 
 // A database model that is the input itself (the undamaged original of a mesh with a hole,
 // made here as `graft fill-hole`'s users would: the faces with all corners in the box
-// removed): the hole is filled with one closed surface that has no face twice.
-// DISABLED: measured 2026-12-21 (sixth session), fill_hole returns flawed (self_intersecting:
-// 348 pairs of faces cross where the model's surface lies exactly on the input's) after 3.6 s
-// (was 3254 pairs after 110 s). Coincident surfaces are issue 16's and 18's.
-TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
+// removed): the hole is filled with one closed surface that has no face twice. The model lies
+// exactly on the input round the hole, where no transition volume can tell the two apart
+// (the composition made 348 crossing pairs here, 2026-12-21); the rim join takes only the
+// model's faces over the hole.
+TEST(HoleFilling, FromAnExactCopyOfTheInput) {
   const CowScene& s = cow_scene();
   const std::array<double, 6> box{-0.19, 0.11, -0.1, 0.0, 0.31, 0.1};  // the README's fill-hole example
   SurfaceMesh holed = s.original;
@@ -348,6 +348,9 @@ TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
   SurfaceMesh out;
   const RepairResult r = fill_hole(holed, box, same, RepairOptions(), out);
   ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_EQ(r.join, "rim");
+  EXPECT_EQ(count_new_crossings_of(holed, out), 0u);
+  EXPECT_LT(one_sided_distance(out, s.original), 3e-3 * s.diag);  // the cow's own surface, and the strip's chords
   const MeshReport rep = inspect_mesh(out);
   EXPECT_TRUE(rep.closed);
   EXPECT_EQ(rep.components, 1u);
@@ -355,7 +358,8 @@ TEST(HoleFilling, DISABLED_FromAnExactCopyOfTheInput) {
   std::size_t twice = 0;
   for (auto f : out.faces()) {
     std::vector<std::array<double, 3>> c;
-    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out)) c.push_back({out.point(v).x(), out.point(v).y(), out.point(v).z()});
+    for (auto v : CGAL::vertices_around_face(out.halfedge(f), out))
+      c.push_back({out.point(v).x(), out.point(v).y(), out.point(v).z()});
     std::sort(c.begin(), c.end());
     twice += !seen.insert({c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}).second;
   }
@@ -389,10 +393,9 @@ TEST(HoleFilling, TakesAPolyhedron) {
   Polyhedron input, out;
   CGAL::copy_face_graph(scenes::with_hole(s.original, s.box, 0.5), input);
   const RepairResult r = fill_hole(input, s.box, s.db, RepairOptions(), out);
-  // Flawed today, as on Surface_mesh (expect_flawed_today); a status that says so, and what.
-  ASSERT_TRUE(r.status == RepairStatus::flawed || r.status == RepairStatus::repaired) << r.message;
-  if (r.status == RepairStatus::repaired) EXPECT_TRUE(CGAL::is_closed(out));
-  else EXPECT_FALSE(r.message.empty());
+  // As on Surface_mesh (FillsACowsBackFromTheDatabase): repaired, closed.
+  ASSERT_EQ(r.status, RepairStatus::repaired) << r.message;
+  EXPECT_TRUE(CGAL::is_closed(out));
   EXPECT_EQ(r.match.name, "cow_copy");
   EXPECT_FALSE(out.empty());
   EXPECT_EQ(s.db.search(input, s.box).name, "cow_copy");
@@ -407,11 +410,88 @@ TEST(Restoration, ReplacesADentedPatch) {
   const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
   EXPECT_EQ(r.status, RepairStatus::repaired);
   expect_repaired(r, out);
+  EXPECT_EQ(r.join, "rim");  // the dent cut out, the copy's surface zipped in
+  EXPECT_EQ(count_new_crossings_of(input, out), 0u);
+  EXPECT_LT(one_sided_distance(part_in(out, s.box), s.original), 0.005 * s.diag);
+  EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
+}
+
+// A dent well inside the box: cut out where the input strays from the copy, and the copy's
+// surface zipped in (the rim join); outside the cut the input is kept as it was.
+TEST(Restoration, CutsOutADentInsideTheBox) {
+  const CowScene& s = cow_scene();
+  const Point_3 centre(0.5 * (s.box[0] + s.box[3]), 0.5 * (s.box[1] + s.box[4]), 0.5 * (s.box[2] + s.box[5]));
+  Point_3 at = s.original.point(*s.original.vertices().begin());
+  for (auto v : s.original.vertices())
+    if (CGAL::squared_distance(s.original.point(v), centre) < CGAL::squared_distance(at, centre))
+      at = s.original.point(v);
+  const double side = std::min({s.box[3] - s.box[0], s.box[4] - s.box[1], s.box[5] - s.box[2]});
+  const SurfaceMesh input =
+      scenes::dented(s.original, {at.x(), at.y(), at.z()}, 0.2 * side, 0.015 * s.diag, 0.001 * s.diag, 5);
+  ASSERT_GT(one_sided_distance(part_in(input, s.box), s.original), 0.01 * s.diag);
+  SurfaceMesh out;
+  const RepairResult r = restore(input, s.box, s.db, RepairOptions(), out);
+  expect_repaired(r, out);
+  EXPECT_EQ(r.join, "rim");
+  EXPECT_GT(r.rim.patch_faces, 0u);
+  EXPECT_EQ(count_new_crossings_of(input, out), 0u);
   EXPECT_LT(one_sided_distance(part_in(out, s.box), s.original), 0.005 * s.diag);
   EXPECT_EQ(moved_outside(input, out, s.box, 0.0), 0u);
 }
 
 // (Restoration on a Polyhedron_3: Generic.RestoreTakesTheDentOut.)
+
+// The rim join alone: a capsule with a hole on its side, and a copy meshed otherwise (more
+// segments and rings), moved by a hundredth of the radius. The hole is closed with the copy's
+// faces over it and a strip to its rim; the capsule's faces stay as they were.
+TEST(RimPatch, ClosesAHoleFromAnotherMeshing) {
+  const SurfaceMesh capsule = scenes::capsule(1.0, 3.0);
+  const std::array<double, 6> box{-1.2, 0.2, -1.1, 1.2, 1.4, 1.1};
+  const SurfaceMesh holed = scenes::with_hole(capsule, box, 0.5);
+  ASSERT_FALSE(inspect_mesh(holed).closed);
+  SurfaceMesh copy = scenes::capsule(1.0, 3.0, 10, 37, 45);
+  transform_mesh(copy, Transform::translation(0.004, 0.01, -0.003));
+  std::array<double, 6> region = box;
+  for (int k = 0; k < 3; ++k) region[k] -= 0.5, region[k + 3] += 0.5;
+  RimPatchOptions ro;
+  ro.gap = 0.03;
+  ro.offset = 0.06;
+  ro.follow = 0.05;
+  SurfaceMesh out;
+  const RimPatchResult r = patch_holes(holed, copy, box, region, ro, out);
+  ASSERT_TRUE(r.ok) << r.failure << " (rims " << r.rims << ", patch " << r.patch_faces << ")";
+  EXPECT_EQ(r.rims, 1u);
+  EXPECT_GT(r.patch_faces, 0u);
+  EXPECT_GT(r.strip_faces, 0u);
+  EXPECT_LE(r.strip_deviation, ro.follow);
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(count_new_crossings_of(holed, out), 0u);
+  EXPECT_LT(one_sided_distance(out, capsule), 0.03);  // the copy's surface: off by its move and meshing
+  EXPECT_EQ(moved_outside(holed, out, box, 0.0), 0u);
+  // The holed capsule's faces come first, unchanged and in order.
+  std::size_t i = 0;
+  auto fo = out.faces().begin();
+  auto corners = [](const SurfaceMesh& m, SurfaceMesh::Face_index f) {  // from the smallest point, in order
+    std::vector<Point_3> c;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(m.point(v));
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    return c;
+  };
+  for (auto f : holed.faces()) {
+    ASSERT_EQ(corners(holed, f), corners(out, *fo)) << "face " << i;
+    ++fo, ++i;
+  }
+  // A hole that reaches out of the box is not one of its holes; bad options are an Error.
+  const std::array<double, 6> part{-1.2, 0.2, -1.1, 0.0, 1.4, 1.1};
+  EXPECT_FALSE(patch_holes(holed, copy, part, region, ro, out).ok);
+  RimPatchOptions bad = ro;
+  bad.offset = 0;
+  test::expect_error([&] { patch_holes(holed, copy, box, region, bad, out); }, ErrorCategory::invalid_argument,
+                     {"offset"});
+}
 
 TEST(Deformation, BendsACapsuleAtItsMiddle) {
   const SurfaceMesh m = scenes::capsule(1.0, 3.0);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Hole filling, restoration and rigid deformation (repair.h).
 #include <graft/applications/repair.h>
+#include <graft/applications/rim_patch.h>
 #include <graft/core/error.h>
 #include <graft/core/internal/soup_mesh.h>
 #include <graft/core/internal/timing.h>
@@ -36,6 +37,10 @@ std::array<double, 3> centroid(const SurfaceMesh& m, SurfaceMesh::Face_index f) 
 
 bool in_box(const std::array<double, 3>& p, const std::array<double, 6>& b) {
   return p[0] >= b[0] && p[0] <= b[3] && p[1] >= b[1] && p[1] <= b[4] && p[2] >= b[2] && p[2] <= b[5];
+}
+
+double diagonal_of(const std::array<double, 6>& b) {
+  return std::sqrt((b[3] - b[0]) * (b[3] - b[0]) + (b[4] - b[1]) * (b[4] - b[1]) + (b[5] - b[2]) * (b[5] - b[2]));
 }
 
 double shortest_side(const std::array<double, 6>& b) { return std::min({b[3] - b[0], b[4] - b[1], b[5] - b[2]}); }
@@ -115,23 +120,8 @@ SurfaceMesh crop(const SurfaceMesh& m, const std::array<double, 6>& region, std:
   std::vector<std::uint32_t> number(m.number_of_vertices() + m.number_of_removed_vertices(),
                                     std::numeric_limits<std::uint32_t>::max());
   from.clear();
-  for (auto f : m.faces()) {
-    if (!in_box(centroid(m, f), region)) continue;
-    std::array<std::uint32_t, 3> t{};
-    int i = 0;
-    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
-      if (i == 3) break;
-      auto& n = number[v.idx()];
-      if (n == std::numeric_limits<std::uint32_t>::max()) {
-        n = static_cast<std::uint32_t>(pts.size());
-        const auto& q = m.point(v);
-        pts.push_back({q.x(), q.y(), q.z()});
-      }
-      t[i++] = n;
-    }
-    tris.push_back(t);
-    from.push_back(f.idx());
-  }
+  internal::append_faces(
+      m, [&](SurfaceMesh::Face_index f) { return in_box(centroid(m, f), region); }, number, pts, tris, from);
   SurfaceMesh out;
   internal::soup_to_mesh(pts, tris, out);
   return out;
@@ -160,7 +150,8 @@ std::vector<std::size_t> kept_in_crop(const std::vector<std::size_t>& from, cons
 // (faces: the input's outside the crop, in order, then the patch's); the result's
 // face_origin covers all of them.
 ComposeResult compose_in_box(const SurfaceMesh& input, const Crop& a, const std::vector<std::size_t>& keep_a,
-                             const Crop& b, const std::vector<std::size_t>& keep_b, ComposeOptions co, SurfaceMesh& out) {
+                             const Crop& b, const std::vector<std::size_t>& keep_b, ComposeOptions co,
+                             SurfaceMesh& out) {
   co.volume.reset();
   SurfaceMesh patch;
   ComposeResult r = compose(a.mesh, keep_a, b.mesh, keep_b, co, patch);
@@ -201,6 +192,142 @@ ComposeResult compose_in_box(const SurfaceMesh& input, const Crop& a, const std:
   return r;
 }
 
+// Restoration by the rim join: the flaw cut out of the input, the hole patched (try_rim).
+// The flaw: the input's vertices deeper in the box than side_band (of its shortest side) and
+// farther than tau from the placed model (tau: half a percent of the box's diagonal, or three
+// times the median distance when that is more, but at most 0.6 max_deviation), in pieces
+// (through edges) that come within 0.3 of the box's shortest side of its centre (beyond the
+// input's point nearest the centre). The faces with a corner on them, deeper than side_band,
+// are cut out (made a set of disks by close_face_set): the input near the box's sides is kept,
+// as the composition keeps it, and the rim lies where the input and the model agree. The model must follow the input
+// within max_deviation of the box's diagonal on the ring of vertices round the cut, and on all
+// the input's vertices in the box outside the cut (99th percentiles), else nothing is tried: a
+// model that strays where the input is kept may stray inside the flaw as well, where nothing
+// can check it. False when no flaw is found or the join fails: the composition is tried then.
+template <class TryRim>
+bool restore_by_rim(const SurfaceMesh& input, const SurfaceMesh& near_model, const std::array<double, 6>& box,
+                    const RepairOptions& opt, RepairResult& r, TryRim&& try_rim) {
+  if (near_model.is_empty()) return false;
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  Tree tree(faces(near_model).first, faces(near_model).second, near_model);
+  tree.accelerate_distance_queries();
+  const std::size_t nv = input.number_of_vertices() + input.number_of_removed_vertices();
+  const std::size_t nf = input.number_of_faces() + input.number_of_removed_faces();
+  std::vector<double> d(nv, -1);
+  std::vector<double> all;
+  for (auto v : input.vertices()) {
+    const auto& p = input.point(v);
+    if (!in_box({p.x(), p.y(), p.z()}, box)) continue;
+    d[v.idx()] = std::sqrt(tree.squared_distance(p));
+    all.push_back(d[v.idx()]);
+  }
+  if (all.empty()) return false;
+  std::nth_element(all.begin(), all.begin() + static_cast<long>(all.size() / 2), all.end());
+  const double diagonal = diagonal_of(box),
+               tau = std::min(std::max(0.005 * diagonal, 3 * all[all.size() / 2]), 0.6 * opt.max_deviation * diagonal);
+  const double band = opt.side_band * shortest_side(box);
+  auto deep = [&](const Point_3& p) {
+    double depth = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) depth = std::min({depth, p[k] - box[k], box[k + 3] - p[k]});
+    return depth >= band;
+  };
+  std::array<double, 3> centre{};
+  for (int k = 0; k < 3; ++k) centre[k] = 0.5 * (box[k] + box[k + 3]);
+  // Near the centre: within 0.3 of the box's shortest side beyond the input's point nearest it.
+  double nearest_centre = std::numeric_limits<double>::infinity();
+  auto to_centre = [&](const Point_3& p) {
+    return std::sqrt((p.x() - centre[0]) * (p.x() - centre[0]) + (p.y() - centre[1]) * (p.y() - centre[1]) +
+                     (p.z() - centre[2]) * (p.z() - centre[2]));
+  };
+  for (auto v : input.vertices())
+    if (d[v.idx()] >= 0) nearest_centre = std::min(nearest_centre, to_centre(input.point(v)));
+  const double reach = nearest_centre + 0.3 * shortest_side(box);
+  // Pieces of the flawed vertices; those reaching near the centre are the flaw.
+  std::vector<char> flawed(nv, 0), seen(nv, 0);
+  bool any = false;
+  for (auto v0 : input.vertices()) {
+    if (seen[v0.idx()] || !(d[v0.idx()] > tau) || !deep(input.point(v0))) continue;
+    std::vector<SurfaceMesh::Vertex_index> piece{v0}, stack{v0};
+    seen[v0.idx()] = 1;
+    bool central = false;
+    while (!stack.empty()) {
+      const auto v = stack.back();
+      stack.pop_back();
+      const auto& p = input.point(v);
+      central = central || to_centre(p) <= reach;
+      for (auto u : CGAL::vertices_around_target(input.halfedge(v), input))
+        if (!seen[u.idx()] && d[u.idx()] > tau && deep(input.point(u)))
+          seen[u.idx()] = 1, piece.push_back(u), stack.push_back(u);
+    }
+    if (central) {
+      any = true;
+      for (auto v : piece) flawed[v.idx()] = 1;
+    }
+  }
+  if (!any) return false;
+  // The cut: the faces with a corner on the flaw (so that the rim is on vertices that are not),
+  // deeper than side_band.
+  std::vector<char> allowed(nf, 0), hole(nf, 0);
+  for (auto f : input.faces()) {
+    bool in = true, flaw = false;
+    for (auto v : CGAL::vertices_around_face(input.halfedge(f), input)) {
+      in = in && d[v.idx()] >= 0 && deep(input.point(v));
+      flaw = flaw || flawed[v.idx()];
+    }
+    allowed[f.idx()] = in;
+    hole[f.idx()] = in && flaw;
+  }
+  if (!close_face_set(input, allowed, hole)) return false;
+  // How far the model is from the input round the cut: the vertices in the box of the faces
+  // kept next to it.
+  std::vector<char> on_hole(nv, 0), ring_v(nv, 0);
+  for (auto f : input.faces())
+    if (hole[f.idx()])
+      for (auto v : CGAL::vertices_around_face(input.halfedge(f), input)) on_hole[v.idx()] = 1;
+  std::vector<double> round;
+  for (auto f : input.faces()) {
+    if (hole[f.idx()]) continue;
+    bool next_to = false;
+    for (auto v : CGAL::vertices_around_face(input.halfedge(f), input)) next_to = next_to || on_hole[v.idx()];
+    if (!next_to) continue;
+    for (auto v : CGAL::vertices_around_face(input.halfedge(f), input))
+      if (!ring_v[v.idx()] && d[v.idx()] >= 0) {  // in the box (where the model is cropped round)
+        ring_v[v.idx()] = 1;
+        round.push_back(d[v.idx()]);
+      }
+  }
+  if (round.empty()) return false;
+  const std::size_t k = std::min(round.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(round.size())));
+  std::nth_element(round.begin(), round.begin() + static_cast<long>(k), round.end());
+  const double near = round[k];
+  // And over the rest of the box: the input kept there must be the model's surface too.
+  std::vector<double> kept;
+  for (auto v : input.vertices())
+    if (d[v.idx()] >= 0 && !on_hole[v.idx()]) kept.push_back(d[v.idx()]);
+  double kept99 = 0;
+  if (!kept.empty()) {
+    const std::size_t q = std::min(kept.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(kept.size())));
+    std::nth_element(kept.begin(), kept.begin() + static_cast<long>(q), kept.end());
+    kept99 = kept[q];
+  }
+  if (near > opt.max_deviation * diagonal || kept99 > opt.max_deviation * diagonal) return false;
+  // The input without the cut, patched.
+  std::vector<std::array<double, 3>> pts;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::vector<std::uint32_t> number(nv, std::numeric_limits<std::uint32_t>::max());
+  std::vector<std::size_t> from;
+  internal::append_faces(
+      input, [&](SurfaceMesh::Face_index f) { return !hole[f.idx()]; }, number, pts, tris, from);
+  SurfaceMesh holed;
+  internal::soup_to_mesh(pts, tris, holed);
+  const double deviation = r.deviation;
+  r.deviation = near / diagonal;
+  if (try_rim(holed, near)) return true;
+  r.deviation = deviation;
+  return false;
+}
+
 enum class Mode { fill, restore };
 
 RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& db,
@@ -211,8 +338,9 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   require_mesh(input, needs, "the input mesh");
   if (!(opt.side_band > 0 && opt.side_band < 0.5) || !(opt.centre_radius >= 0) || !(opt.hole_distance >= 0) ||
       !(opt.max_score >= 0) || !(opt.max_deviation >= 0))
-    throw Error(ErrorCategory::invalid_argument,
-                "repair: side_band must be in (0, 0.5), centre_radius, hole_distance, max_score and max_deviation >= 0");
+    throw Error(
+        ErrorCategory::invalid_argument,
+        "repair: side_band must be in (0, 0.5), centre_radius, hole_distance, max_score and max_deviation >= 0");
   RepairResult r;
   r.match = db.search(input, box, opt.search);  // checks the box and the database
   r.ms_search = r.match.ms;
@@ -234,12 +362,104 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   // 64th of the box's longest side).
   const double longest_side = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
   std::array<double, 6> region{};
-  for (int k = 0; k < 3; ++k) region[k] = box[k] - 0.25 * longest_side, region[k + 3] = box[k + 3] + 0.25 * longest_side;
+  for (int k = 0; k < 3; ++k)
+    region[k] = box[k] - 0.25 * longest_side, region[k + 3] = box[k + 3] + 0.25 * longest_side;
   const std::uint32_t resolution = opt.compose.resolution ? opt.compose.resolution : 96;
   const double voxel = opt.compose.resolution == 0 && opt.compose.voxel_size > 0 ? opt.compose.voxel_size
                                                                                  : 1.5 * longest_side / resolution;
   Crop crop_model;
   crop_model.mesh = crop(model, region, crop_model.from);
+
+  // The promise of `repaired`, checked on the result: manifold, in no more pieces than the
+  // input, no border edge the input did not have (the seam closed all round), and none of the
+  // input's border edges inside the box left open (the holes there filled). Edges are told by
+  // their end points' coordinates: the input's unchanged points keep theirs exactly. "" when
+  // it holds.
+  using EdgeKey = std::array<double, 6>;
+  auto edge_key = [](const Point_3& p, const Point_3& q) {
+    EdgeKey k{p.x(), p.y(), p.z(), q.x(), q.y(), q.z()};
+    if (std::lexicographical_compare(k.begin() + 3, k.end(), k.begin(), k.begin() + 3))
+      std::rotate(k.begin(), k.begin() + 3, k.end());
+    return k;
+  };
+  std::vector<EdgeKey> input_borders;
+  for (auto h : input.halfedges())
+    if (input.is_border(h))
+      input_borders.push_back(edge_key(input.point(input.source(h)), input.point(input.target(h))));
+  std::sort(input_borders.begin(), input_borders.end());
+  const std::size_t pieces_before = inspect_mesh(input).components;
+  auto broken = [&](const SurfaceMesh& m, const MeshReport& rep) -> std::string {
+    if (!rep.manifold()) return "the composed result is not manifold";
+    std::size_t fresh = 0, left_open = 0;
+    for (auto h : m.halfedges()) {
+      if (!m.is_border(h)) continue;
+      const Point_3 &p = m.point(m.source(h)), &q = m.point(m.target(h));
+      if (!std::binary_search(input_borders.begin(), input_borders.end(), edge_key(p, q)))
+        ++fresh;
+      else if (in_box({p.x(), p.y(), p.z()}, box) && in_box({q.x(), q.y(), q.z()}, box))
+        ++left_open;
+    }
+    if (fresh > 0)
+      return "the composed result has " + std::to_string(fresh) +
+             " border edges the input did not have (the seam is open)";
+    if (left_open > 0)
+      return "the composed result leaves " + std::to_string(left_open) + " of the input's border edges in the box open";
+    if (rep.components > pieces_before)
+      return "the composed result is in " + std::to_string(rep.components) + " pieces where the input had " +
+             std::to_string(pieces_before);
+    return "";
+  };
+  // The rim join (patch_holes): the model's surface over `holed`'s holes in the box zipped to
+  // their rims, where `near` (model units) bounds how far the model lies from `holed` round
+  // them. True, with `out` and `r` set, when the result keeps the promise of `repaired`, or
+  // when the progress callback (opt.compose's, stage "join") asked to stop (not_composed).
+  auto try_rim = [&](const SurfaceMesh& holed, double near) {
+    double edges = 0;
+    std::size_t count = 0;
+    const SurfaceMesh& cm = crop_model.mesh;
+    for (auto e : cm.edges()) {
+      edges +=
+          std::sqrt(CGAL::squared_distance(cm.point(cm.source(cm.halfedge(e))), cm.point(cm.target(cm.halfedge(e)))));
+      ++count;
+    }
+    const double mean_edge = count ? edges / static_cast<double>(count) : 0;
+    RimPatchOptions ro;
+    ro.gap = std::max(2 * near, 1e-3 * diagonal_of(box));
+    ro.offset = std::max(2 * ro.gap, 0.3 * mean_edge);
+    ro.follow = std::max(ro.gap, 0.01 * diagonal_of(box));
+    const auto t_rim = std::chrono::steady_clock::now();
+    auto cancel = [&] {  // true, with the status set, when the callback asks to stop
+      r.compose = ComposeResult{};
+      r.compose.status = ComposeStatus::cancelled;
+      r.compose.message = "cancelled";
+      r.status = RepairStatus::not_composed;
+      r.message = "cancelled";
+      r.ms_total = internal::ms_since(t0);
+      return true;
+    };
+    if (opt.compose.progress && !opt.compose.progress("join", 0)) return cancel();  // the join's stage
+    SurfaceMesh m;
+    r.rim = patch_holes(holed, model, box, region, ro, m);
+    r.ms_compose += internal::ms_since(t_rim);
+    // The join's last report: when the join is clean it is done and the answer no longer
+    // matters; otherwise a stop asked here stops before the composition.
+    const bool go_on = !opt.compose.progress || opt.compose.progress("join", 1);
+    if (!r.rim.ok) return go_on ? false : cancel();
+    const std::string w = broken(m, inspect_mesh(m));
+    if (!w.empty()) {
+      r.rim.ok = false;
+      r.rim.failure = w;
+      return false;
+    }
+    out = std::move(m);
+    r.join = "rim";
+    r.compose = ComposeResult{};
+    r.compose.status = ComposeStatus::composed;
+    r.status = RepairStatus::repaired;
+    r.ms_total = internal::ms_since(t0);
+    return true;
+  };
+  if (mode == Mode::restore && restore_by_rim(input, crop_model.mesh, box, opt, r, try_rim)) return r;
 
   // How closely the placed model follows the input where the input is good (hole filling:
   // all of its surface in the box; restoration: the part within the side band): a model that
@@ -275,9 +495,11 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
       r.status = RepairStatus::no_match;
       r.message = d.empty() ? "the chosen model '" + r.match.name + "' has no surface near the box"
                             : "the chosen model '" + r.match.name + "' strays from the input's surface in the box by " +
-                                  std::to_string(100 * r.deviation) + "% of the box's diagonal (99th percentile; above max_deviation " +
+                                  std::to_string(100 * r.deviation) +
+                                  "% of the box's diagonal (99th percentile; above max_deviation " +
                                   std::to_string(100 * opt.max_deviation) +
-                                  "%): its patch would not follow the input; add a closer model or raise max_deviation (graft: --max-deviation)";
+                                  "%): its patch would not follow the input; add a closer model or raise max_deviation "
+                                  "(graft: --max-deviation)";
       r.ms_total = internal::ms_since(t0);
       return r;
     }
@@ -363,44 +585,6 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   }
 
   auto t = std::chrono::steady_clock::now();
-  // The promise of `repaired`, checked on the result: manifold, in no more pieces than the
-  // input, no border edge the input did not have (the seam closed all round), and none of the
-  // input's border edges inside the box left open (the holes there filled). Edges are told by
-  // their end points' coordinates: the input's unchanged points keep theirs exactly. "" when
-  // it holds.
-  using EdgeKey = std::array<double, 6>;
-  auto edge_key = [](const Point_3& p, const Point_3& q) {
-    EdgeKey k{p.x(), p.y(), p.z(), q.x(), q.y(), q.z()};
-    if (std::lexicographical_compare(k.begin() + 3, k.end(), k.begin(), k.begin() + 3))
-      std::rotate(k.begin(), k.begin() + 3, k.end());
-    return k;
-  };
-  std::vector<EdgeKey> input_borders;
-  for (auto h : input.halfedges())
-    if (input.is_border(h)) input_borders.push_back(edge_key(input.point(input.source(h)), input.point(input.target(h))));
-  std::sort(input_borders.begin(), input_borders.end());
-  const std::size_t pieces_before = inspect_mesh(input).components;
-  auto broken = [&](const SurfaceMesh& m, const MeshReport& rep) -> std::string {
-    if (!rep.manifold()) return "the composed result is not manifold";
-    std::size_t fresh = 0, left_open = 0;
-    for (auto h : m.halfedges()) {
-      if (!m.is_border(h)) continue;
-      const Point_3 &p = m.point(m.source(h)), &q = m.point(m.target(h));
-      if (!std::binary_search(input_borders.begin(), input_borders.end(), edge_key(p, q)))
-        ++fresh;
-      else if (in_box({p.x(), p.y(), p.z()}, box) && in_box({q.x(), q.y(), q.z()}, box))
-        ++left_open;
-    }
-    if (fresh > 0)
-      return "the composed result has " + std::to_string(fresh) +
-             " border edges the input did not have (the seam is open)";
-    if (left_open > 0)
-      return "the composed result leaves " + std::to_string(left_open) + " of the input's border edges in the box open";
-    if (rep.components > pieces_before)
-      return "the composed result is in " + std::to_string(rep.components) + " pieces where the input had " +
-             std::to_string(pieces_before);
-    return "";
-  };
   // Attempts, until one is clean: the crops joined exactly (compose_in_box) at the grid given,
   // or at 96, 120 and 72 voxels; then the whole models with the box as compose()'s transition
   // volume (the voxel clip and zipper) at 64 voxels along the box (its crossing checks run on
@@ -409,6 +593,8 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   // two), and the zipper closes some holes the exact join leaves open where the two surfaces
   // lie too close to be told apart. Without a clean one, the least bad result is kept: closed
   // before open, then the fewest new crossings.
+  if (mode == Mode::fill && try_rim(input, r.deviation * diagonal_of(box))) return r;
+  r.join = "compose";
   Crop crop_input;
   crop_input.mesh = crop(input, region, crop_input.from);
   ComposeOptions co = opt.compose;

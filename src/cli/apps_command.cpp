@@ -144,6 +144,14 @@ void add_repair(CLI::App& app, int& status, bool fill) {
       j["matrix"] = r.placement.matrix4();
       j["keep_input_faces"] = r.keep_input;
       j["keep_model_faces"] = r.keep_model;
+      j["join"] = r.join;
+      j["rim"] = Json{{"ok", r.rim.ok},
+                      {"failure", r.rim.failure},
+                      {"rims", r.rim.rims},
+                      {"patch_faces", r.rim.patch_faces},
+                      {"strip_faces", r.rim.strip_faces},
+                      {"new_crossings", r.rim.new_crossings},
+                      {"strip_deviation", r.rim.strip_deviation}};
       j["compose"] = compose_json(r.compose);
       j["ms_search"] = r.ms_search;
       j["ms_compose"] = r.ms_compose;

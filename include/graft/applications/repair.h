@@ -6,6 +6,7 @@
 #pragma once
 
 #include <graft/applications/database.h>
+#include <graft/applications/rim_patch.h>
 #include <graft/composition/compose.h>
 #include <graft/registration/icp.h>
 
@@ -81,31 +82,48 @@ struct RepairResult {
   Transform placement;                         ///< moves the chosen model (its own coordinates) onto the input (rigid)
   double deviation = 0;                        ///< see max_deviation: the placed model's distance from the input, over the box's diagonal
   std::size_t keep_input = 0, keep_model = 0;  ///< constrained faces
+  /// How the patch was joined: "rim" (the model's surface over the holes zipped to their
+  /// rims, patch_holes(); for restore() after the flaw is cut out; `compose` then only says
+  /// composed), "compose" (the composition attempts), or "" when nothing was joined.
+  std::string join;
+  RimPatchResult rim;  ///< the rim join's figures, whether it was taken or not
   ComposeResult compose;
   double ms_search = 0, ms_compose = 0, ms_total = 0;  ///< the search includes its ICP
 };
 
 /// Fills a hole (or holes) of `input` inside the closed box `box` (x0, y0, z0, x1, y1, z1)
 /// with the surface of the database model that matches the box best (§5.2): the model is
-/// found and placed by database.search() (any orientation, refined by ICP), constrained where
-/// it is farthest from the input's surface, the input where it is near the box's sides, and
-/// the two are composed with the box as the transition volume.
+/// found and placed by database.search() (any orientation, refined by ICP) and must follow
+/// the input's surface in the box (max_deviation). Then, first, the rim join: the holes whose
+/// rims lie in the box are closed with the model's faces over them, zipped to the rims by a
+/// strip that must follow the model (patch_holes(); `join` "rim": the input is kept whole and
+/// unchanged). When that is not clean, the composition (§5.2; `join` "compose"): the model
+/// constrained where it is farthest from the input's surface, the input away from the holes'
+/// rims or near the box's sides, the two composed in the box grown by a quarter.
 ///
 /// Requires a manifold triangle mesh input with surface in the box, a non-empty database and a valid
-/// box (Error otherwise, as search()). Guarantees with status repaired: `out` is the
-/// composition (see compose(): outside the box and away from the seam it is the input's own
-/// surface), manifold, with no new crossing faces, no border edge the input did not have,
-/// none of the input's border edges inside the box left open (so a closed input with holes in
-/// the box comes out closed), and in no more pieces than the input: checked on the result,
-/// never assumed. Expected failures are a status (no_match,
+/// box (Error otherwise, as search()). Guarantees with status repaired: outside the box and
+/// away from the seam `out` is the input's own surface, and `out` is manifold, with no new
+/// crossing faces, no border edge the input did not have, none of the input's border edges
+/// inside the box left open (so a closed input with holes in the box comes out closed), and
+/// in no more pieces than the input: checked on the result, never assumed. The patch is the
+/// model's surface: as close to the input's lost surface as the model is (which nothing in
+/// the input can check inside a hole). Expected failures are a status (no_match,
 /// no_constraint, not_composed with `out` empty; flawed with the result in `out`).
-/// Deterministic. Complexity: the search, then one to four compositions.
+/// The progress callback of options.compose is asked at stage "join" (before and after the
+/// rim join) and at the composition's stages. Deterministic. Complexity: the search, the rim
+/// join (O((F + F_model) log F)), then, when it is not clean, one to four compositions.
 RepairResult fill_hole(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
                        const RepairOptions& options, SurfaceMesh& out);
 
 /// Restores a flawed part of `input` (a dent, a scar, noise) near the centre of `box` with
-/// the best database model's surface (§5.1): as fill_hole(), but the model is constrained
-/// near the box's centre. The same requirements and guarantees.
+/// the best database model's surface (§5.1). First the flaw is cut out and the hole closed by
+/// the rim join (as fill_hole()): the flaw is where the input strays from the placed model
+/// (by more than half a percent of the box's diagonal, or three times the median distance,
+/// at most 0.6 max_deviation) in pieces reaching near the box's centre, away from its sides
+/// (side_band); the model must follow the input within max_deviation round the cut and
+/// everywhere else in the box. Otherwise the composition, with the model constrained near the
+/// box's centre. The same requirements and guarantees as fill_hole().
 RepairResult restore(const SurfaceMesh& input, const std::array<double, 6>& box, const ModelDatabase& database,
                      const RepairOptions& options, SurfaceMesh& out);
 

@@ -21,6 +21,18 @@ struct StitchOptions {
   /// An unpaired loop no longer than this (a pin-hole the cut left where it grazes a surface)
   /// is closed by a fan of triangles instead of staying open. 0: none.
   double fill_perimeter = 0;
+  /// false: each pair is zipped greedily (see stitch()); true: by the strip with the least
+  /// total length of its edges across (O(|loop A| |loop B|) per pair, dynamic programming),
+  /// which does not fan out from one vertex where the loops are spaced unevenly.
+  bool optimal_zip = false;
+  /// With optimal_zip: how much more a strip triangle costs when it folds against the part's
+  /// face beside it (normals more than about 70 degrees apart): its edge across times
+  /// (1 + fold_weight * (0.3 - cos)). 0: the edges' lengths alone.
+  double fold_weight = 4;
+  /// true: border loops of A that share a vertex (a hole touching itself at a point) are one
+  /// loop, walked through that vertex twice (B's loops are left: a B loop through a point
+  /// twice would be zipped to the same vertex of A twice there).
+  bool splice_pinched_loops = false;
   int smooth_iterations = 3;   ///< Laplacian passes over the vertices near the seam
   double smooth_distance = 1;  ///< vertices this close to a seam vertex are smoothed
   double smooth_weight = 0.5;  ///< each pass moves a vertex this far towards its neighbours' mean

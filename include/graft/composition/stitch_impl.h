@@ -56,6 +56,97 @@ inline std::vector<std::vector<std::uint32_t>> border_loops(const std::vector<st
   return loops;
 }
 
+// Loops that pass through one vertex (a pinch: a hole's border touching itself) spliced into
+// one walk: from the first loop's edge into the vertex on along the second loop's edge out of
+// it, round the second loop back to the vertex, and out along the first's edge (so the walk
+// keeps the hole on one side, as the border of the pinched hole runs). Loops are spliced
+// repeatedly until no two share a vertex. O(total length log) a splice.
+inline void splice_loops(std::vector<std::vector<std::uint32_t>>& loops) {
+  for (bool again = true; again;) {
+    again = false;
+    std::unordered_map<std::uint32_t, std::pair<std::size_t, std::size_t>> at;  // vertex -> (loop, position)
+    for (std::size_t l = 0; l < loops.size() && !again; ++l)
+      for (std::size_t i = 0; i < loops[l].size() && !again; ++i) {
+        auto [it, fresh] = at.try_emplace(loops[l][i], l, i);
+        if (fresh || it->second.first == l) continue;
+        const auto [k, j] = it->second;  // loop k at position j is the same vertex: splice l into k
+        std::vector<std::uint32_t> merged(loops[k].begin(), loops[k].begin() + static_cast<long>(j) + 1);
+        const auto& y = loops[l];
+        for (std::size_t t = 1; t <= y.size(); ++t) merged.push_back(y[(i + t) % y.size()]);
+        merged.insert(merged.end(), loops[k].begin() + static_cast<long>(j) + 1, loops[k].end());
+        loops[k] = std::move(merged);
+        loops.erase(loops.begin() + static_cast<long>(l));
+        again = true;
+      }
+  }
+}
+
+// The strip between two loops that zips them with the least total length of the edges
+// across (dynamic programming over (i, j): A's first i edges and B's first j used; from the
+// pair A(0), B(0)), each triangle paying more where it folds against the part's face beside
+// it (fold_weight, StitchOptions). `A(i)`, `B(j)` for i in [0, na], j in [0, nb] (A(na) = A(0)); `third(u, v)` the third
+// corner of the parts' triangle with the edge u -> v (or uint32 max). Appends the triangles to
+// `out`, oriented as stitch() does.
+template <class PointAt, class LoopA, class LoopB, class Third>
+void zip_optimally(const PointAt& P, std::size_t na, std::size_t nb, const LoopA& A, const LoopB& B,
+                   const Third& third, double fold_weight, StitchedMesh& out) {
+  auto sub = [&](std::uint32_t x, std::uint32_t y) {
+    return std::array<double, 3>{P[x][0] - P[y][0], P[x][1] - P[y][1], P[x][2] - P[y][2]};
+  };
+  auto len = [](const std::array<double, 3>& u) { return std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]); };
+  auto unit_normal = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    const auto u = sub(y, x), v = sub(z, x);
+    std::array<double, 3> n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double l = len(n);
+    if (l > 0)
+      for (auto& c : n) c /= l;
+    return n;
+  };
+  // A triangle of the strip on the loop edge x -> y (the part's face on it has y -> x and
+  // third corner w) costs its edge across, more when it folds against that face (their normals
+  // more than about 70 degrees apart): a strip that runs on along the surfaces is preferred to
+  // one that doubles back under them.
+  auto cost_of = [&](std::uint32_t x, std::uint32_t y, std::uint32_t across, std::uint32_t w, double e) {
+    if (fold_weight == 0 || w == std::numeric_limits<std::uint32_t>::max()) return e;
+    const auto nt = unit_normal(x, y, across), nf = unit_normal(y, x, w);
+    const double dot = nt[0] * nf[0] + nt[1] * nf[1] + nt[2] * nf[2];
+    return e * (1 + fold_weight * std::max(0.0, 0.3 - dot));
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::size_t W = nb + 1;
+  std::vector<double> cost((na + 1) * W, inf);
+  std::vector<char> from_a((na + 1) * W, 0);
+  cost[0] = 0;
+  for (std::size_t i = 0; i <= na; ++i)
+    for (std::size_t j = 0; j <= nb; ++j) {
+      const double c = cost[i * W + j];
+      if (!(c < inf)) continue;
+      if (i < na) {  // triangle A(i+1), A(i), B(j)
+        const double e = len(sub(A(i + 1), B(j)));
+        const double k = c + cost_of(A(i + 1), A(i), B(j), third(A(i), A(i + 1)), e);
+        if (k < cost[(i + 1) * W + j]) cost[(i + 1) * W + j] = k, from_a[(i + 1) * W + j] = 1;
+      }
+      if (j < nb) {  // triangle B(j), B(j+1), A(i)
+        const double e = len(sub(A(i), B(j + 1)));
+        const double k = c + cost_of(B(j), B(j + 1), A(i), third(B(j + 1), B(j)), e);
+        if (k < cost[i * W + j + 1]) cost[i * W + j + 1] = k, from_a[i * W + j + 1] = 0;
+      }
+    }
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  for (std::size_t i = na, j = nb; i > 0 || j > 0;) {
+    if (from_a[i * W + j]) {
+      tris.push_back({A(i), A(i - 1), B(j)});
+      --i;
+    } else {
+      tris.push_back({B(j - 1), B(j), A(i)});
+      --j;
+    }
+  }
+  for (auto it = tris.rbegin(); it != tris.rend(); ++it) {
+    out.triangles.push_back(*it);
+    out.origin.push_back(FaceOrigin::seam);
+  }
+}
 }  // namespace internal
 
 void smooth_seam(StitchedMesh& m, int iterations, double weight) {
@@ -104,8 +195,27 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
   };
   auto loops_a = internal::border_loops(a.triangles);
   auto loops_b = internal::border_loops(b.triangles);
+  if (opt.splice_pinched_loops) internal::splice_loops(loops_a);
   for (auto& l : loops_b)
     for (auto& v : l) v += off;
+  // For the optimal zip: the third corner of the triangle on each loop edge.
+  std::unordered_map<std::uint64_t, std::uint32_t> third_of;
+  if (opt.optimal_zip) {
+    for (const auto& l : loops_a)
+      for (std::size_t k = 0; k < l.size(); ++k)
+        third_of.emplace((std::uint64_t(l[k]) << 32) | l[(k + 1) % l.size()], std::numeric_limits<std::uint32_t>::max());
+    for (const auto& l : loops_b)
+      for (std::size_t k = 0; k < l.size(); ++k)
+        third_of.emplace((std::uint64_t(l[k]) << 32) | l[(k + 1) % l.size()], std::numeric_limits<std::uint32_t>::max());
+    for (const auto& t : out.triangles)
+      for (int k = 0; k < 3; ++k)
+        if (auto it = third_of.find((std::uint64_t(t[k]) << 32) | t[(k + 1) % 3]); it != third_of.end())
+          it->second = t[(k + 2) % 3];
+  }
+  auto third = [&](std::uint32_t u, std::uint32_t v) {
+    const auto it = third_of.find((std::uint64_t(u) << 32) | v);
+    return it == third_of.end() ? std::numeric_limits<std::uint32_t>::max() : it->second;
+  };
   // Mean distance from loop x's vertices to loop y (brute force: loops are short).
   auto mean_gap = [&](const std::vector<std::uint32_t>& x, const std::vector<std::uint32_t>& y) {
     double s = 0;
@@ -144,6 +254,10 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
     const std::size_t na = la.size(), nb = lb.size();
     auto A = [&](std::size_t i) { return la[(sa + i) % na]; };
     auto B = [&](std::size_t j) { return lb[(sb + j) % nb]; };
+    if (opt.optimal_zip) {
+      internal::zip_optimally(P, na, nb, A, B, third, opt.fold_weight, out);
+      continue;
+    }
     std::size_t i = 0, j = 0;
     while (i < na || j < nb) {
       const bool advance_a = j == nb || (i < na && d2(A(i + 1), B(j)) <= d2(A(i), B(j + 1)));
