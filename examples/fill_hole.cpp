@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Hole filling from a model database (the composition paper's §5.2): a hole is cut into the
 // cow's back, a database is made of other sample meshes and a re-meshed, perturbed copy of
-// the cow, and fill_hole() finds the copy, places it and composes the missing patch in.
+// the cow, and fill_hole() finds the copy, places it and zips its surface over the hole to the
+// hole's rim (or composes the missing patch in when that is not clean).
 //
 // usage: fill_hole DATA_DIR OUT_DIR   (DATA_DIR: CGAL's sample meshes, as extracted by the build)
 // writes OUT_DIR/with_hole.off, filled.ply (faces coloured by origin), hole.png and filled.png.
@@ -45,8 +46,10 @@ int main(int argc, char** argv) {
     }
     const graft::MeshReport rep = graft::inspect_mesh(filled);
     std::cout << "filled: " << rep.faces << " faces, " << (rep.closed ? "closed" : "open") << ", " << rep.components
-              << " component(s); search " << r.ms_search << " ms, composition "
-              << r.ms_compose << " ms\n";
+              << " component(s); search " << r.ms_search << " ms, join " << r.ms_compose << " ms ("
+              << (r.join == "rim" ? "the copy's faces over the hole, zipped to its rim"
+                                  : "the composition; the rim join: " + r.rim.failure)
+              << ")\n";
     const graft::Rgb colour[3] = {{200, 200, 205}, {235, 120, 40}, {60, 130, 220}};  // input, model, seam
     std::vector<graft::Rgb> colours;
     for (auto o : r.compose.face_origin) colours.push_back(colour[static_cast<int>(o)]);

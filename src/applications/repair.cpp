@@ -455,11 +455,16 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     r.join = "rim";
     r.compose = ComposeResult{};
     r.compose.status = ComposeStatus::composed;
+    // Where each face came from: the input's (holed's, in order), the model's, the strip's.
+    r.compose.face_origin.assign(out.number_of_faces(), FaceOrigin::seam);
+    const std::size_t kept = holed.number_of_faces();
+    for (std::size_t f = 0; f < kept + r.rim.patch_faces && f < r.compose.face_origin.size(); ++f)
+      r.compose.face_origin[f] = f < kept ? FaceOrigin::a : FaceOrigin::b;
     r.status = RepairStatus::repaired;
     r.ms_total = internal::ms_since(t0);
     return true;
   };
-  if (mode == Mode::restore && restore_by_rim(input, crop_model.mesh, box, opt, r, try_rim)) return r;
+  if (mode == Mode::restore && opt.rim_join && restore_by_rim(input, crop_model.mesh, box, opt, r, try_rim)) return r;
 
   // How closely the placed model follows the input where the input is good (hole filling:
   // all of its surface in the box; restoration: the part within the side band): a model that
@@ -593,7 +598,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   // two), and the zipper closes some holes the exact join leaves open where the two surfaces
   // lie too close to be told apart. Without a clean one, the least bad result is kept: closed
   // before open, then the fewest new crossings.
-  if (mode == Mode::fill && try_rim(input, r.deviation * diagonal_of(box))) return r;
+  if (mode == Mode::fill && opt.rim_join && try_rim(input, r.deviation * diagonal_of(box))) return r;
   r.join = "compose";
   Crop crop_input;
   crop_input.mesh = crop(input, region, crop_input.from);

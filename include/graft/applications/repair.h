@@ -50,6 +50,9 @@ struct RepairOptions {
   /// the corners). When none is that far, the farthest ones (at least 80% of the largest
   /// distance) are kept.
   double hole_distance = 0.1;
+  /// true: the rim join first (see fill_hole() and restore()); false: the composition only
+  /// (as before the rim join; the benchmarks' baseline).
+  bool rim_join = true;
   /// The composition. Its transition volume is the box grown by a quarter: the input and the
   /// placed model are cropped there (the faces whose centroids lie in it), the crops composed
   /// on their own grid, so that they are joined exactly on one transition surface (seam.h),
