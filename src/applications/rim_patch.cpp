@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 #include <vector>
 
 namespace graft {
@@ -256,32 +255,9 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
 
   // The mesh's faces (unchanged), then the patch's, zipped at the rims.
   ClippedPart a, b;
-  // The mesh's border vertices at one place are one point (a hole's rim that touches itself,
-  // split into two loops there), so that the loops are spliced into one and zipped together.
   auto add_faces = [](const SurfaceMesh& m, const std::vector<char>* take, ClippedPart& part) {
     std::vector<std::uint32_t> number(m.number_of_vertices() + m.number_of_removed_vertices(),
                                       std::numeric_limits<std::uint32_t>::max());
-    if (!take) {
-      // Each border vertex's loop; vertices of two loops at one place become one point (two of
-      // one loop stay apart: one loop through a point twice would be zipped there twice).
-      std::vector<std::uint32_t> loop_of(number.size(), std::numeric_limits<std::uint32_t>::max());
-      std::vector<char> seen(m.num_halfedges() + m.number_of_removed_halfedges(), 0);
-      std::uint32_t loops = 0;
-      for (auto h : m.halfedges()) {
-        if (!m.is_border(h) || seen[h.idx()]) continue;
-        for (H x = h; !seen[x.idx()]; x = m.next(x)) seen[x.idx()] = 1, loop_of[m.target(x).idx()] = loops;
-        ++loops;
-      }
-      std::unordered_map<std::array<double, 3>, std::pair<std::uint32_t, std::uint32_t>, internal::PointKey> at;
-      for (auto v : m.vertices()) {
-        if (loop_of[v.idx()] == std::numeric_limits<std::uint32_t>::max()) continue;
-        const Point_3& p = m.point(v);
-        const auto [it, fresh] = at.try_emplace({p.x(), p.y(), p.z()}, static_cast<std::uint32_t>(part.points.size()), loop_of[v.idx()]);
-        if (!fresh && it->second.second == loop_of[v.idx()]) continue;  // the same loop: a point of its own
-        if (fresh) part.points.push_back({p.x(), p.y(), p.z()});
-        number[v.idx()] = it->second.first;
-      }
-    }
     internal::append_faces(
         m, [&](F f) { return !take || (*take)[f.idx()]; }, number, part.points, part.triangles, part.face_origin);
     part.on_cut.assign(part.points.size(), 0);
@@ -301,9 +277,8 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
       longest = std::max(longest, std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
                                             (p[2] - q[2]) * (p[2] - q[2])));
     }
-  // The strip, zipped with a penalty on folds first and then, if that one is not clean,
-  // by the shortest edges across alone (a fold-averse path can reuse a pair of vertices where
-  // a loop passes a point twice).
+  // The strip, zipped with a penalty on folds first and then, if that one is not clean, by the
+  // shortest edges across alone.
   std::vector<F> region_faces;
   for (auto f : model.faces())
     if (in_region[f.idx()]) region_faces.push_back(f);
@@ -316,7 +291,6 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
     so.smooth_iterations = 0;
     so.optimal_zip = true;
     so.fold_weight = fold;
-    so.splice_pinched_loops = true;
     const StitchedMesh s = stitch(a, b, so);
     r.strip_faces = s.triangles.size() - a.triangles.size() - b.triangles.size();
     r.new_crossings = 0;

@@ -29,10 +29,6 @@ struct StitchOptions {
   /// face beside it (normals more than about 70 degrees apart): its edge across times
   /// (1 + fold_weight * (0.3 - cos)). 0: the edges' lengths alone.
   double fold_weight = 4;
-  /// true: border loops of A that share a vertex (a hole touching itself at a point) are one
-  /// loop, walked through that vertex twice (B's loops are left: a B loop through a point
-  /// twice would be zipped to the same vertex of A twice there).
-  bool splice_pinched_loops = false;
   int smooth_iterations = 3;   ///< Laplacian passes over the vertices near the seam
   double smooth_distance = 1;  ///< vertices this close to a seam vertex are smoothed
   double smooth_weight = 0.5;  ///< each pass moves a vertex this far towards its neighbours' mean

@@ -56,31 +56,6 @@ inline std::vector<std::vector<std::uint32_t>> border_loops(const std::vector<st
   return loops;
 }
 
-// Loops that pass through one vertex (a pinch: a hole's border touching itself) spliced into
-// one walk: from the first loop's edge into the vertex on along the second loop's edge out of
-// it, round the second loop back to the vertex, and out along the first's edge (so the walk
-// keeps the hole on one side, as the border of the pinched hole runs). Loops are spliced
-// repeatedly until no two share a vertex. O(total length log) a splice.
-inline void splice_loops(std::vector<std::vector<std::uint32_t>>& loops) {
-  for (bool again = true; again;) {
-    again = false;
-    std::unordered_map<std::uint32_t, std::pair<std::size_t, std::size_t>> at;  // vertex -> (loop, position)
-    for (std::size_t l = 0; l < loops.size() && !again; ++l)
-      for (std::size_t i = 0; i < loops[l].size() && !again; ++i) {
-        auto [it, fresh] = at.try_emplace(loops[l][i], l, i);
-        if (fresh || it->second.first == l) continue;
-        const auto [k, j] = it->second;  // loop k at position j is the same vertex: splice l into k
-        std::vector<std::uint32_t> merged(loops[k].begin(), loops[k].begin() + static_cast<long>(j) + 1);
-        const auto& y = loops[l];
-        for (std::size_t t = 1; t <= y.size(); ++t) merged.push_back(y[(i + t) % y.size()]);
-        merged.insert(merged.end(), loops[k].begin() + static_cast<long>(j) + 1, loops[k].end());
-        loops[k] = std::move(merged);
-        loops.erase(loops.begin() + static_cast<long>(l));
-        again = true;
-      }
-  }
-}
-
 // The strip between two loops that zips them with the least total length of the edges
 // across (dynamic programming over (i, j): A's first i edges and B's first j used; from the
 // pair A(0), B(0)), each triangle paying more where it folds against the part's face beside
@@ -195,7 +170,6 @@ StitchedMesh stitch(const ClippedPart& a, const ClippedPart& b, const StitchOpti
   };
   auto loops_a = internal::border_loops(a.triangles);
   auto loops_b = internal::border_loops(b.triangles);
-  if (opt.splice_pinched_loops) internal::splice_loops(loops_a);
   for (auto& l : loops_b)
     for (auto& v : l) v += off;
   // For the optimal zip: the third corner of the triangle on each loop edge.
