@@ -590,6 +590,8 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   }
 
   auto t = std::chrono::steady_clock::now();
+  // Hole filling: the rim join first (try_rim), when the holes' rims lie in the box.
+  if (mode == Mode::fill && opt.rim_join && try_rim(input, r.deviation * diagonal_of(box))) return r;
   // Attempts, until one is clean: the crops joined exactly (compose_in_box) at the grid given,
   // or at 96, 120 and 72 voxels; then the whole models with the box as compose()'s transition
   // volume (the voxel clip and zipper) at 64 voxels along the box (its crossing checks run on
@@ -598,7 +600,6 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   // two), and the zipper closes some holes the exact join leaves open where the two surfaces
   // lie too close to be told apart. Without a clean one, the least bad result is kept: closed
   // before open, then the fewest new crossings.
-  if (mode == Mode::fill && opt.rim_join && try_rim(input, r.deviation * diagonal_of(box))) return r;
   r.join = "compose";
   Crop crop_input;
   crop_input.mesh = crop(input, region, crop_input.from);
