@@ -67,6 +67,15 @@ std::array<double, 3> centre_of(const SurfaceMesh& m) {
   return {0.5 * (c.xmin() + c.xmax()), 0.5 * (c.ymin() + c.ymax()), 0.5 * (c.zmin() + c.zmax())};
 }
 
+// The upper part of `s` put down off its place: turned by `degrees` about (0.3, 1, 0.2)
+// through its centre, then moved by (dx, dy, dz) times the diagonal.
+SurfaceMesh put_down_off(const Split& s, double degrees, double dx = 0, double dy = 0, double dz = 0) {
+  SurfaceMesh moved = s.upper;
+  move(moved, Transform::rotation(0.3, 1, 0.2, degrees, centre_of(s.upper))
+                  .then(Transform::translation(dx * s.diag, dy * s.diag, dz * s.diag)));
+  return moved;
+}
+
 
 // Pairs of intersecting faces among those with a vertex within `reach` of the plane at s.z0.
 std::size_t intersections_near_cut(const SurfaceMesh& m, const Split& s, double reach) {
@@ -401,8 +410,7 @@ TEST(Snap, PolyhedronKeepsFacesAndVerticesInOrder) {
 // and moved the part (two failed snaps would give two equal empty meshes).
 TEST(Snap, SameInputSameOutput) {
   const Split s = split("cow.off", 0, 0.5, 0.06);
-  SurfaceMesh moved = s.upper;
-  move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)));
+  const SurfaceMesh moved = put_down_off(s, 3);
   SurfaceMesh oa1, ob1, m1, oa2, ob2, m2;
   const SnapResult r1 = snap(s.lower, moved, SnapOptions(), oa1, ob1, &m1);
   const SnapResult r2 = snap(s.lower, moved, SnapOptions(), oa2, ob2, &m2);
@@ -429,8 +437,7 @@ TEST(Snap, SameInputSameOutput) {
 // edges near both borders (the same surface, more points) and tries again.
 TEST(Snap, AThinOverlapOnACoarsePartIsRefined) {
   const Split s = split("hand.off", 2, 0.35, 0.01);
-  SurfaceMesh moved = s.upper;
-  move(moved, Transform::rotation(0.3, 1, 0.2, 3, centre_of(s.upper)).then(Transform::translation(0.004 * s.diag, 0, 0)));
+  const SurfaceMesh moved = put_down_off(s, 3, 0.004, 0);
   SnapOptions opt;
   opt.anchor_a = true;
   opt.refine_thin_overlap = false;
@@ -564,9 +571,7 @@ TEST(Snap, RefiningFarAwayKeepsTheRegionsAndTheSnap) {
 // mesh's own.
 TEST(Snap, AFlawedMergeHasItsOwnStatus) {
   const Split s = split("cow.off", 1, 0.5, 0.01);
-  SurfaceMesh moved = s.upper;
-  move(moved, Transform::rotation(0.3, 1, 0.2, 4, centre_of(s.upper))
-                  .then(Transform::translation(0.01 * s.diag, -0.005 * s.diag, 0.005 * s.diag)));
+  const SurfaceMesh moved = put_down_off(s, 4, 0.01, -0.005, 0.005);
   SnapOptions opt;
   opt.anchor_a = true;
   SurfaceMesh oa, ob, merged;
@@ -594,9 +599,7 @@ TEST(Snap, AFlawedMergeHasItsOwnStatus) {
 // near both borders and tries again: the retry settles, and the bull comes back whole.
 TEST(Snap, AnUnfittedFlawedMergeIsTriedAgainRefined) {
   const Split s = split("bull.off", 0, 0.65, 0.01);
-  SurfaceMesh moved = s.upper;
-  move(moved, Transform::rotation(0.3, 1, 0.2, 4, centre_of(s.upper))
-                  .then(Transform::translation(0.01 * s.diag, 0.005 * s.diag, 0)));
+  const SurfaceMesh moved = put_down_off(s, 4, 0.01, 0.005);
   SnapOptions opt;
   opt.anchor_a = true;
   opt.refine_thin_overlap = false;
