@@ -63,6 +63,7 @@ add_library(graft_instances STATIC
   src/instances/transform_mesh.cpp
   src/instances/registration.cpp
   src/instances/composition.cpp
+  src/instances/seam_strip.cpp
   src/instances/geodesics.cpp
   src/instances/cutting.cpp
   src/instances/snapping.cpp

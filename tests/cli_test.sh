@@ -256,12 +256,21 @@ if run compose_eight 0 compose "$data/eight.off" "$data/eight.off" --keep-a box:
   fi
 fi
 # CGAL's hand with a copy turned by 20 degrees (the compose family's case): the paper's eq. 2
-# (--cap-cost 0) cuts between the two surfaces where they are a few voxels apart and leaves a cap
-# (exit 4); charging for the cap, the default cuts where they meet (exit 0).
+# (--cap-cost 0) cuts between the two surfaces where they are a few voxels apart; the seam's
+# strips span from one cut curve to the other with no point of their own (exit 0; the
+# transition surface's own triangles there were a cap over 1% of the vertices). Charging for
+# the cap, the default cuts where they meet (exit 0).
 hand_args=(compose "$data/hand.off" "$data/hand.off" --keep-a box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2
   --keep-b box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156 --move-b rotate:0.42184870438598021,-0.9066662399184553,0,20)
-if run compose_hand_eq2 4 "${hand_args[@]}" --cap-cost 0 -o "$tmp/hand_eq2.off"; then
-  has compose_hand_eq2 out "status: capped"
+if run compose_hand_eq2 0 "${hand_args[@]}" --cap-cost 0 -o "$tmp/hand_eq2.off"; then
+  has compose_hand_eq2 out "status: composed"
+fi
+# The knot with a copy turned by 40 degrees (the family's knot/turn40): the cut goes through a
+# part of the tube that only one copy has, and closes it with a cap (exit 4, capped).
+if run compose_knot_capped 4 compose "$data/knot.off" "$data/knot.off" --keep-a box:-0.515,-0.515,-0.257,-0.2,0.515,0.257 \
+  --keep-b box:0.2,-0.515,-0.257,0.515,0.515,0.257 --move-b rotate:0,-0.33935122548371288,0.94065973963102212,40 \
+  -o "$tmp/knot_capped.off"; then
+  has compose_knot_capped out "status: capped"
 fi
 if run compose_hand 0 "${hand_args[@]}" -o "$tmp/hand.off" --json "$tmp/hand.json"; then
   has compose_hand out "status: composed"

@@ -7,10 +7,12 @@
 
 #include <graft/composition/clip.h>
 #include <graft/composition/compose.h>
+#include <graft/composition/seam_strip.h>
 #include <graft/composition/stitch.h>
 #include <graft/composition/min_cut.h>
 #include <graft/composition/rasterize.h>
 #include <graft/composition/transition_surface.h>
+#include <graft/core/internal/new_crossings.h>
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
@@ -859,11 +861,16 @@ TEST(Compose, CutsAcrossWhereEq2SlidesBetweenTheSurfaces) {
   transform_mesh(turned, Transform::rotation(0.42184870438598021, -0.9066662399184553, 0, 20, {0, 0, 0}));
   const auto wrist = select_faces(hand, parse_selection("box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2"));
   const auto fingers = select_faces(hand, parse_selection("box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156"));
+  // The seam as the transition surface's own triangles (points in every voxel it crosses),
+  // which is what the cap cost charges for: eq. 2 leaves caps of them over 1% of the vertices.
   ComposeOptions paper;
   paper.cap_cost = 0;
+  paper.seam_strips = false;
   const ComposeResult slid = compose(hand, wrist, turned, fingers, paper, out);
   EXPECT_EQ(slid.status, ComposeStatus::capped) << to_string(slid.status) << " " << slid.message;
-  const ComposeResult across = compose(hand, wrist, turned, fingers, ComposeOptions(), out);
+  ComposeOptions charged;
+  charged.seam_strips = false;
+  const ComposeResult across = compose(hand, wrist, turned, fingers, charged, out);
   EXPECT_EQ(across.status, ComposeStatus::composed) << across.message;
   EXPECT_LT(across.cap_points, slid.cap_points / 4);
   EXPECT_TRUE(CGAL::is_closed(out));
@@ -1043,4 +1050,119 @@ TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
   EXPECT_GT(100 * capped.cap_points, out.number_of_vertices());
   EXPECT_TRUE(CGAL::is_closed(out));
   EXPECT_EQ(capped.new_self_intersections, 0u);
+}
+
+namespace {
+// The share of `m`'s area farther than `h` from both A and B, by 15 samples per face, and the
+// farthest sample's distance.
+std::pair<double, double> area_away(const SurfaceMesh& m, const SurfaceMesh& a, const SurfaceMesh& b, double h) {
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>>>;
+  Tree ta(faces(a).first, faces(a).second, a), tb(faces(b).first, faces(b).second, b);
+  ta.accelerate_distance_queries();
+  tb.accelerate_distance_queries();
+  double away = 0, total = 0, farthest = 0;
+  for (auto f : m.faces()) {
+    std::vector<Point_3> c;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(m.point(v));
+    const double area = std::sqrt(CGAL::squared_area(c[0], c[1], c[2]));
+    int n = 0, out = 0;
+    for (int i = 0; i <= 4; ++i)
+      for (int j = 0; i + j <= 4; ++j, ++n) {
+        const double u = i / 4.0, v = j / 4.0, w = 1 - u - v;
+        const Point_3 p(u * c[0].x() + v * c[1].x() + w * c[2].x(), u * c[0].y() + v * c[1].y() + w * c[2].y(),
+                        u * c[0].z() + v * c[1].z() + w * c[2].z());
+        const double d = std::sqrt(std::min(ta.squared_distance(p), tb.squared_distance(p)));
+        farthest = std::max(farthest, d);
+        out += d > h;
+      }
+    away += area * out / n, total += area;
+  }
+  return {away / total, farthest};
+}
+}  // namespace
+
+TEST(SeamStrips, TheSeamSpansFromOneModelToTheOther) {
+  // The hand with a copy of itself turned by 30 degrees, kept at its two ends (the compose
+  // family's hand/turn30): the two cut curves lie up to about two voxels apart. Closed by the
+  // transition surface's own triangles, the seam has 120 points of its own farther than a voxel
+  // from both models (capped); triangulated again from the curves' points, it has none, and
+  // covers no more area away from the models than the surface did.
+  SurfaceMesh hand;
+  read_mesh(test::sample("hand.off"), hand);
+  SurfaceMesh turned = hand;
+  transform_mesh(turned, Transform::rotation(-0.24844172470617848, -0.96864684453366157, 0, 30, {0, 0, 0}));
+  const auto wrist = select_faces(hand, parse_selection("box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2"));
+  const auto fingers = select_faces(hand, parse_selection("box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156"));
+  ComposeOptions surface;
+  surface.seam_strips = false;
+  SurfaceMesh before, out, again;
+  const ComposeResult capped = compose(hand, wrist, turned, fingers, surface, before);
+  ASSERT_EQ(capped.status, ComposeStatus::capped) << to_string(capped.status) << " " << capped.message;
+  EXPECT_EQ(capped.seam_strips.regions, 0u);
+  const ComposeResult r = compose(hand, wrist, turned, fingers, ComposeOptions(), out);
+  ASSERT_EQ(r.status, ComposeStatus::composed) << to_string(r.status) << " " << r.message;
+  EXPECT_EQ(r.cap_points, 0u);
+  EXPECT_GT(r.seam_strips.rebuilt, 10u);
+  EXPECT_EQ(r.seam_strips.rebuilt, r.seam_strips.regions);
+  EXPECT_GT(r.seam_strips.removed_points, capped.cap_points);
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed && rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(r.new_self_intersections, 0u);
+  EXPECT_EQ(new_self_intersections(out, r), 0u);
+  EXPECT_TRUE(CGAL::Polygon_mesh_processing::is_outward_oriented(out));
+  // Every point lies on A or B (the curves' points are on both models' faces).
+  const double h = r.grid.h;
+  {
+    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>>>;
+    Tree ta(faces(hand).first, faces(hand).second, hand), tb(faces(turned).first, faces(turned).second, turned);
+    double worst = 0;
+    for (auto v : out.vertices())
+      worst = std::max(worst, std::sqrt(std::min(ta.squared_distance(out.point(v)), tb.squared_distance(out.point(v)))));
+    EXPECT_LT(worst, 1e-6 * h);
+  }
+  const auto [away_before, farthest_before] = area_away(before, hand, turned, h);
+  const auto [away, farthest] = area_away(out, hand, turned, h);
+  EXPECT_GT(away_before, 0);
+  EXPECT_LE(away, away_before);
+  EXPECT_LE(farthest, farthest_before * 1.001);
+  // Same input, same output.
+  const ComposeResult r2 = compose(hand, wrist, turned, fingers, ComposeOptions(), again);
+  EXPECT_EQ(r2.status, r.status);
+  ASSERT_EQ(again.number_of_faces(), out.number_of_faces());
+  bool same = true;
+  for (auto v : out.vertices()) same = same && out.point(v) == again.point(v);
+  EXPECT_TRUE(same);
+}
+
+TEST(SeamStrips, TrianglesCrossAsCGALSaysForFacesOfAMesh) {
+  // internal::triangles_cross decides by shared corner indices what CGAL's self-intersection
+  // test decides for faces sharing vertices.
+  const std::vector<std::array<double, 3>> P{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0.2, 0.2, 0},
+                                             {0.2, 0.2, 1}, {0.3, 0.3, -1}, {0.5, -0.5, 0}, {0.3, 0.3, 0}, {2, 0, 0.5}};
+  using T = std::array<std::uint32_t, 3>;
+  // Two faces on one edge: folded flat onto each other (coplanar, one side) cross; a hinge does not.
+  EXPECT_TRUE(internal::triangles_cross(P, T{0, 1, 2}, T{1, 0, 8}));
+  EXPECT_FALSE(internal::triangles_cross(P, T{0, 1, 2}, T{1, 0, 7}));
+  EXPECT_FALSE(internal::triangles_cross(P, T{0, 1, 2}, T{1, 0, 5}));
+  // One shared corner: a face through the other's interior crosses; one beside it does not.
+  EXPECT_TRUE(internal::triangles_cross(P, T{0, 1, 2}, T{0, 5, 6}));
+  EXPECT_FALSE(internal::triangles_cross(P, T{0, 1, 2}, T{1, 7, 9}));
+  // None shared: a face piercing the other crosses.
+  EXPECT_TRUE(internal::triangles_cross(P, T{0, 1, 2}, T{5, 6, 3}));
+  EXPECT_FALSE(internal::triangles_cross(P, T{0, 1, 4}, T{3, 5, 9}));
+  // The same triangle twice.
+  EXPECT_TRUE(internal::triangles_cross(P, T{0, 1, 2}, T{2, 0, 1}));
+  // Against CGAL's self_intersections on the mesh of the pairs that share corners.
+  for (const auto& [t, u] : {std::pair<T, T>{T{0, 1, 2}, T{1, 0, 8}}, std::pair<T, T>{T{0, 1, 2}, T{1, 0, 7}},
+                             std::pair<T, T>{T{0, 1, 2}, T{0, 5, 6}}, std::pair<T, T>{T{0, 1, 2}, T{1, 7, 9}}}) {
+    std::vector<Point_3> pts;
+    for (const auto& p : P) pts.emplace_back(p[0], p[1], p[2]);
+    std::vector<std::vector<std::size_t>> polys{{t[0], t[1], t[2]}, {u[0], u[1], u[2]}};
+    SurfaceMesh m;
+    CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(pts, polys, m);
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+    CGAL::Polygon_mesh_processing::self_intersections(m, std::back_inserter(pairs));
+    EXPECT_EQ(internal::triangles_cross(P, t, u), !pairs.empty()) << t[0] << t[1] << t[2] << " " << u[0] << u[1] << u[2];
+  }
 }

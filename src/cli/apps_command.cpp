@@ -33,6 +33,13 @@ Json compose_json(const ComposeResult& r) {
   j["pieces"] = r.pieces;
   j["exact_seam"] = r.exact_seam;
   j["cap_points"] = r.cap_points;
+  if (r.seam_strips.regions > 0)
+    j["seam_strips"] = {{"regions", r.seam_strips.regions},
+                        {"rebuilt", r.seam_strips.rebuilt},
+                        {"caps", r.seam_strips.caps},
+                        {"other_shapes", r.seam_strips.other_shapes},
+                        {"crossing", r.seam_strips.crossing},
+                        {"removed_points", r.seam_strips.removed_points}};
   if (!r.exact_seam_failure.empty()) j["exact_seam_failure"] = r.exact_seam_failure;
   if (r.crossing_input_faces > 0) {
     j["crossing_input_faces"] = r.crossing_input_faces;

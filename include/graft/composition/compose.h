@@ -4,6 +4,7 @@
 #pragma once
 
 #include <graft/composition/min_cut.h>
+#include <graft/composition/seam_strip.h>
 #include <graft/composition/stitch.h>
 #include <graft/composition/voxel_grid.h>
 #include <graft/core/config.h>
@@ -43,6 +44,11 @@ struct ComposeOptions {
   /// 0 is the paper's eq. 2, which counts those voxels as empty.
   float cap_cost = 1;
   bool stitch = true;            ///< false: return the two clipped models (the paper's Fig. 9)
+  /// Exact seam: the pieces of the transition surface between A's and B's cut curves are
+  /// triangulated again from the curves' points (seam_strip.h), so the seam spans from one
+  /// model to the other with no point of its own in between. false: the surface's own
+  /// triangles (points in every voxel it crosses).
+  bool seam_strips = true;
   int smooth_iterations = 3;     ///< Laplacian passes near the seam (§4.5); 0: none
   double smooth_distance = 1.5;  ///< in voxel sides: how far from the seam vertices move
   double smooth_weight = 0.5;    ///< how far each pass moves a vertex towards its neighbours' mean
@@ -95,6 +101,9 @@ struct ComposeResult {
   /// Exact seam only: vertices of the seam farther than a voxel from both A and B (caps
   /// closing a part only one model has, where the cut went through it).
   std::size_t cap_points = 0;
+  /// Exact seam with seam_strips: what the rebuilding of the seam's regions did (caps over a
+  /// part only one model has keep their triangles, and so their points, counted in cap_points).
+  SeamStrips seam_strips;
   std::string exact_seam_failure;
   /// True when the first cut went through a place where A or B crosses itself (the exact join
   /// cannot cut a model there) and the cut made again away from those places was joined.

@@ -219,8 +219,8 @@ inline std::vector<std::uint8_t> crossing_voxels(const SurfaceMesh& a, const Sur
 struct SeamJudge {
   FaceCorners a, b;
   SeamJudge(const SurfaceMesh& ma, const SurfaceMesh& mb) : a(ma), b(mb) {}
-  std::size_t new_crossings(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin,
-                            bool across_inputs = true) const {
+  std::size_t new_crossings(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, bool across_inputs = true,
+                            std::size_t verified_from = std::numeric_limits<std::size_t>::max()) const {
     std::vector<std::uint8_t> source(m.number_of_faces(), kUnknownSource);
     std::vector<char> unchanged(m.number_of_faces(), 0);
     for (auto f : m.faces()) {
@@ -229,7 +229,7 @@ struct SeamJudge {
       source[f.idx()] = static_cast<std::uint8_t>(o);
       unchanged[f.idx()] = (o == FaceOrigin::a ? a : b).contains(m, f);
     }
-    return count_new_crossings(m, source, unchanged, across_inputs);
+    return count_new_crossings(m, source, unchanged, across_inputs, verified_from);
   }
 };
 
@@ -403,8 +403,13 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       r.face_origin.assign(out.number_of_faces(), FaceOrigin::a);
       r.face_origin.insert(r.face_origin.end(), out_b->number_of_faces(), FaceOrigin::b);
     } else {
+      if (opt.seam_strips) r.seam_strips = rebuild_seam_strips(s);
       soup_to_mesh(s.points, s.triangles, out);
-      r.new_self_intersections = judge.new_crossings(out, s.origin);
+      // The rebuilt strips (at the end of the soup) were tested against every face already,
+      // by the same rule, when the mesh's vertices are the soup's points.
+      const bool same_points = out.number_of_vertices() == s.points.size() && out.number_of_faces() == s.triangles.size();
+      r.new_self_intersections =
+          judge.new_crossings(out, s.origin, true, same_points ? r.seam_strips.first_new : s.triangles.size());
       r.cap_points = far_seam_points(out, s.origin, raster, a, b);
       judge_result(s.origin);
     }

@@ -2,6 +2,7 @@
 // Definitions for stitch.h (compiled into graft::instances).
 #pragma once
 
+#include <graft/composition/internal/zip.h>
 #include <graft/composition/stitch.h>
 #include <graft/core/error.h>
 #include <graft/registration/kd_tree.h>
@@ -56,72 +57,6 @@ inline std::vector<std::vector<std::uint32_t>> border_loops(const std::vector<st
   return loops;
 }
 
-// The strip between two loops that zips them with the least total length of the edges
-// across (dynamic programming over (i, j): A's first i edges and B's first j used; from the
-// pair A(0), B(0)), each triangle paying more where it folds against the part's face beside
-// it (fold_weight, StitchOptions). `A(i)`, `B(j)` for i in [0, na], j in [0, nb] (A(na) = A(0)); `third(u, v)` the third
-// corner of the parts' triangle with the edge u -> v (or uint32 max). Appends the triangles to
-// `out`, oriented as stitch() does.
-template <class PointAt, class LoopA, class LoopB, class Third>
-void zip_optimally(const PointAt& P, std::size_t na, std::size_t nb, const LoopA& A, const LoopB& B,
-                   const Third& third, double fold_weight, StitchedMesh& out) {
-  auto sub = [&](std::uint32_t x, std::uint32_t y) {
-    return std::array<double, 3>{P[x][0] - P[y][0], P[x][1] - P[y][1], P[x][2] - P[y][2]};
-  };
-  auto len = [](const std::array<double, 3>& u) { return std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]); };
-  auto unit_normal = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    const auto u = sub(y, x), v = sub(z, x);
-    std::array<double, 3> n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    const double l = len(n);
-    if (l > 0)
-      for (auto& c : n) c /= l;
-    return n;
-  };
-  // A triangle of the strip on the loop edge x -> y (the part's face on it has y -> x and
-  // third corner w) costs its edge across, more when it folds against that face (their normals
-  // more than about 70 degrees apart): a strip that runs on along the surfaces is preferred to
-  // one that doubles back under them.
-  auto cost_of = [&](std::uint32_t x, std::uint32_t y, std::uint32_t across, std::uint32_t w, double e) {
-    if (fold_weight == 0 || w == std::numeric_limits<std::uint32_t>::max()) return e;
-    const auto nt = unit_normal(x, y, across), nf = unit_normal(y, x, w);
-    const double dot = nt[0] * nf[0] + nt[1] * nf[1] + nt[2] * nf[2];
-    return e * (1 + fold_weight * std::max(0.0, 0.3 - dot));
-  };
-  const double inf = std::numeric_limits<double>::infinity();
-  const std::size_t W = nb + 1;
-  std::vector<double> cost((na + 1) * W, inf);
-  std::vector<char> from_a((na + 1) * W, 0);
-  cost[0] = 0;
-  for (std::size_t i = 0; i <= na; ++i)
-    for (std::size_t j = 0; j <= nb; ++j) {
-      const double c = cost[i * W + j];
-      if (!(c < inf)) continue;
-      if (i < na) {  // triangle A(i+1), A(i), B(j)
-        const double e = len(sub(A(i + 1), B(j)));
-        const double k = c + cost_of(A(i + 1), A(i), B(j), third(A(i), A(i + 1)), e);
-        if (k < cost[(i + 1) * W + j]) cost[(i + 1) * W + j] = k, from_a[(i + 1) * W + j] = 1;
-      }
-      if (j < nb) {  // triangle B(j), B(j+1), A(i)
-        const double e = len(sub(A(i), B(j + 1)));
-        const double k = c + cost_of(B(j), B(j + 1), A(i), third(B(j + 1), B(j)), e);
-        if (k < cost[i * W + j + 1]) cost[i * W + j + 1] = k, from_a[i * W + j + 1] = 0;
-      }
-    }
-  std::vector<std::array<std::uint32_t, 3>> tris;
-  for (std::size_t i = na, j = nb; i > 0 || j > 0;) {
-    if (from_a[i * W + j]) {
-      tris.push_back({A(i), A(i - 1), B(j)});
-      --i;
-    } else {
-      tris.push_back({B(j - 1), B(j), A(i)});
-      --j;
-    }
-  }
-  for (auto it = tris.rbegin(); it != tris.rend(); ++it) {
-    out.triangles.push_back(*it);
-    out.origin.push_back(FaceOrigin::seam);
-  }
-}
 }  // namespace internal
 
 void smooth_seam(StitchedMesh& m, int iterations, double weight) {

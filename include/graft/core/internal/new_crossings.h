@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <unordered_set>
 #include <vector>
@@ -54,17 +55,53 @@ class FaceCorners {
   std::unordered_set<Key, Hash> set_;
 };
 
+// Whether two triangles of one soup cross, given as corner indices into `P` (points with
+// [0..2] coordinates): apart from the corners they share (by index), do they have a point in
+// common? As CGAL's self-intersection test decides it for two faces of a mesh, with exact
+// predicates: no shared corner, the triangles meet; one (v), an edge opposite v in one meets
+// the other triangle; two (an edge), the third corners lie in one plane with it, on one side;
+// three, always.
+template <class Points, class Tri>
+bool triangles_cross(const Points& P, const Tri& t, const Tri& u) {
+  auto pt = [&](std::uint32_t i) { return Point_3(P[i][0], P[i][1], P[i][2]); };
+  int shared = 0, ti = -1, ui = -1;  // ti, ui: the position of a shared corner in t and in u
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (t[i] == u[j]) ++shared, ti = i, ui = j;
+  if (shared == 3) return true;
+  const Kernel::Triangle_3 T(pt(t[0]), pt(t[1]), pt(t[2])), U(pt(u[0]), pt(u[1]), pt(u[2]));
+  if (shared == 0) return CGAL::do_intersect(T, U);
+  if (shared == 1) {
+    const Kernel::Segment_3 st(pt(t[(ti + 1) % 3]), pt(t[(ti + 2) % 3])), su(pt(u[(ui + 1) % 3]), pt(u[(ui + 2) % 3]));
+    return CGAL::do_intersect(st, U) || CGAL::do_intersect(su, T);
+  }
+  // Two: the corners of t and u not shared, and the shared edge (p, q).
+  std::uint32_t a = 0, b = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (std::find(u.begin(), u.end(), t[i]) == u.end()) a = t[i];
+    if (std::find(t.begin(), t.end(), u[i]) == t.end()) b = u[i];
+  }
+  std::uint32_t p = 0, q = 0;
+  for (int i = 0, k = 0; i < 3; ++i)
+    if (t[i] != a) (k++ == 0 ? p : q) = t[i];
+  return CGAL::coplanar(pt(p), pt(q), pt(a), pt(b)) &&
+         CGAL::coplanar_orientation(pt(p), pt(q), pt(a), pt(b)) == CGAL::POSITIVE;
+}
+
 // The number of intersecting face pairs of `m` that are new by the rule above. `source[f]` is
 // the input face f came from (any small number; kUnknownSource for a face made anew) and
 // `unchanged[f]` whether its corners are exactly those of a face of that input.
 // `across_inputs` false leaves out pairs of unchanged faces of two inputs (cheaper, for a
-// count that is repeated while only changed faces move).
+// count that is repeated while only changed faces move). Faces from `verified_from` on are
+// left out of every pair: the caller has tested them against every face already (by the same
+// rule, e.g. rebuild_seam_strips() on the soup `m` was built from, vertex i being point i).
 // Cost: the changed faces, every face whose box meets one of theirs, and unchanged faces of
 // different inputs whose boxes meet are tested with CGAL's self-intersection test (exact
 // predicates); O(F log F) besides for the box intersections.
 inline constexpr std::uint8_t kUnknownSource = 255;
 inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<std::uint8_t>& source,
-                                       const std::vector<char>& unchanged, bool across_inputs = true) {
+                                       const std::vector<char>& unchanged, bool across_inputs = true,
+                                       std::size_t verified_from = std::numeric_limits<std::size_t>::max()) {
   using Face = SurfaceMesh::Face_index;
   using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, std::size_t, CGAL::Box_intersection_d::ID_EXPLICIT>;
   std::vector<Box> changed, all, faces_boxes;
@@ -73,6 +110,7 @@ inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<s
   CGAL::Bbox_3 changed_box;                       // the box of the changed faces
   faces_boxes.reserve(m.number_of_faces());
   for (auto f : m.faces()) {
+    if (f.idx() >= verified_from) continue;
     CGAL::Bbox_3 b;
     for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) b += m.point(v).bbox();
     faces_boxes.emplace_back(b, f.idx());
