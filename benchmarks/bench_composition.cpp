@@ -135,7 +135,9 @@ void Compose(benchmark::State& state) {
 // Compose/default_grid: the same composition on compose()'s default grid (the models' box and a
 // voxel of padding, voxel side 0.01: 102x76x92), where the models are joined exactly on the
 // transition surface (with the transition volume above, the voxel clip and zipper join them).
-void Compose_default_grid(benchmark::State& state) {
+// Compose/default_grid_surface_seam: the same without the seam's strips (seam_strip.h), the
+// seam as the transition surface's own triangles: what the strips cost, in the same run.
+void Compose_default_grid(benchmark::State& state, bool strips) {
   graft::SurfaceMesh cow, bull;
   graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/cow.off", cow);
   graft::read_mesh(std::string(GRAFT_SAMPLE_DATA_DIR) + "/bull.off", bull);
@@ -144,6 +146,7 @@ void Compose_default_grid(benchmark::State& state) {
   graft::transform_mesh(bull, graft::parse_transform("mirror:1,0,0"));
   graft::ComposeOptions opt;
   opt.voxel_size = 0.01;
+  opt.seam_strips = strips;
   graft::ComposeResult r;
   std::size_t faces = 0;
   for (auto _ : state) {
@@ -163,7 +166,10 @@ void Compose_default_grid(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(Compose_default_grid)->Name("Compose/default_grid")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(Compose_default_grid, strips, true)->Name("Compose/default_grid")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(Compose_default_grid, surface, false)
+    ->Name("Compose/default_grid_surface_seam")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(Compose)->Name("Compose/104x76x92")->Unit(benchmark::kMillisecond);
 BENCHMARK(MinCut)->Apply(table1_sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(MinCut_baseline)->Apply(table1_sizes)->Unit(benchmark::kMillisecond)->Iterations(1);

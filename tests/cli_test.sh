@@ -384,10 +384,11 @@ if run deform_apart 3 deform "$tmp/body.off" --keep-fixed box:-5,-2,-2,-1.5,2,2 
   has deform_apart out "status: no_overlap"
   if [ ! -e "$tmp/apart.off" ]; then ok; else ko "deform: wrote a mesh for a failed composition"; fi
 fi
-# knot1 with its upper part turned by 30 degrees: the strands move off each other and no cut
-# joins them without caps; written, exit 4, status capped.
-if run deform_flawed 4 deform "$data/knot1.off" --keep-fixed box:-9,-9,-9,9,-0.2,9 --keep-moved box:-9,0.2,-9,9,9,9 \
-     --move rotate:0.34191128179701474,0,0.9397322360012571,30,0,0,0 -o "$tmp/layers.off"; then
+# The knot with one end turned by 40 degrees (as compose_knot_capped): the cut goes through a part
+# of the tube only one copy has and closes it with a cap; written, exit 4, status capped. (knot1
+# turned by 30 degrees was capped too until the seam's strips joined its strands.)
+if run deform_flawed 4 deform "$data/knot.off" --keep-fixed box:-9,-9,-9,-0.2,9,9 --keep-moved box:0.2,-9,-9,9,9,9 \
+     --move rotate:0,-0.33935122548371288,0.94065973963102212,40,0,0,0 -o "$tmp/layers.off"; then
   has deform_flawed out "status: capped"
   if [ -s "$tmp/layers.off" ]; then ok; else ko "deform: a flawed result was not written"; fi
 fi
@@ -420,13 +421,13 @@ if run scene_ok 0 run "$tmp/scene_ok.json"; then
   has scene_ok out "step 3 save bent: ok"
   if run info_scene_bent 0 info "$tmp/scene_bent.off"; then has info_scene_bent out "closed: true"; fi
 fi
-# A scene whose deform step is flawed (knot1 turned, as deform_flawed): it goes on, saves, exits 4.
-cp "$data/knot1.off" "$tmp/knot1.off"
+# A scene whose deform step is flawed (the knot turned, as deform_flawed): it goes on, saves, exits 4.
+cp "$data/knot.off" "$tmp/knot.off"
 cat >"$tmp/scene_flawed.json" <<'JSON'
 {"steps": [
-{"op": "load", "file": "knot1.off", "as": "knot"},
-{"op": "deform", "mesh": "knot", "keep_fixed": "box:-9,-9,-9,9,-0.2,9", "keep_moved": "box:-9,0.2,-9,9,9,9",
- "move": "rotate:0.34191128179701474,0,0.9397322360012571,30,0,0,0", "as": "turned"},
+{"op": "load", "file": "knot.off", "as": "knot"},
+{"op": "deform", "mesh": "knot", "keep_fixed": "box:-9,-9,-9,-0.2,9,9", "keep_moved": "box:0.2,-9,-9,9,9,9",
+ "move": "rotate:0,-0.33935122548371288,0.94065973963102212,40,0,0,0", "as": "turned"},
 {"op": "save", "mesh": "turned", "file": "scene_turned.off"}
 ]}
 JSON

@@ -844,6 +844,25 @@ std::size_t crossing_pairs(const SurfaceMesh& m) {
 // The nested capsules composed: B comes out of A's end, as a union would have it; and CGAL's
 // hand with a copy turned by 20 degrees (the compose family's case), which eq. 2 cuts between
 // the two surfaces where they are a few voxels apart (capped), and the cap weights across.
+namespace {
+// A sample model and a copy of it turned about an axis through the origin, with the faces of
+// each in a box (the compose family's cases: kept at the two ends).
+struct TurnedCopy {
+  SurfaceMesh a, b;
+  std::vector<std::size_t> keep_a, keep_b;
+};
+TurnedCopy turned_copy(const std::string& file, const std::array<double, 3>& axis, double degrees,
+                       const std::string& box_a, const std::string& box_b) {
+  TurnedCopy t;
+  read_mesh(test::sample(file), t.a);
+  t.b = t.a;
+  transform_mesh(t.b, Transform::rotation(axis[0], axis[1], axis[2], degrees, {0, 0, 0}));
+  t.keep_a = select_faces(t.a, parse_selection(box_a));
+  t.keep_b = select_faces(t.a, parse_selection(box_b));
+  return t;
+}
+}  // namespace
+
 TEST(Compose, CutsAcrossWhereEq2SlidesBetweenTheSurfaces) {
   const NestedCapsules scene;
   SurfaceMesh out;
@@ -855,12 +874,11 @@ TEST(Compose, CutsAcrossWhereEq2SlidesBetweenTheSurfaces) {
   EXPECT_NEAR(area, a_area + b_out - hole, 0.03 * a_area);
   EXPECT_NEAR(rep.bbox_max[0], 1.8, 1e-3);
 
-  SurfaceMesh hand;
-  read_mesh(test::sample("hand.off"), hand);
-  SurfaceMesh turned = hand;
-  transform_mesh(turned, Transform::rotation(0.42184870438598021, -0.9066662399184553, 0, 20, {0, 0, 0}));
-  const auto wrist = select_faces(hand, parse_selection("box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2"));
-  const auto fingers = select_faces(hand, parse_selection("box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156"));
+  const TurnedCopy t = turned_copy("hand.off", {0.42184870438598021, -0.9066662399184553, 0}, 20,
+                                    "box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2",
+                                    "box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156");
+  const SurfaceMesh &hand = t.a, &turned = t.b;
+  const auto &wrist = t.keep_a, &fingers = t.keep_b;
   // The seam as the transition surface's own triangles (points in every voxel it crosses),
   // which is what the cap cost charges for: eq. 2 leaves caps of them over 1% of the vertices.
   ComposeOptions paper;
@@ -1040,16 +1058,34 @@ TEST(Compose, FlawedResultsHaveTheirOwnStatus) {
   EXPECT_EQ(crossing_pairs(out), 0u);
   EXPECT_TRUE(CGAL::is_closed(out));
 
-  // Capped: the cow's head on the bull at 96 voxels, where the cut goes under the cow's neck,
-  // far from the bull's chest: closed there by a patch of the transition surface farther than a
+  // Capped: the knot with a copy turned by 40 degrees, kept at its two ends: the cut goes
+  // through a part of the tube that only one copy has, and the piece of the transition surface
+  // that closes it (beside one model only, so the seam's strips leave it) lies farther than a
   // voxel from both models (cap_points, over 1% of the vertices).
-  ComposeOptions fine;
-  fine.resolution = 96;
-  const ComposeResult capped = compose(cow, cow_head, bull, bull_body, fine, out);
+  const TurnedCopy knot = turned_copy("knot.off", {0, -0.33935122548371288, 0.94065973963102212}, 40,
+                                       "box:-0.515,-0.515,-0.257,-0.2,0.515,0.257",
+                                       "box:0.2,-0.515,-0.257,0.515,0.515,0.257");
+  const ComposeResult capped = compose(knot.a, knot.keep_a, knot.b, knot.keep_b, ComposeOptions(), out);
   ASSERT_EQ(capped.status, ComposeStatus::capped) << to_string(capped.status) << " " << capped.message;
   EXPECT_GT(100 * capped.cap_points, out.number_of_vertices());
+  EXPECT_GT(capped.seam_strips.caps, 0u);
   EXPECT_TRUE(CGAL::is_closed(out));
   EXPECT_EQ(capped.new_self_intersections, 0u);
+
+  // The cow's head on the bull at 96 voxels, where the cut goes under the cow's neck, a few
+  // voxels from the bull's chest: the transition surface's own triangles there were a cap over
+  // 1% of the vertices; the seam's strips (thinned where a strip would cross the chest) join
+  // the two with a point of their own at most.
+  ComposeOptions fine;
+  fine.resolution = 96;
+  const ComposeResult joined = compose(cow, cow_head, bull, bull_body, fine, out);
+  EXPECT_EQ(joined.status, ComposeStatus::composed) << to_string(joined.status) << " " << joined.message;
+  EXPECT_GT(joined.seam_strips.rebuilt, 0u);
+  EXPECT_TRUE(CGAL::is_closed(out));
+  EXPECT_EQ(new_self_intersections(out, joined), 0u);
+  fine.seam_strips = false;
+  const ComposeResult surface = compose(cow, cow_head, bull, bull_body, fine, out);
+  EXPECT_EQ(surface.status, ComposeStatus::capped) << to_string(surface.status) << " " << surface.message;
 }
 
 namespace {
@@ -1087,12 +1123,11 @@ TEST(SeamStrips, TheSeamSpansFromOneModelToTheOther) {
   // transition surface's own triangles, the seam has 120 points of its own farther than a voxel
   // from both models (capped); triangulated again from the curves' points, it has none, and
   // covers no more area away from the models than the surface did.
-  SurfaceMesh hand;
-  read_mesh(test::sample("hand.off"), hand);
-  SurfaceMesh turned = hand;
-  transform_mesh(turned, Transform::rotation(-0.24844172470617848, -0.96864684453366157, 0, 30, {0, 0, 0}));
-  const auto wrist = select_faces(hand, parse_selection("box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2"));
-  const auto fingers = select_faces(hand, parse_selection("box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156"));
+  const TurnedCopy t = turned_copy("hand.off", {-0.24844172470617848, -0.96864684453366157, 0}, 30,
+                                    "box:-0.4542,-0.4147,-0.5156,0.4542,0.4147,-0.2",
+                                    "box:-0.4542,-0.4147,0.2,0.4542,0.4147,0.5156");
+  const SurfaceMesh &hand = t.a, &turned = t.b;
+  const auto &wrist = t.keep_a, &fingers = t.keep_b;
   ComposeOptions surface;
   surface.seam_strips = false;
   SurfaceMesh before, out, again;

@@ -36,6 +36,7 @@ Json compose_json(const ComposeResult& r) {
   if (r.seam_strips.regions > 0)
     j["seam_strips"] = {{"regions", r.seam_strips.regions},
                         {"rebuilt", r.seam_strips.rebuilt},
+                        {"thinned", r.seam_strips.thinned},
                         {"caps", r.seam_strips.caps},
                         {"other_shapes", r.seam_strips.other_shapes},
                         {"crossing", r.seam_strips.crossing},

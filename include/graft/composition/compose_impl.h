@@ -403,14 +403,19 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       r.face_origin.assign(out.number_of_faces(), FaceOrigin::a);
       r.face_origin.insert(r.face_origin.end(), out_b->number_of_faces(), FaceOrigin::b);
     } else {
-      if (opt.seam_strips) r.seam_strips = rebuild_seam_strips(s);
+      const FarFromModels far(raster, a, b);
+      if (opt.seam_strips) {
+        SeamStripOptions so;
+        so.must_go = [&](const std::array<double, 3>& p) { return far(Point_3(p[0], p[1], p[2])); };
+        r.seam_strips = rebuild_seam_strips(s, so);
+      }
       soup_to_mesh(s.points, s.triangles, out);
       // The rebuilt strips (at the end of the soup) were tested against every face already,
       // by the same rule, when the mesh's vertices are the soup's points.
       const bool same_points = out.number_of_vertices() == s.points.size() && out.number_of_faces() == s.triangles.size();
       r.new_self_intersections =
           judge.new_crossings(out, s.origin, true, same_points ? r.seam_strips.first_new : s.triangles.size());
-      r.cap_points = far_seam_points(out, s.origin, raster, a, b);
+      r.cap_points = far_seam_points(out, s.origin, far);
       judge_result(s.origin);
     }
   } else {

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -59,11 +60,34 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
                                         const std::vector<char>& fixed_b,
                                         const std::vector<std::uint8_t>* outside = nullptr);
 
+/// Whether a point lies farther than a voxel of `raster` from both A and B. A point whose
+/// voxel and its 26 neighbours all hold a surface is within a voxel (no test); the others are
+/// measured exactly, on AABB trees of A and B built at the first such point. The meshes and the
+/// raster must outlive it.
+class FarFromModels {
+ public:
+  FarFromModels(const VoxelRaster& raster, const SurfaceMesh& a, const SurfaceMesh& b);
+  ~FarFromModels();
+  FarFromModels(const FarFromModels&) = delete;
+  FarFromModels& operator=(const FarFromModels&) = delete;
+  bool operator()(const Point_3& p) const;
+  /// Only the voxel test: false when `p` is certainly within a voxel of a model.
+  bool may_be_far(const Point_3& p) const;
+
+ private:
+  struct Trees;
+  const VoxelRaster& raster_;
+  const SurfaceMesh &a_, &b_;
+  mutable std::unique_ptr<Trees> trees_;
+};
+
 /// The vertices of `m`'s seam faces (origin seam, or faces past the end of `origin`) farther
-/// than a voxel of `raster` from both A and B: where a seam closes a part that only one model
-/// has (a cap) instead of joining the two. O(seam vertices) plus, when some lie away from
-/// the voxels holding a surface, AABB trees of A and B.
+/// than a voxel of `raster` from both A and B (FarFromModels): where a seam closes a part that
+/// only one model has (a cap) instead of joining the two. O(seam vertices) plus, when some lie
+/// away from the voxels holding a surface, AABB trees of A and B.
 std::size_t far_seam_points(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, const VoxelRaster& raster,
                             const SurfaceMesh& a, const SurfaceMesh& b);
+/// The same with a FarFromModels already made (its trees, once built, serve both).
+std::size_t far_seam_points(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, const FarFromModels& far);
 
 }  // namespace graft

@@ -806,40 +806,57 @@ JoinedModels join_on_transition_surface(const SurfaceMesh& a, const SurfaceMesh&
   return J;
 }
 
+struct FarFromModels::Trees {
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  Tree a, b;
+  Trees(const SurfaceMesh& ma, const SurfaceMesh& mb) : a(faces(ma).first, faces(ma).second, ma), b(faces(mb).first, faces(mb).second, mb) {
+    a.accelerate_distance_queries();
+    b.accelerate_distance_queries();
+  }
+};
+
+FarFromModels::FarFromModels(const VoxelRaster& raster, const SurfaceMesh& a, const SurfaceMesh& b)
+    : raster_(raster), a_(a), b_(b) {}
+FarFromModels::~FarFromModels() = default;
+
+bool FarFromModels::may_be_far(const Point_3& p) const {
+  const VoxelGrid& g = raster_.grid;
+  const long c[3] = {g.clamped_cell(0, p.x()), g.clamped_cell(1, p.y()), g.clamped_cell(2, p.z())};
+  for (long z = std::max(0L, c[2] - 1); z <= std::min<long>(g.dims[2] - 1, c[2] + 1); ++z)
+    for (long y = std::max(0L, c[1] - 1); y <= std::min<long>(g.dims[1] - 1, c[1] + 1); ++y)
+      for (long x = std::max(0L, c[0] - 1); x <= std::min<long>(g.dims[0] - 1, c[0] + 1); ++x)
+        if (!(raster_.bits[g.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z))] &
+              (voxel_a | voxel_b)))
+          return true;
+  return false;
+}
+
+bool FarFromModels::operator()(const Point_3& p) const {
+  if (!may_be_far(p)) return false;
+  if (!trees_) trees_ = std::make_unique<Trees>(a_, b_);
+  const double h2 = raster_.grid.h * raster_.grid.h;
+  return trees_->a.squared_distance(p) > h2 && trees_->b.squared_distance(p) > h2;
+}
+
 std::size_t far_seam_points(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, const VoxelRaster& raster,
                             const SurfaceMesh& a, const SurfaceMesh& b) {
-  const VoxelGrid& g = raster.grid;
-  // Only points in a voxel without surface, or next to one, can be farther than a voxel from
-  // both models; those are measured exactly (AABB trees of A and B, built when needed).
+  const FarFromModels far(raster, a, b);
+  return far_seam_points(m, origin, far);
+}
+
+std::size_t far_seam_points(const SurfaceMesh& m, const std::vector<FaceOrigin>& origin, const FarFromModels& far) {
   std::vector<char> counted(m.number_of_vertices() + m.number_of_removed_vertices(), 0);
-  std::vector<Point_3> candidates;
+  std::size_t n = 0;
   for (auto f : m.faces()) {
     if (f.idx() < origin.size() && origin[f.idx()] != FaceOrigin::seam) continue;
     for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
       if (counted[v.idx()]) continue;
       counted[v.idx()] = 1;
-      const Point_3& p = m.point(v);
-      const long c[3] = {g.clamped_cell(0, p.x()), g.clamped_cell(1, p.y()), g.clamped_cell(2, p.z())};
-      bool all_surface = true;
-      for (long z = std::max(0L, c[2] - 1); z <= std::min<long>(g.dims[2] - 1, c[2] + 1) && all_surface; ++z)
-        for (long y = std::max(0L, c[1] - 1); y <= std::min<long>(g.dims[1] - 1, c[1] + 1) && all_surface; ++y)
-          for (long x = std::max(0L, c[0] - 1); x <= std::min<long>(g.dims[0] - 1, c[0] + 1) && all_surface; ++x)
-            all_surface = raster.bits[g.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
-                                              static_cast<std::uint32_t>(z))] &
-                          (voxel_a | voxel_b);
-      if (!all_surface) candidates.push_back(p);
+      n += far(m.point(v));
     }
   }
-  if (candidates.empty()) return 0;
-  using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-  Tree ta(faces(a).first, faces(a).second, a), tb(faces(b).first, faces(b).second, b);
-  ta.accelerate_distance_queries();
-  tb.accelerate_distance_queries();
-  const double h2 = g.h * g.h;
-  std::size_t far = 0;
-  for (const auto& q : candidates) far += ta.squared_distance(q) > h2 && tb.squared_distance(q) > h2;
-  return far;
+  return n;
 }
 
 }  // namespace graft

@@ -88,7 +88,7 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
   };
   std::vector<Border> borders(regions.size());
   std::vector<std::vector<Tri>> rebuilt(regions.size());  // empty: the region keeps its own
-  std::vector<int> tried(regions.size(), 0);                // 1: the strip, 2: also CGAL's patch
+  std::vector<int> tried(regions.size(), 0);                // triangulations tried (see try_next)
   const auto& P = s.points;
   auto third = [&](std::uint32_t u, std::uint32_t v, std::size_t id) {  // of the model triangle with u -> v
     const std::uint32_t o = tri_with(u, v);
@@ -190,11 +190,202 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
     if (tris.size() != l.size() - 2) tris.clear();
     return tris;
   };
-  // The next triangulation of a region that is valid: the strip first, then CGAL's patch.
+  // The region's own triangles with as many of its own points taken out as can be: each
+  // point is moved onto a neighbour (a half-edge collapse) when the two share no neighbour but
+  // the corners across their edge, no moved triangle turns over (by more than about 80
+  // degrees) or becomes degenerate, and none crosses a triangle of the soup near it (a grid
+  // of the triangles whose boxes meet the region's). Up to four passes over the points.
+  auto decimate_region = [&](std::size_t id) {
+    std::vector<Tri> tris;
+    for (auto t : regions[id]) tris.push_back(s.triangles[t]);
+    std::vector<char> alive(tris.size(), 1);
+    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> around;  // point -> region triangles
+    for (std::uint32_t i = 0; i < tris.size(); ++i)
+      for (auto v : tris[i]) around[v].push_back(i);
+    std::vector<std::uint32_t> own;
+    for (const auto& [v, ts] : around)
+      if (!model_point[v] && (!opt.must_go || opt.must_go(P[v]))) own.push_back(v);
+    std::sort(own.begin(), own.end());
+    if (own.empty()) return std::vector<Tri>();
+    // The grid: region triangles by index, other triangles of the soup as nt + their index.
+    CGAL::Bbox_3 span;
+    double edge = 0;
+    for (const auto& t : tris)
+      for (int k = 0; k < 3; ++k) {
+        span += CGAL::Bbox_3(P[t[k]][0], P[t[k]][1], P[t[k]][2], P[t[k]][0], P[t[k]][1], P[t[k]][2]);
+        edge += std::sqrt(internal::squared_distance(P[t[k]], P[t[(k + 1) % 3]]));
+      }
+    // Cells of about two edges, at most 2^18 of them; what reaches out of the region's box is
+    // clipped to it (the moved triangles stay inside it).
+    const double side = std::max({span.xmax() - span.xmin(), span.ymax() - span.ymin(), span.zmax() - span.zmin()});
+    double cell = std::max({2 * edge / (3.0 * static_cast<double>(tris.size())), side / 256, 1e-12});
+    auto cell_count = [&] {
+      return ((span.xmax() - span.xmin()) / cell + 1) * ((span.ymax() - span.ymin()) / cell + 1) *
+             ((span.zmax() - span.zmin()) / cell + 1);
+    };
+    while (cell_count() > double(1 << 18)) cell *= 1.25;
+    const std::array<std::int64_t, 3> dims{static_cast<std::int64_t>((span.xmax() - span.xmin()) / cell) + 1,
+                                           static_cast<std::int64_t>((span.ymax() - span.ymin()) / cell) + 1,
+                                           static_cast<std::int64_t>((span.zmax() - span.zmin()) / cell) + 1};
+    auto box_of = [&](const Tri& t) {
+      CGAL::Bbox_3 b;
+      for (auto v : t) b += CGAL::Bbox_3(P[v][0], P[v][1], P[v][2], P[v][0], P[v][1], P[v][2]);
+      return b;
+    };
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]));
+    auto cells = [&](const CGAL::Bbox_3& b, auto&& visit) {
+      const double o[3] = {span.xmin(), span.ymin(), span.zmin()};
+      std::int64_t lo[3], hi[3];
+      for (int c = 0; c < 3; ++c) {
+        lo[c] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((b.min(c) - o[c]) / cell)), 0, dims[c] - 1);
+        hi[c] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((b.max(c) - o[c]) / cell)), 0, dims[c] - 1);
+      }
+      for (auto i = lo[0]; i <= hi[0]; ++i)
+        for (auto j = lo[1]; j <= hi[1]; ++j)
+          for (auto k = lo[2]; k <= hi[2]; ++k) visit(static_cast<std::size_t>((k * dims[1] + j) * dims[0] + i));
+    };
+    auto insert = [&](std::uint32_t ref, const Tri& t) { cells(box_of(t), [&](std::size_t c) { grid[c].push_back(ref); }); };
+    for (std::uint32_t t = 0; t < nt; ++t)
+      if (region_of[t] != id && CGAL::do_overlap(box_of(s.triangles[t]), span)) insert(static_cast<std::uint32_t>(nt) + t, s.triangles[t]);
+    for (std::uint32_t i = 0; i < tris.size(); ++i) insert(i, tris[i]);
+    std::vector<std::uint32_t> stamp(2 * nt, 0);  // per grid reference: the query that saw it last
+    std::uint32_t query = 0;
+    auto crosses = [&](const Tri& t, const std::vector<std::uint32_t>& skip) {
+      bool hit = false;
+      ++query;
+      cells(box_of(t), [&](std::size_t c) {
+        if (hit) return;
+        for (auto ref : grid[c]) {
+          if (stamp[ref] == query) continue;
+          stamp[ref] = query;
+          const bool ours = ref < nt;  // a region triangle (else nt + a soup triangle)
+          if (ours && (!alive[ref] || std::find(skip.begin(), skip.end(), ref) != skip.end())) continue;
+          const Tri& u = ours ? tris[ref] : s.triangles[ref - nt];
+          if (internal::triangles_cross(P, t, u)) {
+            hit = true;
+            return;
+          }
+        }
+      });
+      return hit;
+    };
+    auto normal = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+      const auto& p = P[a];
+      const std::array<double, 3> u{P[b][0] - p[0], P[b][1] - p[1], P[b][2] - p[2]},
+          w{P[c][0] - p[0], P[c][1] - p[1], P[c][2] - p[2]};
+      return std::array<double, 3>{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    };
+    auto neighbours = [&](std::uint32_t v) {  // in the region and beyond it
+      std::vector<std::uint32_t> n;
+      if (const auto it = around.find(v); it != around.end())
+        for (auto i : it->second)
+          if (alive[i])
+            for (auto w : tris[i])
+              if (w != v) n.push_back(w);
+      for (std::uint32_t e = first[v]; e < first[v + 1]; ++e) {
+        const std::uint32_t t = out_edges[e].second;
+        if (region_of[t] == id) continue;
+        for (auto w : s.triangles[t])
+          if (w != v) n.push_back(w);
+      }
+      std::sort(n.begin(), n.end());
+      n.erase(std::unique(n.begin(), n.end()), n.end());
+      return n;
+    };
+    bool moved = true;
+    for (int pass = 0; moved && pass < 4; ++pass) {  // a point that cannot move now may later
+      moved = false;
+      for (auto& v : own) {
+        if (v == none) continue;
+        const std::vector<std::uint32_t> nv = neighbours(v);
+        std::vector<std::uint32_t> ring;  // v's live triangles
+        for (auto i : around[v])
+          if (alive[i]) ring.push_back(i);
+        // The neighbours onto which v can move, by how little its triangles turn; the first
+        // whose moved triangles cross nothing.
+        std::vector<std::pair<double, std::uint32_t>> options;
+        for (auto u : nv) {
+          std::vector<std::uint32_t> opposite;
+          for (auto i : ring)
+            if (std::find(tris[i].begin(), tris[i].end(), u) != tris[i].end())
+              for (auto w : tris[i])
+                if (w != u && w != v) opposite.push_back(w);
+          std::sort(opposite.begin(), opposite.end());
+          const std::vector<std::uint32_t> nu = neighbours(u);
+          std::vector<std::uint32_t> common;
+          std::set_intersection(nv.begin(), nv.end(), nu.begin(), nu.end(), std::back_inserter(common));
+          if (opposite.size() != 2 || common != opposite) continue;
+          double turn = 2;  // the least cosine between a moved triangle's normals
+          for (auto i : ring) {
+            Tri t = tris[i];
+            if (std::find(t.begin(), t.end(), u) != t.end()) continue;
+            const auto before = normal(t[0], t[1], t[2]);
+            for (auto& w : t)
+              if (w == v) w = u;
+            const auto after = normal(t[0], t[1], t[2]);
+            const double lb = std::sqrt(before[0] * before[0] + before[1] * before[1] + before[2] * before[2]),
+                         la = std::sqrt(after[0] * after[0] + after[1] * after[1] + after[2] * after[2]);
+            const Point_3 q[3] = {{P[t[0]][0], P[t[0]][1], P[t[0]][2]}, {P[t[1]][0], P[t[1]][1], P[t[1]][2]},
+                                  {P[t[2]][0], P[t[2]][1], P[t[2]][2]}};
+            if (!(la > 0 && lb > 0) || CGAL::collinear(q[0], q[1], q[2])) {
+              turn = -2;
+              break;
+            }
+            turn = std::min(turn, (before[0] * after[0] + before[1] * after[1] + before[2] * after[2]) / (la * lb));
+          }
+          if (turn > 0.2) options.emplace_back(-turn, u);
+        }
+        std::sort(options.begin(), options.end());
+        std::uint32_t best = none;
+        for (const auto& [turn, u] : options) {
+          // The moved triangles must cross nothing (but the ones they replace).
+          std::vector<Tri> moved_tris;
+          for (auto i : ring) {
+            Tri t = tris[i];
+            if (std::find(t.begin(), t.end(), u) != t.end()) continue;
+            for (auto& w : t)
+              if (w == v) w = u;
+            moved_tris.push_back(t);
+          }
+          bool clean = true;
+          for (const auto& t : moved_tris) clean = clean && !crosses(t, ring);
+          for (std::size_t x = 0; x < moved_tris.size() && clean; ++x)
+            for (std::size_t y = x + 1; y < moved_tris.size() && clean; ++y)
+              clean = !internal::triangles_cross(P, moved_tris[x], moved_tris[y]);
+          if (clean) {
+            best = u;
+            break;
+          }
+        }
+        if (best == none) continue;
+        for (auto i : ring) {
+          Tri& t = tris[i];
+          if (std::find(t.begin(), t.end(), best) != t.end()) {
+            alive[i] = 0;
+            continue;
+          }
+          for (auto& w : t)
+            if (w == v) w = best;
+          around[best].push_back(i);
+          insert(i, t);
+        }
+        v = none;
+        moved = true;
+      }
+    }
+    std::vector<Tri> out;
+    for (std::uint32_t i = 0; i < tris.size(); ++i)
+      if (alive[i]) out.push_back(tris[i]);
+    if (std::none_of(own.begin(), own.end(), [&](std::uint32_t v) { return v == none; })) out.clear();  // nothing moved
+    return out;
+  };
+  // The next triangulation of a region that is valid: the strip, CGAL's patch, then the
+  // region's own triangles with fewer points.
   auto try_next = [&](std::size_t id) {
     rebuilt[id].clear();
-    while (tried[id] < 2) {
-      std::vector<Tri> tris = tried[id]++ == 0 ? zip_region(id) : patch_region(id);
+    while (tried[id] < 3) {
+      const int kind = tried[id]++;
+      std::vector<Tri> tris = kind == 0 ? zip_region(id) : kind == 1 ? patch_region(id) : decimate_region(id);
       if (valid(tris, id)) {
         rebuilt[id] = std::move(tris);
         return true;
@@ -323,6 +514,7 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
   for (std::size_t id = 0; id < regions.size(); ++id) {
     if (rebuilt[id].empty()) continue;
     ++r.rebuilt;
+    r.thinned += tried[id] == 3;
     origin.insert(origin.end(), rebuilt[id].size(), FaceOrigin::seam);
   }
   std::vector<std::uint32_t> number(np, none);

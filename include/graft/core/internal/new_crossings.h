@@ -11,6 +11,8 @@
 #include <graft/core/types.h>
 
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Intersections_3/Segment_3_Triangle_3.h>
+#include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
@@ -60,32 +62,83 @@ class FaceCorners {
 // common? As CGAL's self-intersection test decides it for two faces of a mesh, with exact
 // predicates: no shared corner, the triangles meet; one (v), an edge opposite v in one meets
 // the other triangle; two (an edge), the third corners lie in one plane with it, on one side;
-// three, always.
+// three, always. Triangles in one plane (flat parts, where CGAL's 3D tests evaluate exactly)
+// are tested in their projection along the axis nearest their normal, which keeps the sides
+// of every line in the plane apart.
 template <class Points, class Tri>
 bool triangles_cross(const Points& P, const Tri& t, const Tri& u) {
+  for (int c = 0; c < 3; ++c) {  // boxes apart: no common point
+    const double tl = std::min({P[t[0]][c], P[t[1]][c], P[t[2]][c]}), th = std::max({P[t[0]][c], P[t[1]][c], P[t[2]][c]});
+    const double ul = std::min({P[u[0]][c], P[u[1]][c], P[u[2]][c]}), uh = std::max({P[u[0]][c], P[u[1]][c], P[u[2]][c]});
+    if (th < ul || uh < tl) return false;
+  }
   auto pt = [&](std::uint32_t i) { return Point_3(P[i][0], P[i][1], P[i][2]); };
   int shared = 0, ti = -1, ui = -1;  // ti, ui: the position of a shared corner in t and in u
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (t[i] == u[j]) ++shared, ti = i, ui = j;
   if (shared == 3) return true;
-  const Kernel::Triangle_3 T(pt(t[0]), pt(t[1]), pt(t[2])), U(pt(u[0]), pt(u[1]), pt(u[2]));
+  const Point_3 T0 = pt(t[0]), T1 = pt(t[1]), T2 = pt(t[2]), U0 = pt(u[0]), U1 = pt(u[1]), U2 = pt(u[2]);
+  const bool flat = CGAL::orientation(T0, T1, T2, U0) == CGAL::COPLANAR &&
+                    CGAL::orientation(T0, T1, T2, U1) == CGAL::COPLANAR &&
+                    CGAL::orientation(T0, T1, T2, U2) == CGAL::COPLANAR && !CGAL::collinear(T0, T1, T2) &&
+                    !CGAL::collinear(U0, U1, U2);
+  if (flat) {
+    const Kernel::Vector_3 n = CGAL::cross_product(T1 - T0, T2 - T0);
+    const double ax = std::abs(n.x()), ay = std::abs(n.y()), az = std::abs(n.z());
+    const int drop = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
+    auto q = [&](std::uint32_t i) {
+      const auto& x = P[i];
+      return drop == 0 ? Kernel::Point_2(x[1], x[2]) : drop == 1 ? Kernel::Point_2(x[2], x[0]) : Kernel::Point_2(x[0], x[1]);
+    };
+    using P2 = Kernel::Point_2;
+    // Closed segments and triangles, by orientations only (CGAL's 2D triangle test constructs).
+    auto segments_meet = [](const P2& a, const P2& b, const P2& c, const P2& d) {
+      const int o1 = CGAL::orientation(a, b, c), o2 = CGAL::orientation(a, b, d), o3 = CGAL::orientation(c, d, a),
+                o4 = CGAL::orientation(c, d, b);
+      if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+      return (o1 == 0 && CGAL::collinear_are_ordered_along_line(a, c, b)) ||
+             (o2 == 0 && CGAL::collinear_are_ordered_along_line(a, d, b)) ||
+             (o3 == 0 && CGAL::collinear_are_ordered_along_line(c, a, d)) ||
+             (o4 == 0 && CGAL::collinear_are_ordered_along_line(c, b, d));
+    };
+    auto inside = [](const P2& p, const std::array<P2, 3>& x) {  // in the closed triangle x
+      const int o = CGAL::orientation(x[0], x[1], x[2]);
+      for (int k = 0; k < 3; ++k)
+        if (CGAL::orientation(x[k], x[(k + 1) % 3], p) == -o) return false;
+      return true;
+    };
+    auto segment_meets = [&](const P2& a, const P2& b, const std::array<P2, 3>& x) {
+      for (int k = 0; k < 3; ++k)
+        if (segments_meet(a, b, x[k], x[(k + 1) % 3])) return true;
+      return inside(a, x);
+    };
+    const std::array<P2, 3> T{q(t[0]), q(t[1]), q(t[2])}, U{q(u[0]), q(u[1]), q(u[2])};
+    if (shared == 0) {
+      for (int k = 0; k < 3; ++k)
+        if (segment_meets(T[k], T[(k + 1) % 3], U)) return true;
+      return inside(U[0], T);
+    }
+    if (shared == 1)
+      return segment_meets(T[(ti + 1) % 3], T[(ti + 2) % 3], U) || segment_meets(U[(ui + 1) % 3], U[(ui + 2) % 3], T);
+    // Two: the third corners on one side of the shared edge (p, q).
+    std::uint32_t a = 0, b = 0;
+    for (int i = 0; i < 3; ++i) {
+      if (std::find(u.begin(), u.end(), t[i]) == u.end()) a = t[i];
+      if (std::find(t.begin(), t.end(), u[i]) == t.end()) b = u[i];
+    }
+    std::uint32_t e[2] = {0, 0};
+    for (int i = 0, k = 0; i < 3; ++i)
+      if (t[i] != a) e[k++] = t[i];
+    return CGAL::orientation(q(e[0]), q(e[1]), q(a)) == CGAL::orientation(q(e[0]), q(e[1]), q(b));
+  }
+  const Kernel::Triangle_3 T(T0, T1, T2), U(U0, U1, U2);
   if (shared == 0) return CGAL::do_intersect(T, U);
   if (shared == 1) {
     const Kernel::Segment_3 st(pt(t[(ti + 1) % 3]), pt(t[(ti + 2) % 3])), su(pt(u[(ui + 1) % 3]), pt(u[(ui + 2) % 3]));
     return CGAL::do_intersect(st, U) || CGAL::do_intersect(su, T);
   }
-  // Two: the corners of t and u not shared, and the shared edge (p, q).
-  std::uint32_t a = 0, b = 0;
-  for (int i = 0; i < 3; ++i) {
-    if (std::find(u.begin(), u.end(), t[i]) == u.end()) a = t[i];
-    if (std::find(t.begin(), t.end(), u[i]) == t.end()) b = u[i];
-  }
-  std::uint32_t p = 0, q = 0;
-  for (int i = 0, k = 0; i < 3; ++i)
-    if (t[i] != a) (k++ == 0 ? p : q) = t[i];
-  return CGAL::coplanar(pt(p), pt(q), pt(a), pt(b)) &&
-         CGAL::coplanar_orientation(pt(p), pt(q), pt(a), pt(b)) == CGAL::POSITIVE;
+  return false;  // two shared corners, not in one plane: a hinge
 }
 
 // The number of intersecting face pairs of `m` that are new by the rule above. `source[f]` is
