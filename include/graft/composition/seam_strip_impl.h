@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -443,14 +444,35 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
   std::vector<Tri> tris;
   std::vector<std::uint32_t> tri_region;  // per triangle of `tris`: its region, or none
   std::vector<char> is_new;               // per triangle of `tris`: made by this stage
+  std::vector<FaceOrigin> tri_origin;     // per triangle of `tris`
+  // A region's own triangles, each turned to start at its least corner: a thinned region's
+  // triangles that no point moved are the join's (tested like the soup's others).
+  auto turned = [](Tri t) {
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    return t;
+  };
+  std::vector<std::set<Tri>> own_tris(regions.size());
+  auto is_own = [&](std::size_t id, const Tri& t) {
+    if (own_tris[id].empty())
+      for (auto x : regions[id]) own_tris[id].insert(turned(s.triangles[x]));
+    return own_tris[id].count(turned(t)) > 0;
+  };
+  // The old triangles first (the soup's, in order, then the kept ones of rebuilt regions), the
+  // new ones after them.
   auto assemble = [&] {
-    tris.clear(), tri_region.clear(), is_new.clear();
+    tris.clear(), tri_region.clear(), is_new.clear(), tri_origin.clear();
     for (std::size_t t = 0; t < nt; ++t) {
       if (region_of[t] != none && !rebuilt[region_of[t]].empty()) continue;
       tris.push_back(s.triangles[t]), tri_region.push_back(region_of[t]), is_new.push_back(0);
+      tri_origin.push_back(s.origin[t]);
     }
-    for (std::size_t id = 0; id < regions.size(); ++id)
-      for (const auto& t : rebuilt[id]) tris.push_back(t), tri_region.push_back(static_cast<std::uint32_t>(id)), is_new.push_back(1);
+    for (int fresh = 0; fresh < 2; ++fresh)
+      for (std::size_t id = 0; id < regions.size(); ++id)
+        for (const auto& t : rebuilt[id])
+          if (is_own(id, t) != (fresh == 1)) {
+            tris.push_back(t), tri_region.push_back(static_cast<std::uint32_t>(id)), is_new.push_back(static_cast<char>(fresh));
+            tri_origin.push_back(FaceOrigin::seam);
+          }
   };
   std::vector<char> changed(regions.size(), 0);
   for (std::size_t id = 0; id < regions.size(); ++id) changed[id] = !rebuilt[id].empty();
@@ -507,15 +529,12 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
   assemble();
 
   // Write the result back: triangles and their origins, the points in use in order.
-  std::vector<FaceOrigin> origin;
-  for (std::size_t t = 0; t < nt; ++t)
-    if (region_of[t] == none || rebuilt[region_of[t]].empty()) origin.push_back(s.origin[t]);
-  r.first_new = origin.size();
+  std::vector<FaceOrigin> origin = tri_origin;
+  r.first_new = static_cast<std::size_t>(std::find(is_new.begin(), is_new.end(), 1) - is_new.begin());
   for (std::size_t id = 0; id < regions.size(); ++id) {
     if (rebuilt[id].empty()) continue;
     ++r.rebuilt;
     r.thinned += tried[id] == 3;
-    origin.insert(origin.end(), rebuilt[id].size(), FaceOrigin::seam);
   }
   std::vector<std::uint32_t> number(np, none);
   std::vector<std::array<double, 3>> pts;
