@@ -535,6 +535,30 @@ TEST(Deformation, BendsACapsuleAtItsMiddle) {
   test::expect_error([&] { RigidDeformer(m, {}, moving); }, ErrorCategory::empty_selection, {"fixed"});
 }
 
+TEST(Deformation, AForearmCutOffFromItsHandIsSplit) {
+  // The man's left forearm turned by 45 degrees at the elbow (the gallery's Fig. 7): the cut
+  // leaves the turned hand apart from the forearm, closed by the seam. The result is closed
+  // and crosses nothing new, but in two pieces where the man is one: `split`, not composed.
+  SurfaceMesh man;
+  read_mesh(test::sample("man.off"), man);
+  ASSERT_EQ(inspect_mesh(man).components, 1u);
+  std::vector<std::size_t> fixed = select_faces(man, parse_selection("box:-0.08,-1,-1,0.08,1,1"));
+  for (auto f : select_faces(man, parse_selection("box:-1,-1,0.22,1,1,1"))) fixed.push_back(f);
+  std::sort(fixed.begin(), fixed.end());
+  fixed.erase(std::unique(fixed.begin(), fixed.end()), fixed.end());
+  const auto moving = select_faces(man, parse_selection("sphere:0.12,-0.1,-0.03,0.05"));
+  SurfaceMesh out;
+  const ComposeResult r =
+      RigidDeformer(man, fixed, moving).apply(Transform::rotation(1, 0, 0, -45, {0.125, -0.075, 0.12}), ComposeOptions(), out);
+  ASSERT_EQ(r.status, ComposeStatus::split) << to_string(r.status) << " " << r.message;
+  EXPECT_TRUE(is_flawed(r.status));
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_EQ(rep.components, 2u);
+  EXPECT_EQ(r.pieces, rep.components);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_EQ(r.new_self_intersections, 0u);
+}
+
 // A figure built from four capsules in three compositions: a body, two arms, a leg.
 constexpr const char* figure_scene = R"({"steps": [
   {"op": "load", "file": "body.off", "as": "body"},

@@ -638,7 +638,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
       continue;
     }
     const MeshReport rep = inspect_mesh(m);
-    const std::string w = cr.status == ComposeStatus::composed ? broken(m, rep) : "";
+    const std::string w = broken(m, rep);  // what the result breaks round the input, flawed or not
     const bool clean = cr.status == ComposeStatus::composed && w.empty();
     const std::array<std::size_t, 3> rank{clean ? 0u : 1u, rep.closed ? 0u : 1u, cr.new_self_intersections};
     if (!have || rank < best_rank) {
@@ -653,7 +653,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
   r.ms_compose = internal::ms_since(t);
   if (is_flawed(r.compose.status)) {
     r.status = RepairStatus::flawed;
-    r.message = r.compose.message;
+    r.message = why.empty() ? r.compose.message : why;
   } else if (r.compose.status != ComposeStatus::composed) {
     r.status = RepairStatus::not_composed;
     r.message = r.compose.message;

@@ -429,7 +429,7 @@ void add_compose(CLI::App& app, int& status) {
                                  "Compose two placed meshes: keep the selected parts, join them where the "
                                  "models are closest (minimal cut in a voxel grid), stitch one mesh");
   exit_statuses(cmd, {{0, "a clean result: closed when both models are, no new crossing faces, over 99% of its vertices on the models"},
-                      {4, "a result was written but breaks that (status open_seam, self_intersecting or capped, with the counts)"},
+                      {4, "a result was written but breaks that (status open_seam, self_intersecting, capped or split, with the counts)"},
                       {3, "no result was made (no_overlap, no_keep_a, no_keep_b, conflict)"},
                       {1, bad_input}});
   struct Args {

@@ -68,11 +68,13 @@ enum class ComposeStatus {
   open_seam,          ///< border loops left open (open_loops) although A and B are closed
   self_intersecting,  ///< faces cross that did not in the inputs (new_self_intersections)
   capped,             ///< over 1% of the output's vertices are farther than a voxel from A and B (cap_points)
+  split,              ///< A and B are one piece each, the output is in several (pieces): a part was cut off
 };
 /// True for the statuses whose result is in `out` but breaks the guarantee (open_seam,
-/// self_intersecting, capped; when several hold, the first of these is given).
+/// self_intersecting, capped, split; when several hold, the first of these is given).
 inline bool is_flawed(ComposeStatus s) noexcept {
-  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting || s == ComposeStatus::capped;
+  return s == ComposeStatus::open_seam || s == ComposeStatus::self_intersecting || s == ComposeStatus::capped ||
+         s == ComposeStatus::split;
 }
 const char* to_string(ComposeStatus s) noexcept;
 
@@ -136,12 +138,13 @@ struct ComposeResult {
 /// Guarantees with status composed: `out` is consistently oriented and manifold; it is closed
 /// when A and B are closed; no two of its faces cross unless they are unchanged faces of one
 /// input that crossed there already; at least 99% of its vertices lie within a voxel of A or B
-/// (no large caps); constrained faces are unchanged, except where constrained faces of the two
-/// models come within two voxels of each other (the surface may cut them there); faces farther
-/// than a voxel from the seam are A's and B's own (smooth_distance with the zipper). `pieces`
-/// counts its components (not checked against the inputs). Without stitching, `out` is cut A
-/// and `out_b` (required then) cut B. Expected failures come back as a status with `out` left
-/// empty, except the flawed results (open_seam, self_intersecting, capped: is_flawed()), which
+/// (no large caps); it is one piece when A and B are one piece each; constrained faces are
+/// unchanged, except where constrained faces of the two models come within two voxels of each
+/// other (the surface may cut them there); faces farther than a voxel from the seam are A's and
+/// B's own (smooth_distance with the zipper). `pieces` counts its components (checked only when
+/// A and B are one piece each). Without stitching, `out` is cut A and `out_b` (required then)
+/// cut B. Expected failures come back as a status with `out` left
+/// empty, except the flawed results (open_seam, self_intersecting, capped, split: is_flawed()), which
 /// are left in `out` for inspection, with the counts. Complexity: rasterization
 /// O(F + voxels), the cut near-linear in the voxels in practice, the exact join O(voxels) plus
 /// the corefinement of the faces near the surface. Deterministic, with or without TBB.

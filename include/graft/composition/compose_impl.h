@@ -372,6 +372,12 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
                   " vertices are on caps away from both models (the cut goes through a part only one model has, "
                   "and the result is closed there by a patch of the transition surface); keep more of that part, "
                   "or turn the models so that their parts overlap";
+    } else if (r.pieces > 1 && piece_count(a) == 1 && piece_count(b) == 1) {
+      r.status = ComposeStatus::split;
+      r.message = "the result is in " + std::to_string(r.pieces) +
+                  " pieces although A and B are one piece each (the cut left a part of one model apart from the "
+                  "rest, closed by the seam); keep that part with the other constraints, or move the keep "
+                  "selections";
     }
   };
   if (joined.ok) {
@@ -512,6 +518,8 @@ const char* to_string(ComposeStatus s) noexcept {
       return "self_intersecting";
     case ComposeStatus::capped:
       return "capped";
+    case ComposeStatus::split:
+      return "split";
   }
   return "unknown";
 }
