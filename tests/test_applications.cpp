@@ -559,6 +559,42 @@ TEST(Deformation, AForearmCutOffFromItsHandIsSplit) {
   EXPECT_EQ(r.new_self_intersections, 0u);
 }
 
+TEST(Deformation, TwoTurnedHeadsCrossWhereTheCowsCoincide) {
+  // The gallery's Fig. 10, first step: the cow's head turned left and right by deformation, the
+  // two composed (body and left head from one, right head from the other). Near the neck the
+  // two cows' surfaces coincide, triangulated differently, and faces of both are kept one over
+  // the other: self_intersecting, with the count an independent check finds (with the seam's
+  // strips and without them).
+  SurfaceMesh cow;
+  read_mesh(test::sample("cow.off"), cow);
+  const auto body = select_faces(cow, parse_selection("box:-0.6,-0.4,-0.3,0.1,0.4,0.3"));
+  const RigidDeformer head(cow, body, select_faces(cow, parse_selection("sphere:0.42,0.17,0,0.12")));
+  SurfaceMesh left, right, out;
+  ASSERT_EQ(head.apply(Transform::rotation(0, 1, 0, -45, {0.22, 0.12, 0}), ComposeOptions(), left).status,
+            ComposeStatus::composed);
+  ASSERT_EQ(head.apply(Transform::rotation(0, 1, 0, 45, {0.22, 0.12, 0}), ComposeOptions(), right).status,
+            ComposeStatus::composed);
+  std::vector<std::size_t> keep_a = select_faces(left, parse_selection("box:-0.6,-0.4,-0.3,0.1,0.4,0.3"));
+  for (auto f : select_faces(left, parse_selection("sphere:0.36,0.17,0.14,0.09"))) keep_a.push_back(f);
+  std::sort(keep_a.begin(), keep_a.end());
+  keep_a.erase(std::unique(keep_a.begin(), keep_a.end()), keep_a.end());
+  const auto keep_b = select_faces(right, parse_selection("sphere:0.36,0.17,-0.14,0.09"));
+  for (bool strips : {true, false}) {
+    SCOPED_TRACE(strips);
+    ComposeOptions o;
+    o.resolution = 96;
+    o.seam_strips = strips;
+    const ComposeResult r = compose(left, keep_a, right, keep_b, o, out);
+    EXPECT_EQ(r.status, ComposeStatus::self_intersecting) << to_string(r.status) << " " << r.message;
+    // Every crossing pair but the cow's own 101 (in its tail, kept from the left cow).
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs, own;
+    PMP::self_intersections(out, std::back_inserter(pairs));
+    PMP::self_intersections(cow, std::back_inserter(own));
+    EXPECT_EQ(r.new_self_intersections + own.size(), pairs.size());
+    EXPECT_GT(r.new_self_intersections, 0u);
+  }
+}
+
 // A figure built from four capsules in three compositions: a body, two arms, a leg.
 constexpr const char* figure_scene = R"({"steps": [
   {"op": "load", "file": "body.off", "as": "body"},

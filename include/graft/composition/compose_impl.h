@@ -420,7 +420,8 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
       // by the same rule, when the mesh's vertices are the soup's points.
       const bool same_points = out.number_of_vertices() == s.points.size() && out.number_of_faces() == s.triangles.size();
       r.new_self_intersections =
-          judge.new_crossings(out, s.origin, true, same_points ? r.seam_strips.first_new : s.triangles.size());
+          judge.new_crossings(out, s.origin, true,
+                              same_points ? std::min(r.seam_strips.first_new, s.triangles.size()) : s.triangles.size());
       r.cap_points = far_seam_points(out, s.origin, far);
       judge_result(s.origin);
     }

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <cstdint>
 #include <vector>
 
@@ -42,9 +43,9 @@ struct SeamStrips {
   std::size_t other_shapes = 0;    ///< kept: an open or pinched border, or no point could be taken out
   std::size_t crossing = 0;        ///< kept: every new triangulation crossed other faces (or made an edge another region made)
   std::size_t removed_points = 0;  ///< points of the rebuilt regions' own, gone
-  /// The rebuilt regions' triangles are the soup's from this index on (all of them tested
-  /// against every triangle of the soup, by internal::triangles_cross).
-  std::size_t first_new = 0;
+  /// The triangles the stage made are the soup's from this index on (all of them tested
+  /// against every triangle of the soup, by internal::triangles_cross); none: it made none.
+  std::size_t first_new = std::numeric_limits<std::size_t>::max();
 };
 
 /// Re-triangulates the seam regions of a joined soup (triangles whose origin is
