@@ -5,6 +5,7 @@
 #include <graft/composition/internal/zip.h>
 #include <graft/composition/seam_strip.h>
 #include <graft/core/internal/new_crossings.h>
+#include <graft/core/internal/vec3.h>
 
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/box_intersection_d.h>
@@ -16,13 +17,6 @@
 #include <unordered_set>
 
 namespace graft {
-namespace internal {
-inline double squared_distance(const std::array<double, 3>& p, const std::array<double, 3>& q) {
-  const double x = p[0] - q[0], y = p[1] - q[1], z = p[2] - q[2];
-  return x * x + y * y + z * z;
-}
-}  // namespace internal
-
 SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
   SeamStrips r;
   using Tri = std::array<std::uint32_t, 3>;
@@ -144,7 +138,7 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
       double best = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < la.size(); ++i)
         for (std::size_t j = 0; j < lb.size(); ++j)
-          if (const double d = internal::squared_distance(P[la[i]], P[lb[j]]); d < best) best = d, sa = i, sb = j;
+          if (const double d = internal::dot3(internal::sub3(P[la[i]], P[lb[j]]), internal::sub3(P[la[i]], P[lb[j]])); d < best) best = d, sa = i, sb = j;
       const std::size_t na = la.size(), nb = lb.size();
       tris = strip(id, na, nb, [&](std::size_t i) { return la[(sa + i) % na]; },
                    [&](std::size_t j) { return lb[(sb + j) % nb]; });
@@ -214,7 +208,7 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
     for (const auto& t : tris)
       for (int k = 0; k < 3; ++k) {
         span += CGAL::Bbox_3(P[t[k]][0], P[t[k]][1], P[t[k]][2], P[t[k]][0], P[t[k]][1], P[t[k]][2]);
-        edge += std::sqrt(internal::squared_distance(P[t[k]], P[t[(k + 1) % 3]]));
+        edge += internal::norm3(internal::sub3(P[t[k]], P[t[(k + 1) % 3]]));
       }
     // Cells of about two edges, at most 2^18 of them; what reaches out of the region's box is
     // clipped to it (the moved triangles stay inside it).
@@ -271,10 +265,7 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
       return hit;
     };
     auto normal = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-      const auto& p = P[a];
-      const std::array<double, 3> u{P[b][0] - p[0], P[b][1] - p[1], P[b][2] - p[2]},
-          w{P[c][0] - p[0], P[c][1] - p[1], P[c][2] - p[2]};
-      return std::array<double, 3>{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+      return internal::cross3(internal::sub3(P[b], P[a]), internal::sub3(P[c], P[a]));
     };
     auto neighbours = [&](std::uint32_t v) {  // in the region and beyond it
       std::vector<std::uint32_t> n;
@@ -324,15 +315,14 @@ SeamStrips rebuild_seam_strips(StitchedMesh& s, const SeamStripOptions& opt) {
             for (auto& w : t)
               if (w == v) w = u;
             const auto after = normal(t[0], t[1], t[2]);
-            const double lb = std::sqrt(before[0] * before[0] + before[1] * before[1] + before[2] * before[2]),
-                         la = std::sqrt(after[0] * after[0] + after[1] * after[1] + after[2] * after[2]);
+            const double lb = internal::norm3(before), la = internal::norm3(after);
             const Point_3 q[3] = {{P[t[0]][0], P[t[0]][1], P[t[0]][2]}, {P[t[1]][0], P[t[1]][1], P[t[1]][2]},
                                   {P[t[2]][0], P[t[2]][1], P[t[2]][2]}};
             if (!(la > 0 && lb > 0) || CGAL::collinear(q[0], q[1], q[2])) {
               turn = -2;
               break;
             }
-            turn = std::min(turn, (before[0] * after[0] + before[1] * after[1] + before[2] * after[2]) / (la * lb));
+            turn = std::min(turn, internal::dot3(before, after) / (la * lb));
           }
           if (turn > 0.2) options.emplace_back(-turn, u);
         }

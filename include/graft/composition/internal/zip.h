@@ -4,6 +4,7 @@
 #pragma once
 
 #include <graft/composition/stitch.h>
+#include <graft/core/internal/vec3.h>
 
 #include <algorithm>
 #include <array>
@@ -23,14 +24,10 @@ namespace graft::internal {
 template <class PointAt, class LoopA, class LoopB, class Third>
 void zip_optimally(const PointAt& P, std::size_t na, std::size_t nb, const LoopA& A, const LoopB& B,
                    const Third& third, double fold_weight, StitchedMesh& out) {
-  auto sub = [&](std::uint32_t x, std::uint32_t y) {
-    return std::array<double, 3>{P[x][0] - P[y][0], P[x][1] - P[y][1], P[x][2] - P[y][2]};
-  };
-  auto len = [](const std::array<double, 3>& u) { return std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]); };
+  auto sub = [&](std::uint32_t x, std::uint32_t y) { return sub3(P[x], P[y]); };
   auto unit_normal = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    const auto u = sub(y, x), v = sub(z, x);
-    std::array<double, 3> n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    const double l = len(n);
+    std::array<double, 3> n = cross3(sub(y, x), sub(z, x));
+    const double l = norm3(n);
     if (l > 0)
       for (auto& c : n) c /= l;
     return n;
@@ -54,7 +51,7 @@ void zip_optimally(const PointAt& P, std::size_t na, std::size_t nb, const LoopA
                      double e) {
     if (!has) return e;
     const auto nt = unit_normal(x, y, across);
-    const double dot = nt[0] * nf[0] + nt[1] * nf[1] + nt[2] * nf[2];
+    const double dot = dot3(nt, nf);
     return e * (1 + fold_weight * std::max(0.0, 0.3 - dot));
   };
   const double inf = std::numeric_limits<double>::infinity();
@@ -67,12 +64,12 @@ void zip_optimally(const PointAt& P, std::size_t na, std::size_t nb, const LoopA
       const double c = cost[i * W + j];
       if (!(c < inf)) continue;
       if (i < na) {  // triangle A(i+1), A(i), B(j)
-        const double e = len(sub(pa[i + 1], pb[j]));
+        const double e = norm3(sub(pa[i + 1], pb[j]));
         const double k = c + cost_of(pa[i + 1], pa[i], pb[j], has_a[i], nfa[i], e);
         if (k < cost[(i + 1) * W + j]) cost[(i + 1) * W + j] = k, from_a[(i + 1) * W + j] = 1;
       }
       if (j < nb) {  // triangle B(j), B(j+1), A(i)
-        const double e = len(sub(pa[i], pb[j + 1]));
+        const double e = norm3(sub(pa[i], pb[j + 1]));
         const double k = c + cost_of(pb[j], pb[j + 1], pa[i], has_b[j], nfb[j], e);
         if (k < cost[i * W + j + 1]) cost[i * W + j + 1] = k, from_a[i * W + j + 1] = 0;
       }
