@@ -13,6 +13,9 @@
 #include <graft/core/transform_mesh.h>
 #include <graft/io/write_mesh.h>
 
+#include <CGAL/Polygon_mesh_processing/compute_normal.h>
+#include <CGAL/boost/graph/Face_filtered_graph.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -441,22 +444,31 @@ TEST(Restoration, CutsOutADentInsideTheBox) {
 
 // (Restoration on a Polyhedron_3: Generic.RestoreTakesTheDentOut.)
 
-// The rim join alone: a capsule with a hole on its side, and a copy meshed otherwise (more
-// segments and rings), moved by a hundredth of the radius. The hole is closed with the copy's
-// faces over it and a strip to its rim; the capsule's faces stay as they were.
-TEST(RimPatch, ClosesAHoleFromAnotherMeshing) {
-  const SurfaceMesh capsule = scenes::capsule(1.0, 3.0);
-  const std::array<double, 6> box{-1.2, 0.2, -1.1, 1.2, 1.4, 1.1};
-  const SurfaceMesh holed = scenes::with_hole(capsule, box, 0.5);
-  ASSERT_FALSE(inspect_mesh(holed).closed);
+// The rim join's scene: a capsule with a hole on its side (in `box`), a copy meshed otherwise
+// (more segments and rings), the region round the box and the join's options.
+struct CapsuleHole {
+  SurfaceMesh capsule = scenes::capsule(1.0, 3.0);
+  std::array<double, 6> box{-1.2, 0.2, -1.1, 1.2, 1.4, 1.1};
+  SurfaceMesh holed = scenes::with_hole(capsule, box, 0.5);
   SurfaceMesh copy = scenes::capsule(1.0, 3.0, 10, 37, 45);
+  std::array<double, 6> region{-1.7, -0.3, -1.6, 1.7, 1.9, 1.6};  // the box grown by 0.5
+  RimPatchOptions ro = [] {
+    RimPatchOptions o;
+    o.gap = 0.03, o.offset = 0.06, o.follow = 0.05;
+    return o;
+  }();
+};
+
+// The rim join alone: the copy moved by a hundredth of the radius. The hole is closed with the
+// copy's faces over it and a strip to its rim; the capsule's faces stay as they were.
+TEST(RimPatch, ClosesAHoleFromAnotherMeshing) {
+  CapsuleHole s;
+  const SurfaceMesh &capsule = s.capsule, &holed = s.holed;
+  const auto &box = s.box, &region = s.region;
+  const RimPatchOptions& ro = s.ro;
+  ASSERT_FALSE(inspect_mesh(holed).closed);
+  SurfaceMesh& copy = s.copy;
   transform_mesh(copy, Transform::translation(0.004, 0.01, -0.003));
-  std::array<double, 6> region = box;
-  for (int k = 0; k < 3; ++k) region[k] -= 0.5, region[k + 3] += 0.5;
-  RimPatchOptions ro;
-  ro.gap = 0.03;
-  ro.offset = 0.06;
-  ro.follow = 0.05;
   SurfaceMesh out;
   const RimPatchResult r = patch_holes(holed, copy, box, region, ro, out);
   ASSERT_TRUE(r.ok) << r.failure << " (rims " << r.rims << ", patch " << r.patch_faces << ")";
@@ -471,19 +483,36 @@ TEST(RimPatch, ClosesAHoleFromAnotherMeshing) {
   EXPECT_EQ(count_new_crossings_of(holed, out), 0u);
   EXPECT_LT(one_sided_distance(out, capsule), 0.03);  // the copy's surface: off by its move and meshing
   EXPECT_EQ(moved_outside(holed, out, box, 0.0), 0u);
-  // The holed capsule's faces come first, unchanged and in order.
-  std::size_t i = 0;
-  auto fo = out.faces().begin();
+  // The holed capsule's faces come first, in order: unchanged, but for those along the rim
+  // that the curtain join split where the copy's surface passes through the rim.
+  EXPECT_EQ(r.join, "curtain") << r.curtain_failure;
+  ASSERT_GE(r.mesh_faces, holed.number_of_faces());
   auto corners = [](const SurfaceMesh& m, SurfaceMesh::Face_index f) {  // from the smallest point, in order
     std::vector<Point_3> c;
     for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(m.point(v));
     std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
     return c;
   };
+  std::vector<std::vector<Point_3>> first;
+  for (auto f : out.faces())
+    if (first.size() < r.mesh_faces) first.push_back(corners(out, f));
+  // The faces away from the rim in order; the split ones cover what they covered.
+  std::size_t at = 0;
   for (auto f : holed.faces()) {
-    ASSERT_EQ(corners(holed, f), corners(out, *fo)) << "face " << i;
-    ++fo, ++i;
+    bool on_rim = false;
+    for (auto h : CGAL::halfedges_around_face(holed.halfedge(f), holed))
+      on_rim = on_rim || holed.is_border(holed.opposite(h));
+    if (on_rim) continue;
+    const auto c = corners(holed, f);
+    while (at < first.size() && first[at] != c) ++at;
+    ASSERT_LT(at, first.size()) << "a face away from the rim changed or moved";
+    ++at;
   }
+  auto area = [](const std::vector<Point_3>& c) { return std::sqrt(CGAL::squared_area(c[0], c[1], c[2])); };
+  double before = 0, after = 0;
+  for (auto f : holed.faces()) before += area(corners(holed, f));
+  for (const auto& c : first) after += area(c);
+  EXPECT_NEAR(after, before, 1e-9 * before);
   // A hole that reaches out of the box is not one of its holes; bad options are an Error.
   const std::array<double, 6> part{-1.2, 0.2, -1.1, 0.0, 1.4, 1.1};
   EXPECT_FALSE(patch_holes(holed, copy, part, region, ro, out).ok);
@@ -491,6 +520,45 @@ TEST(RimPatch, ClosesAHoleFromAnotherMeshing) {
   bad.offset = 0;
   test::expect_error([&] { patch_holes(holed, copy, box, region, bad, out); }, ErrorCategory::invalid_argument,
                      {"offset"});
+}
+
+// The curtain join where the copy passes through the mesh at the rim: the copy is meshed
+// otherwise (its facets cut inside the capsule's by up to 0.5% of the radius) and turned by
+// half a degree, so that its curve on the curtain crosses the rim; the mesh's faces there are
+// split at the crossings, and the result is closed, one piece, without new crossings, and on the copy
+// inside the hole.
+TEST(RimPatch, TheCurtainFollowsACopyThatCrossesTheRim) {
+  CapsuleHole s;
+  const SurfaceMesh& holed = s.holed;
+  const SurfaceMesh& copy = s.copy;
+  transform_mesh(s.copy, Transform::rotation(0, 0, 1, 0.5));  // up by x / 115: through the rim near x = 0
+  SurfaceMesh out;
+  const RimPatchResult r = patch_holes(holed, copy, s.box, s.region, s.ro, out);
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_EQ(r.join, "curtain") << r.curtain_failure;
+  EXPECT_GT(r.mesh_faces, holed.number_of_faces());  // rim faces split where the copy crosses the rim
+  EXPECT_GT(r.strip_faces, 0u);
+  EXPECT_LE(r.strip_deviation, 0.02);
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(count_new_crossings_of(holed, out), 0u);
+  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(out));
+  // The patch and the strip (the faces after the mesh's) lie on the copy, the strip within
+  // its height (the rim's distance from the copy).
+  {
+    SurfaceMesh added;
+    std::vector<SurfaceMesh::Face_index> later;
+    std::size_t i = 0;
+    for (auto f : out.faces())
+      if (i++ >= r.mesh_faces) later.push_back(f);
+    const CGAL::Face_filtered_graph<SurfaceMesh> part(out, later);
+    CGAL::copy_face_graph(part, added);
+    ASSERT_GT(added.number_of_faces(), 0u);
+    EXPECT_LE(one_sided_distance(added, copy), 1.25 * r.strip_deviation);  // the wall leans a little
+  }
+  EXPECT_EQ(moved_outside(holed, out, s.box, 0.0), 0u);
 }
 
 TEST(Deformation, BendsACapsuleAtItsMiddle) {

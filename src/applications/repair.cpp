@@ -457,7 +457,7 @@ RepairResult repair(const SurfaceMesh& input, const std::array<double, 6>& box, 
     r.compose.status = ComposeStatus::composed;
     // Where each face came from: the input's (holed's, in order), the model's, the strip's.
     r.compose.face_origin.assign(out.number_of_faces(), FaceOrigin::seam);
-    const std::size_t kept = holed.number_of_faces();
+    const std::size_t kept = r.rim.mesh_faces;
     for (std::size_t f = 0; f < kept + r.rim.patch_faces && f < r.compose.face_origin.size(); ++f)
       r.compose.face_origin[f] = f < kept ? FaceOrigin::a : FaceOrigin::b;
     r.status = RepairStatus::repaired;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Holes closed with a placed model's surface, zipped at their rims (rim_patch.h).
 #include <graft/applications/rim_patch.h>
+#include <graft/composition/internal/corefine_visitor.h>
 #include <graft/composition/stitch.h>
 #include <graft/core/error.h>
 #include <graft/core/internal/new_crossings.h>
@@ -10,10 +11,13 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/compute_normal.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <vector>
 
 namespace graft {
@@ -38,8 +42,13 @@ Point_3 centroid(const SurfaceMesh& m, F f) {
   return {c[0] / n, c[1] / n, c[2] / n};
 }
 
-// The border loops of `m` with every vertex in `box`, as vertex cycles.
-std::vector<std::vector<V>> rims_in(const SurfaceMesh& m, const std::array<double, 6>& box) {
+// The border loops of `m` with every vertex in `box` grown by a quarter of its size on each
+// side (a coarse mesh's hole drawn round tightly pokes out of it), as vertex cycles.
+std::vector<std::vector<V>> rims_in(const SurfaceMesh& m, std::array<double, 6> box) {
+  for (int k = 0; k < 3; ++k) {
+    const double grow = 0.25 * (box[k + 3] - box[k]);
+    box[k] -= grow, box[k + 3] += grow;
+  }
   std::vector<char> seen(m.num_halfedges() + m.number_of_removed_halfedges(), 0);
   std::vector<std::vector<V>> rims;
   for (auto h : m.halfedges()) {
@@ -54,6 +63,384 @@ std::vector<std::vector<V>> rims_in(const SurfaceMesh& m, const std::array<doubl
     if (all_in) rims.push_back(std::move(loop));
   }
   return rims;
+}
+
+// The curtain join. Round each rim stands a curtain: a band of triangles along the rim, up
+// and down the mesh's normal by about twice the model's distance there, the rim itself one of
+// its polylines. CGAL's corefinement cuts the model's crop and the curtain along the curve C
+// where the model passes through it (exact points, the same in both). The patch is the
+// model's surface inside C; the strip is the curtain between the rim and C, so that the
+// mesh, the strip and the patch share their borders point for point: nothing is zipped, and
+// where the model passes through the rim (noise) the strip narrows to that point. The mesh's
+// faces along the rim are split where C meets it. Returns false with `why` when any step
+// cannot be done cleanly (a curtain crossing itself or the model, a curve C that does not
+// close round a rim, a patch that leaks out of the region); `points` and `triangles` are the
+// soup of the result otherwise: the mesh's points first (vertex i is point i), its faces, then
+// the patch's, then the strip's (`first_patch`, `first_strip`).
+struct CurtainSoup {
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<std::uint8_t> source;  // 0 the mesh, 1 the model, kUnknownSource the strip and split faces
+  std::vector<char> unchanged;       // the corners are those of a face of its source
+  std::size_t first_patch = 0, first_strip = 0;
+  double strip_height = 0;  // the strip's largest distance from the model (at the rims' points)
+};
+
+bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& rims, const SurfaceMesh& model,
+                  const std::array<double, 6>& region, const RimPatchOptions& opt, CurtainSoup& soup,
+                  std::string& why) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  // The model's faces in the region, as a mesh of their own.
+  SurfaceMesh crop;
+  {
+    std::vector<std::uint32_t> number(model.number_of_vertices() + model.number_of_removed_vertices(),
+                                      std::numeric_limits<std::uint32_t>::max());
+    std::vector<std::array<double, 3>> pts;
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    std::vector<std::size_t> from;
+    internal::append_faces(
+        model, [&](F f) { return inside(centroid(model, f), region); }, number, pts, tris, from);
+    std::vector<Point_3> points;
+    points.reserve(pts.size());
+    for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
+    if (tris.empty() || !internal::build_oriented_manifold(points, tris, crop)) {
+      why = "the model's surface in the region is not a manifold";
+      return false;
+    }
+  }
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  Tree tree(faces(crop).first, faces(crop).second, crop);
+  tree.accelerate_distance_queries();
+
+  // The curtain: per rim vertex r, r itself and r +- h n (n the mesh's normal there); per rim
+  // edge two triangles above (tag 1, holding r_i -> r_i+1, the border's direction) and two
+  // below (tag 2).
+  // A hole pinched at a point (its rim passing twice through one place) would make the
+  // curtain touch itself there.
+  {
+    std::vector<std::array<double, 3>> at;
+    for (const auto& loop : rims)
+      for (V v : loop) at.push_back({mesh.point(v).x(), mesh.point(v).y(), mesh.point(v).z()});
+    std::sort(at.begin(), at.end());
+    if (std::adjacent_find(at.begin(), at.end()) != at.end()) {
+      why = "a hole's rim passes twice through one point (a pinched hole)";
+      return false;
+    }
+  }
+  double soup_height = 0;  // the rims' largest distance from the model
+  SurfaceMesh curtain;
+  std::vector<std::uint32_t> rim_vertex;  // curtain vertex -> mesh vertex (none for the others)
+  constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  auto tag = curtain.add_property_map<F, std::uint32_t>("f:graft_tag", 0).first;
+  for (const auto& loop : rims) {
+    const std::size_t n = loop.size();
+    if (n < 3) {
+      why = "a rim has fewer than three edges";
+      return false;
+    }
+    // Per rim vertex: its direction, the mesh's normal smoothed along the rim (a jagged rim's
+    // normals twist the curtain), and its height, 2.5 times the model's distance there (at
+    // least a tenth of the rim's mean edge), the larger of each vertex's and its neighbours'.
+    std::vector<Kernel::Vector_3> normal(n);
+    std::vector<double> dist(n), height(n);
+    double edges = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      normal[i] = PMP::compute_vertex_normal(loop[i], mesh);
+      dist[i] = std::sqrt(tree.squared_distance(mesh.point(loop[i])));
+      soup_height = std::max(soup_height, dist[i]);
+      edges += std::sqrt(CGAL::squared_distance(mesh.point(loop[i]), mesh.point(loop[(i + 1) % n])));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t a = (i + n - 1) % n, c = (i + 1) % n;
+      const double h = std::max({dist[a], dist[i], dist[c]});
+      height[i] = std::max(2.5 * h, 0.1 * edges / static_cast<double>(n));
+    }
+    std::vector<V> r(n), up(n), down(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Point_3& p = mesh.point(loop[i]);
+      Kernel::Vector_3 nv = normal[(i + n - 1) % n] + 2 * normal[i] + normal[(i + 1) % n];
+      if (!(nv.squared_length() > 1e-6)) {
+        why = "a rim vertex has no normal";
+        return false;
+      }
+      nv = nv / std::sqrt(nv.squared_length());
+      const double h = height[i];
+      r[i] = curtain.add_vertex(p), up[i] = curtain.add_vertex(p + h * nv), down[i] = curtain.add_vertex(p - h * nv);
+      rim_vertex.resize(curtain.number_of_vertices(), none);
+      rim_vertex[r[i].idx()] = static_cast<std::uint32_t>(loop[i].idx());
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = (i + 1) % n;
+      const F f[4] = {curtain.add_face(r[i], r[j], up[j]), curtain.add_face(r[i], up[j], up[i]),
+                      curtain.add_face(r[j], r[i], down[i]), curtain.add_face(r[j], down[i], down[j])};
+      for (int k = 0; k < 4; ++k) {
+        if (f[k] == F()) {
+          why = "a rim passes twice through a vertex";
+          return false;
+        }
+        tag[f[k]] = k < 2 ? 1 : 2;
+      }
+    }
+  }
+
+  // The corefinement (exact; throws when the curtain or the crop crosses itself).
+  const std::size_t crop_vertices = crop.number_of_vertices();
+  auto ecm_crop = crop.add_property_map<SurfaceMesh::Edge_index, bool>("e:graft_cut", false).first;
+  auto ecm_curtain = curtain.add_property_map<SurfaceMesh::Edge_index, bool>("e:graft_cut", false).first;
+  {
+    internal::SeamVisitor<SurfaceMesh>::State state;
+    state.model = &curtain;
+    state.src = tag;
+    try {
+      PMP::corefine(crop, curtain,
+                    CGAL::parameters::throw_on_self_intersection(true).edge_is_constrained_map(ecm_crop).visitor(
+                        internal::SeamVisitor<SurfaceMesh>(&state)),
+                    CGAL::parameters::edge_is_constrained_map(ecm_curtain));
+    } catch (const std::exception&) {
+      why = "the curtain round a rim or the model's surface near it crosses itself";
+      return false;
+    }
+  }
+  auto face_of = [](const SurfaceMesh& m, H h) { return m.is_border(h) ? F() : m.face(h); };
+  auto on_rim = [&](SurfaceMesh::Edge_index e) {  // between a face above and one below
+    const H h = curtain.halfedge(e);
+    const F f = face_of(curtain, h), g = face_of(curtain, curtain.opposite(h));
+    return f != F() && g != F() && tag[f] != tag[g];
+  };
+
+  // The strip: pieces of the curtain bounded by the rim and C, never reaching the curtain's
+  // own border. Faces below are turned over so that each holds the rim's direction.
+  std::vector<int> piece(curtain.number_of_faces(), -1);
+  std::vector<char> strip_piece;
+  for (auto f0 : curtain.faces()) {
+    if (piece[f0.idx()] >= 0) continue;
+    const int id = static_cast<int>(strip_piece.size());
+    bool border = false, rim = false;
+    std::vector<F> stack{f0};
+    piece[f0.idx()] = id;
+    while (!stack.empty()) {
+      const F f = stack.back();
+      stack.pop_back();
+      for (auto h : CGAL::halfedges_around_face(curtain.halfedge(f), curtain)) {
+        const auto e = curtain.edge(h);
+        const F g = face_of(curtain, curtain.opposite(h));
+        if (g == F()) {
+          border = true;
+          continue;
+        }
+        if (on_rim(e)) {
+          rim = true;
+          continue;
+        }
+        if (ecm_curtain[e] || piece[g.idx()] >= 0) continue;
+        piece[g.idx()] = id, stack.push_back(g);
+      }
+    }
+    strip_piece.push_back(rim && !border);
+  }
+  auto in_strip = [&](F f) { return f != F() && strip_piece[piece[f.idx()]]; };
+
+  // Points: the mesh's, then the others by their coordinates (the corefinement gives a point
+  // on C the same coordinates in the crop and in the curtain).
+  soup = CurtainSoup{};
+  soup.strip_height = soup_height;  // the strip's other points are on the model
+  const std::size_t nv = mesh.number_of_vertices() + mesh.number_of_removed_vertices();
+  for (std::size_t i = 0; i < nv; ++i) {
+    const Point_3& p = mesh.point(V(static_cast<SurfaceMesh::size_type>(i)));
+    soup.points.push_back({p.x(), p.y(), p.z()});
+  }
+  std::map<std::array<double, 3>, std::uint32_t> by_point;
+  for (const auto& loop : rims)
+    for (V v : loop) by_point.emplace(soup.points[v.idx()], static_cast<std::uint32_t>(v.idx()));
+  auto point_index = [&](const Point_3& p) {
+    const std::array<double, 3> a{p.x(), p.y(), p.z()};
+    auto [it, added] = by_point.emplace(a, static_cast<std::uint32_t>(soup.points.size()));
+    if (added) soup.points.push_back(a);
+    return it->second;
+  };
+  std::vector<std::uint32_t> curtain_index(curtain.number_of_vertices() + curtain.number_of_removed_vertices(), none);
+  for (auto v : curtain.vertices())
+    curtain_index[v.idx()] = v.idx() < rim_vertex.size() && rim_vertex[v.idx()] != none ? rim_vertex[v.idx()]
+                                                                                       : point_index(curtain.point(v));
+
+  // The points the curve C puts on each rim edge, in the rim's direction: walk the rim's
+  // polyline in the curtain from r_i (its halfedges that have a face above on their left).
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> on_edge;  // (r_i, r_i+1) -> points
+  for (auto v0 : curtain.vertices()) {
+    if (v0.idx() >= rim_vertex.size() || rim_vertex[v0.idx()] == none) continue;
+    std::vector<std::uint32_t> between;
+    V v = v0;
+    for (std::size_t guard = 0; guard <= curtain.number_of_vertices(); ++guard) {
+      H next;
+      for (auto h : CGAL::halfedges_around_source(v, curtain)) {
+        const F f = face_of(curtain, h);
+        if (f != F() && tag[f] == 1 && on_rim(curtain.edge(h))) next = h;
+      }
+      if (next == H()) {
+        why = "the rim's polyline in the curtain is broken";
+        return false;
+      }
+      v = curtain.target(next);
+      if (v.idx() < rim_vertex.size() && rim_vertex[v.idx()] != none) break;
+      between.push_back(curtain_index[v.idx()]);
+    }
+    if (!between.empty()) on_edge[{rim_vertex[v0.idx()], rim_vertex[v.idx()]}] = std::move(between);
+  }
+
+  // The mesh's faces; one with points on a rim edge is split: a fan from its third corner, or,
+  // with points on two or three of its edges, a fan from its centre.
+  for (auto f : mesh.faces()) {
+    std::array<std::uint32_t, 3> t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      if (k < 3) t[k++] = static_cast<std::uint32_t>(v.idx());
+    // The face holds t[e] -> t[e+1]; the border the other way.
+    const std::vector<std::uint32_t>* on[3];
+    int splits = 0, last = 0;
+    for (int e = 0; e < 3; ++e) {
+      const auto it = on_edge.find({t[(e + 1) % 3], t[e]});
+      on[e] = it == on_edge.end() ? nullptr : &it->second;
+      if (on[e]) ++splits, last = e;
+    }
+    if (splits == 0) {
+      soup.triangles.push_back(t), soup.source.push_back(0), soup.unchanged.push_back(1);
+      continue;
+    }
+    std::vector<std::uint32_t> ring;  // the face's border with the points on its edges
+    for (int i = 0; i < 3; ++i) {
+      const int e = (last + i) % 3;
+      ring.push_back(t[e]);
+      if (on[e]) ring.insert(ring.end(), on[e]->rbegin(), on[e]->rend());
+    }
+    std::uint32_t apex = t[(last + 2) % 3];
+    std::size_t first = 0, count = ring.size() - 1;  // one edge split: the fan from its third corner
+    if (splits > 1) {
+      std::array<double, 3> c{0, 0, 0};
+      for (int i = 0; i < 3; ++i)
+        for (int d = 0; d < 3; ++d) c[d] += soup.points[t[i]][d] / 3;
+      apex = static_cast<std::uint32_t>(soup.points.size());
+      soup.points.push_back(c);
+      count = ring.size();
+    }
+    for (std::size_t i = first; i < first + count; ++i) {
+      const std::uint32_t x = ring[i % ring.size()], y = ring[(i + 1) % ring.size()];
+      if (x == apex || y == apex) continue;
+      soup.triangles.push_back({x, y, apex});
+      soup.source.push_back(internal::kUnknownSource), soup.unchanged.push_back(0);
+    }
+  }
+
+  // The patch: the crop's faces across C from the strip (each strip edge on C, a -> b, has
+  // the patch face holding b -> a), flooded up to C; a flood that reaches the crop's border
+  // or a face on the strip's side has found no inside.
+  std::vector<char> cut_vertex(crop.number_of_vertices() + crop.number_of_removed_vertices(), 0);
+  for (auto e : crop.edges())
+    if (ecm_crop[e]) cut_vertex[crop.vertex(e, 0).idx()] = cut_vertex[crop.vertex(e, 1).idx()] = 1;
+  // The crop's vertices on C by their points (several where the model has coincident
+  // vertices); an edge of C is the crop's halfedge between any two of them.
+  std::multimap<std::array<double, 3>, V> crop_at;
+  for (auto v : crop.vertices())
+    if (cut_vertex[v.idx()]) crop_at.emplace(std::array<double, 3>{crop.point(v).x(), crop.point(v).y(), crop.point(v).z()}, v);
+  auto crop_halfedge = [&](const Point_3& from, const Point_3& to) {
+    const auto s0 = crop_at.equal_range({from.x(), from.y(), from.z()});
+    const auto s1 = crop_at.equal_range({to.x(), to.y(), to.z()});
+    for (auto i = s0.first; i != s0.second; ++i)
+      for (auto j = s1.first; j != s1.second; ++j) {
+        const H h = crop.halfedge(i->second, j->second);
+        if (h != H()) return h;
+      }
+    return H();
+  };
+  std::vector<signed char> side(crop.number_of_faces() + crop.number_of_removed_faces(), 0);  // 1 inside, -1 outside
+  std::vector<F> stack;
+  auto mark_inside = [&](F f) {  // false when f was found outside
+    if (side[f.idx()] < 0) {
+      why = "the model's curve on the curtain does not separate a patch";
+      return false;
+    }
+    if (!side[f.idx()]) side[f.idx()] = 1, stack.push_back(f);
+    return true;
+  };
+  std::size_t strip_count = 0;
+  for (auto f : curtain.faces()) {
+    if (!in_strip(f)) continue;
+    ++strip_count;
+    const bool flip = tag[f] == 2;
+    for (auto h : CGAL::halfedges_around_face(curtain.halfedge(f), curtain)) {
+      if (!ecm_curtain[curtain.edge(h)] || on_rim(curtain.edge(h))) continue;
+      const F g = face_of(curtain, curtain.opposite(h));
+      if (in_strip(g)) continue;
+      // The strip's edge in its final orientation: a -> b.
+      V a = curtain.source(h), b = curtain.target(h);
+      if (flip) std::swap(a, b);
+      const H hc = crop_halfedge(curtain.point(b), curtain.point(a));
+      if (hc == H() || crop.is_border(hc)) {
+        why = "the model's surface ends at the curtain";
+        return false;
+      }
+      if (!mark_inside(crop.face(hc))) return false;
+      const H ho = crop.opposite(hc);
+      if (!crop.is_border(ho)) {
+        if (side[crop.face(ho).idx()] > 0) {
+          why = "the model's curve on the curtain does not separate a patch";
+          return false;
+        }
+        side[crop.face(ho).idx()] = -1;
+      }
+    }
+  }
+  if (strip_count == 0) {
+    why = "the model does not pass through the curtain round the rims";
+    return false;
+  }
+  while (!stack.empty()) {
+    const F f = stack.back();
+    stack.pop_back();
+    for (auto h : CGAL::halfedges_around_face(crop.halfedge(f), crop)) {
+      if (ecm_crop[crop.edge(h)]) continue;
+      const H o = crop.opposite(h);
+      if (crop.is_border(o)) {
+        why = "the model's patch inside the curtain reaches the region's side (the curve does not close)";
+        return false;
+      }
+      if (!mark_inside(crop.face(o))) return false;
+    }
+  }
+  soup.first_patch = soup.triangles.size();
+  std::vector<std::uint32_t> crop_index(crop.number_of_vertices() + crop.number_of_removed_vertices(), none);
+  for (auto f : crop.faces()) {
+    if (side[f.idx()] <= 0) continue;
+    std::array<std::uint32_t, 3> t{};
+    int k = 0;
+    bool old = true;
+    for (auto v : CGAL::vertices_around_face(crop.halfedge(f), crop)) {
+      if (k >= 3) break;
+      old = old && v.idx() < crop_vertices;
+      auto& x = crop_index[v.idx()];
+      if (x == none) {  // points on C are shared with the strip, the others are the patch's own
+        if (cut_vertex[v.idx()]) {
+          x = point_index(crop.point(v));
+        } else {
+          x = static_cast<std::uint32_t>(soup.points.size());
+          soup.points.push_back({crop.point(v).x(), crop.point(v).y(), crop.point(v).z()});
+        }
+      }
+      t[k++] = x;
+    }
+    soup.triangles.push_back(t), soup.source.push_back(1), soup.unchanged.push_back(old);
+  }
+  soup.first_strip = soup.triangles.size();
+  for (auto f : curtain.faces()) {
+    if (!in_strip(f)) continue;
+    std::array<std::uint32_t, 3> t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(curtain.halfedge(f), curtain))
+      if (k < 3) t[k++] = curtain_index[v.idx()];
+    if (tag[f] == 2) std::swap(t[1], t[2]);
+    soup.triangles.push_back(t), soup.source.push_back(internal::kUnknownSource), soup.unchanged.push_back(0);
+  }
+  return true;
 }
 
 }  // namespace
@@ -157,6 +544,72 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
   if (rims.empty()) {
     r.failure = "the mesh has no hole's rim in the box";
     return r;
+  }
+
+  // First the curtain join (exact shared borders); when it cannot be made clean, the zip.
+  {
+    CurtainSoup soup;
+    std::string why;
+    if (curtain_join(mesh, rims, model, region, opt, soup, why)) {
+      // Only the points the triangles use, in order.
+      const std::size_t nv = mesh.number_of_vertices() + mesh.number_of_removed_vertices();
+      constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+      std::vector<std::uint32_t> to(soup.points.size(), none);
+      std::vector<std::uint32_t> old_of;
+      std::vector<Point_3> points;
+      for (auto& t : soup.triangles)
+        for (auto& v : t) {
+          if (to[v] == none) {
+            to[v] = static_cast<std::uint32_t>(points.size());
+            old_of.push_back(v);
+            points.emplace_back(soup.points[v][0], soup.points[v][1], soup.points[v][2]);
+          }
+          v = to[v];
+        }
+      std::vector<char> rim_point(nv, 0);
+      for (const auto& loop : rims)
+        for (V v : loop) rim_point[v.idx()] = 1;
+      bool degenerate = false;
+      for (std::size_t t = 0; t < soup.triangles.size(); ++t)
+        if (!soup.unchanged[t]) {
+          const auto& x = soup.triangles[t];
+          degenerate = degenerate || CGAL::collinear(points[x[0]], points[x[1]], points[x[2]]);
+        }
+      SurfaceMesh m;
+      if (degenerate) {
+        why = "the strip has a degenerate triangle";
+      } else if (!internal::build_oriented_manifold(points, soup.triangles, m)) {
+        why = "the curtain's strip does not make a manifold";
+      } else {
+        std::size_t open = 0;
+        for (auto h : m.halfedges())
+          if (m.is_border(h)) {
+            const std::uint32_t o = old_of[m.target(h).idx()];
+            open += o >= nv || rim_point[o];
+          }
+        if (open > 0) {
+          why = "the curtain join left " + std::to_string(open) + " edges open";
+        } else if (soup.strip_height > opt.follow) {
+          why = "the curtain's strip is " + std::to_string(soup.strip_height) + " high (more than " +
+                std::to_string(opt.follow) + ")";
+        } else {
+          const std::size_t fresh = internal::count_new_crossings(m, soup.source, soup.unchanged, true);
+          if (fresh > 0) {
+            why = std::to_string(fresh) + " pairs of faces cross where the curtain's patch meets the mesh";
+          } else {
+            out = std::move(m);
+            r.ok = true;
+            r.join = "curtain";
+            r.mesh_faces = soup.first_patch;
+            r.patch_faces = soup.first_strip - soup.first_patch;
+            r.strip_faces = soup.triangles.size() - soup.first_strip;
+            r.strip_deviation = soup.strip_height;
+            return r;
+          }
+        }
+      }
+    }
+    r.curtain_failure = why;
   }
 
   // The rims, sampled a quarter of the offset apart, for the distance to the nearest rim.
@@ -350,6 +803,8 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
       continue;
     }
     r.ok = true;
+    r.join = "zip";
+    r.mesh_faces = a.triangles.size();
     r.failure.clear();
     return r;
   }

@@ -155,6 +155,8 @@ void add_repair(CLI::App& app, int& status, bool fill) {
       j["join"] = r.join;
       j["rim"] = Json{{"ok", r.rim.ok},
                       {"failure", r.rim.failure},
+                      {"join", r.rim.join},
+                      {"curtain_failure", r.rim.curtain_failure},
                       {"rims", r.rim.rims},
                       {"patch_faces", r.rim.patch_faces},
                       {"strip_faces", r.rim.strip_faces},

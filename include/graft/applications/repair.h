@@ -98,9 +98,10 @@ struct RepairResult {
 /// with the surface of the database model that matches the box best (§5.2): the model is
 /// found and placed by database.search() (any orientation, refined by ICP) and must follow
 /// the input's surface in the box (max_deviation). Then, first, the rim join: the holes whose
-/// rims lie in the box are closed with the model's faces over them, zipped to the rims by a
-/// strip that must follow the model (patch_holes(); `join` "rim": the input is kept whole and
-/// unchanged). When that is not clean, the composition (§5.2; `join` "compose"): the model
+/// rims lie in the box are closed with the model's surface over them, joined to the rims by
+/// a strip that must follow the model (patch_holes(), its curtain or its zip; `join` "rim":
+/// the input is kept whole, unchanged but for its faces along the rims that the curtain
+/// splits where the model passes through a rim). When that is not clean, the composition (§5.2; `join` "compose"): the model
 /// constrained where it is farthest from the input's surface, the input away from the holes'
 /// rims or near the box's sides, the two composed in the box grown by a quarter.
 ///

@@ -35,6 +35,11 @@ struct RimPatchResult {
   bool ok = false;
   std::string failure;            ///< when !ok: why (no rim in the box, a rim without a patch, ...)
   std::size_t rims = 0;           ///< the mesh's border loops closed (those inside the box)
+  /// How the patch was joined when ok: "curtain" (the strip is the curtain between the rims
+  /// and the model's curve on it, see patch_holes()) or "zip" (the optimal zip).
+  std::string join;
+  std::string curtain_failure;    ///< why the curtain join was not taken ("" when it was)
+  std::size_t mesh_faces = 0;     ///< faces of `out` from the mesh (first; rim faces split where the patch meets them)
   std::size_t patch_faces = 0;    ///< faces taken from the model
   std::size_t strip_faces = 0;    ///< new faces between the rims and the patch
   std::size_t new_crossings = 0;  ///< pairs of faces of `out` that cross and did not in the mesh
@@ -49,22 +54,35 @@ struct RimPatchResult {
 /// pinches, at most 20 rounds). Returns false when a pinch is left. O(F) a round.
 bool close_face_set(const SurfaceMesh& m, const std::vector<char>& allowed, std::vector<char>& keep);
 
-/// Closes the border loops of `mesh` that lie in `box` (its holes there; a loop reaching out
-/// of the box is left) with `model`'s surface over them: the model's faces in `region` (which
-/// holds the box) whose corners are all
-/// farther than options.gap from the mesh and than options.offset from every rim, in pieces
-/// that reach a rim (pieces pinched at a vertex are made whole, small gaps inside filled),
-/// zipped to the rims (stitch(), no smoothing). `out` is the mesh's faces unchanged and in
-/// order, then the patch's, then the strip's.
+/// Closes the border loops of `mesh` that lie in `box` grown by a quarter of its size on each
+/// side (its holes there, also those of a coarse mesh that poke out of a box drawn tightly; a
+/// loop reaching farther out is left) with `model`'s surface over them, in one of two ways (`join`):
+///  - "curtain", tried first: round each rim a curtain is stood up, a band of triangles along
+///    the rim, up and down the mesh's (smoothed) normal by 2.5 times the model's distance there;
+///    CGAL's corefinement cuts the model's faces in `region` and the curtain along the curve
+///    where the model passes through it. The patch is the model's surface inside that curve,
+///    the strip the curtain between the rim and the curve: mesh, strip and patch share their
+///    borders point for point (nothing is zipped), and where the model passes through the rim
+///    (noise, another meshing) the strip narrows to that point and the mesh's face along the
+///    rim is split there. Not taken (`curtain_failure` says why) for a hole pinched at a point,
+///    a curtain or model crossing itself near a rim, a curve that does not close round a rim.
+///  - "zip": the model's faces in `region` (which holds the box) whose corners are all farther
+///    than options.gap from the mesh and than options.offset from every rim, in pieces that
+///    reach a rim (pieces pinched at a vertex are made whole, small gaps inside filled),
+///    zipped to the rims (stitch(), no smoothing).
+/// `out` is the mesh's faces in order (`mesh_faces` of them: unchanged, but for the curtain's
+/// split rim faces, each replaced in place by the triangles that cover it), then the patch's,
+/// then the strip's.
 ///
 /// Requires triangle meshes, `model` placed on `mesh`. Guarantees with ok: every such rim is
-/// paired with a border loop of the patch and zipped, every loop of the patch is zipped
-/// (none is left open), the strip lies within options.follow of the model, `out` is
+/// closed, no border edge of the patch or strip is left open, the strip lies within
+/// options.follow of the model, `out` is
 /// manifold, and `new_crossings` is 0 (the mesh's own crossings
 /// are not counted, CGAL's exact self-intersection test on every face whose box meets a new
 /// one's or the other part's). Otherwise ok is false with `failure` and `out` holds what was
 /// made (or is empty). Deterministic. Complexity: O((F_mesh + F_model) log F_mesh) for the
-/// distances and the crossing test, plus O(|rim| * |patch loop|) per zipped pair.
+/// distances and the crossing test, the corefinement of the model's faces in `region` with
+/// the curtains (O(|rims|) triangles), plus O(|rim| * |patch loop|) per zipped pair.
 namespace internal {
 /// Appends the faces f of `m` with keep(f) to a soup (`points`, `triangles`, and `from`, the
 /// face index of each), numbering each vertex once: number[v] is its point, and vertices that
