@@ -17,6 +17,7 @@
 #include <CGAL/boost/graph/Face_filtered_graph.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/repair.h>
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
@@ -559,6 +560,46 @@ TEST(RimPatch, TheCurtainFollowsACopyThatCrossesTheRim) {
     EXPECT_LE(one_sided_distance(added, copy), 1.25 * r.strip_deviation);  // the wall leans a little
   }
   EXPECT_EQ(moved_outside(holed, out, s.box, 0.0), 0u);
+}
+
+// A hole pinched at a point: two wedges of the fan round a vertex on the capsule's top, on
+// opposite sides, taken off (the vertex then duplicated, as a mesh reader or CGAL's repair
+// leaves it). The curtain would touch itself at the pinch, so the faces round it are taken
+// off first and the patch covers them; the result is closed, one piece, without new crossings.
+TEST(RimPatch, ThePinchOfAHoleIsTakenOffBeforeTheCurtain) {
+  CapsuleHole s;
+  SurfaceMesh holed = s.capsule;
+  SurfaceMesh::Vertex_index top;
+  for (auto v : holed.vertices())
+    if (top == SurfaceMesh::Vertex_index() ||
+        CGAL::squared_distance(holed.point(v), Point_3(0, 1, 0)) < CGAL::squared_distance(holed.point(top), Point_3(0, 1, 0)))
+      top = v;
+  std::vector<SurfaceMesh::Face_index> fan;
+  for (auto h : CGAL::halfedges_around_target(holed.halfedge(top), holed)) fan.push_back(holed.face(h));
+  ASSERT_EQ(fan.size(), 6u);
+  auto corners = [](const SurfaceMesh& m, SurfaceMesh::Face_index f) {
+    std::vector<Point_3> c;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(m.point(v));
+    std::sort(c.begin(), c.end());
+    return c;
+  };
+  const std::vector<Point_3> left[2] = {corners(holed, fan[2]), corners(holed, fan[5])};  // the pinch's faces
+  for (std::size_t k : {0u, 1u, 3u, 4u}) CGAL::Euler::remove_face(holed.halfedge(fan[k]), holed);
+  CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(holed);
+  ASSERT_EQ(inspect_mesh(holed).border_edges, 8u);  // two wedges of two faces: four border edges each
+  const std::array<double, 6> box{-0.5, 0.6, -0.5, 0.5, 1.2, 0.5};
+  SurfaceMesh out;
+  const RimPatchResult r = patch_holes(holed, s.copy, box, s.region, s.ro, out);
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_EQ(r.join, "curtain") << r.curtain_failure;
+  for (auto f : out.faces())  // the faces round the pinch are off
+    for (const auto& c : left) EXPECT_NE(corners(out, f), c);
+  const MeshReport rep = inspect_mesh(out);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.manifold());
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(count_new_crossings_of(holed, out), 0u);
+  EXPECT_EQ(moved_outside(holed, out, box, 0.0), 0u);
 }
 
 TEST(Deformation, BendsACapsuleAtItsMiddle) {

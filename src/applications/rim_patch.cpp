@@ -13,6 +13,9 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Polygon_mesh_processing/compute_normal.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/repair.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 
 #include <algorithm>
 #include <cmath>
@@ -65,6 +68,20 @@ std::vector<std::vector<V>> rims_in(const SurfaceMesh& m, std::array<double, 6> 
   return rims;
 }
 
+// The rims' vertices that share their point with another rim vertex: where a hole is pinched
+// (its rim passing twice through one place, the mesh's vertex there duplicated).
+std::vector<V> pinch_points(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& rims) {
+  std::vector<std::pair<std::array<double, 3>, V>> at;
+  for (const auto& loop : rims)
+    for (V v : loop) at.push_back({{mesh.point(v).x(), mesh.point(v).y(), mesh.point(v).z()}, v});
+  std::sort(at.begin(), at.end());
+  std::vector<V> out;
+  for (std::size_t i = 0; i < at.size(); ++i)
+    if ((i > 0 && at[i].first == at[i - 1].first) || (i + 1 < at.size() && at[i].first == at[i + 1].first))
+      out.push_back(at[i].second);
+  return out;
+}
+
 // The curtain join. Round each rim stands a curtain: a band of triangles along the rim, up
 // and down the mesh's normal by about twice the model's distance there, the rim itself one of
 // its polylines. CGAL's corefinement cuts the model's crop and the curtain along the curve C
@@ -98,8 +115,25 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
     std::vector<std::array<double, 3>> pts;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::size_t> from;
+    // Its faces in the region, made pinch-free (close_face_set) with the faces in the region
+    // grown by a tenth.
+    std::array<double, 6> wider = region;
+    for (int k = 0; k < 3; ++k) {
+      const double grow = 0.1 * (region[k + 3] - region[k]);
+      wider[k] -= grow, wider[k + 3] += grow;
+    }
+    const std::size_t nf = model.number_of_faces() + model.number_of_removed_faces();
+    std::vector<char> allowed(nf, 0), keep(nf, 0);
+    for (auto f : model.faces()) {
+      const Point_3 c = centroid(model, f);
+      allowed[f.idx()] = inside(c, wider), keep[f.idx()] = inside(c, region);
+    }
+    if (!close_face_set(model, allowed, keep)) {
+      why = "the model's surface in the region stays pinched at a vertex";
+      return false;
+    }
     internal::append_faces(
-        model, [&](F f) { return inside(centroid(model, f), region); }, number, pts, tris, from);
+        model, [&](F f) { return keep[f.idx()] != 0; }, number, pts, tris, from);
     std::vector<Point_3> points;
     points.reserve(pts.size());
     for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
@@ -113,78 +147,96 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
   Tree tree(faces(crop).first, faces(crop).second, crop);
   tree.accelerate_distance_queries();
 
+  // A hole pinched at a point would make the curtain touch itself there.
+  if (!pinch_points(mesh, rims).empty()) {
+    why = "a hole's rim passes twice through one point (a pinched hole)";
+    return false;
+  }
   // The curtain: per rim vertex r, r itself and r +- h n (n the mesh's normal there); per rim
   // edge two triangles above (tag 1, holding r_i -> r_i+1, the border's direction) and two
   // below (tag 2).
-  // A hole pinched at a point (its rim passing twice through one place) would make the
-  // curtain touch itself there.
-  {
-    std::vector<std::array<double, 3>> at;
-    for (const auto& loop : rims)
-      for (V v : loop) at.push_back({mesh.point(v).x(), mesh.point(v).y(), mesh.point(v).z()});
-    std::sort(at.begin(), at.end());
-    if (std::adjacent_find(at.begin(), at.end()) != at.end()) {
-      why = "a hole's rim passes twice through one point (a pinched hole)";
-      return false;
-    }
-  }
   double soup_height = 0;  // the rims' largest distance from the model
   SurfaceMesh curtain;
   std::vector<std::uint32_t> rim_vertex;  // curtain vertex -> mesh vertex (none for the others)
   constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
   auto tag = curtain.add_property_map<F, std::uint32_t>("f:graft_tag", 0).first;
-  for (const auto& loop : rims) {
-    const std::size_t n = loop.size();
-    if (n < 3) {
-      why = "a rim has fewer than three edges";
-      return false;
-    }
-    // Per rim vertex: its direction, the mesh's normal smoothed along the rim (a jagged rim's
-    // normals twist the curtain), and its height, 2.5 times the model's distance there (at
-    // least a tenth of the rim's mean edge), the larger of each vertex's and its neighbours'.
-    std::vector<Kernel::Vector_3> normal(n);
-    std::vector<double> dist(n), height(n);
-    double edges = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      normal[i] = PMP::compute_vertex_normal(loop[i], mesh);
-      dist[i] = std::sqrt(tree.squared_distance(mesh.point(loop[i])));
-      soup_height = std::max(soup_height, dist[i]);
-      edges += std::sqrt(CGAL::squared_distance(mesh.point(loop[i]), mesh.point(loop[(i + 1) % n])));
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t a = (i + n - 1) % n, c = (i + 1) % n;
-      const double h = std::max({dist[a], dist[i], dist[c]});
-      height[i] = std::max(2.5 * h, 0.1 * edges / static_cast<double>(n));
-    }
-    std::vector<V> r(n), up(n), down(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Point_3& p = mesh.point(loop[i]);
-      Kernel::Vector_3 nv = normal[(i + n - 1) % n] + 2 * normal[i] + normal[(i + 1) % n];
-      if (!(nv.squared_length() > 1e-6)) {
-        why = "a rim vertex has no normal";
+  auto build_curtain = [&](bool capped) {
+    for (const auto& loop : rims) {
+      const std::size_t n = loop.size();
+      if (n < 3) {
+        why = "a rim has fewer than three edges";
         return false;
       }
-      nv = nv / std::sqrt(nv.squared_length());
-      const double h = height[i];
-      r[i] = curtain.add_vertex(p), up[i] = curtain.add_vertex(p + h * nv), down[i] = curtain.add_vertex(p - h * nv);
-      rim_vertex.resize(curtain.number_of_vertices(), none);
-      rim_vertex[r[i].idx()] = static_cast<std::uint32_t>(loop[i].idx());
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t j = (i + 1) % n;
-      const F f[4] = {curtain.add_face(r[i], r[j], up[j]), curtain.add_face(r[i], up[j], up[i]),
-                      curtain.add_face(r[j], r[i], down[i]), curtain.add_face(r[j], down[i], down[j])};
-      for (int k = 0; k < 4; ++k) {
-        if (f[k] == F()) {
-          why = "a rim passes twice through a vertex";
+      // Per rim vertex: its direction, the mesh's normal smoothed along the rim (a jagged rim's
+      // normals twist the curtain), and its height, 2.5 times the model's distance there (at
+      // least a tenth of the rim's mean edge), the larger of each vertex's and its neighbours'.
+      std::vector<Kernel::Vector_3> normal(n);
+      std::vector<double> dist(n), height(n);
+      double edges = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        normal[i] = PMP::compute_vertex_normal(loop[i], mesh);
+        dist[i] = std::sqrt(tree.squared_distance(mesh.point(loop[i])));
+        soup_height = std::max(soup_height, dist[i]);
+        edges += std::sqrt(CGAL::squared_distance(mesh.point(loop[i]), mesh.point(loop[(i + 1) % n])));
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t a = (i + n - 1) % n, c = (i + 1) % n;
+        const double h = std::max({dist[a], dist[i], dist[c]});
+        double clear = std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; capped && j < n; ++j) {
+          const std::size_t steps = std::min((i + n - j) % n, (j + n - i) % n);
+          if (steps <= 2 || (j + 1) % n == i) continue;
+          const Kernel::Segment_3 e(mesh.point(loop[j]), mesh.point(loop[(j + 1) % n]));
+          clear = std::min(clear, std::sqrt(CGAL::squared_distance(mesh.point(loop[i]), e)));
+        }
+        height[i] = std::min(std::max(2.5 * h, 0.1 * edges / static_cast<double>(n)), 0.45 * clear);
+      }
+      std::vector<V> r(n), up(n), down(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Point_3& p = mesh.point(loop[i]);
+        Kernel::Vector_3 nv = normal[(i + n - 1) % n] + 2 * normal[i] + normal[(i + 1) % n];
+        if (!(nv.squared_length() > 1e-6)) {
+          why = "a rim vertex has no normal";
           return false;
         }
-        tag[f[k]] = k < 2 ? 1 : 2;
+        nv = nv / std::sqrt(nv.squared_length());
+        const double h = height[i];
+        r[i] = curtain.add_vertex(p), up[i] = curtain.add_vertex(p + h * nv), down[i] = curtain.add_vertex(p - h * nv);
+        rim_vertex.resize(curtain.number_of_vertices(), none);
+        rim_vertex[r[i].idx()] = static_cast<std::uint32_t>(loop[i].idx());
       }
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t j = (i + 1) % n;
+        const F f[4] = {curtain.add_face(r[i], r[j], up[j]), curtain.add_face(r[i], up[j], up[i]),
+                        curtain.add_face(r[j], r[i], down[i]), curtain.add_face(r[j], down[i], down[j])};
+        for (int k = 0; k < 4; ++k) {
+          if (f[k] == F()) {
+            why = "a rim passes twice through a vertex";
+            return false;
+          }
+          tag[f[k]] = k < 2 ? 1 : 2;
+        }
+      }
+    }
+    return true;
+  };
+  // Two tries: the heights as they come, then, when that curtain crosses itself (where the
+  // rim comes back near itself: a narrow part of the hole), each kept below 0.45 of its
+  // distance to the rim's other edges (more than two edges away; O(n^2) per rim).
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    curtain.clear();
+    rim_vertex.clear();
+    tag = curtain.add_property_map<F, std::uint32_t>("f:graft_tag", 0).first;
+    soup_height = 0;
+    if (!build_curtain(attempt == 1)) return false;
+    if (!PMP::does_self_intersect(curtain)) break;
+    if (attempt == 1) {
+      why = "the curtain round a rim crosses itself";
+      return false;
     }
   }
 
-  // The corefinement (exact; throws when the curtain or the crop crosses itself).
+  // The corefinement (exact; throws when the crop crosses itself near the curtain).
   const std::size_t crop_vertices = crop.number_of_vertices();
   auto ecm_crop = crop.add_property_map<SurfaceMesh::Edge_index, bool>("e:graft_cut", false).first;
   auto ecm_curtain = curtain.add_property_map<SurfaceMesh::Edge_index, bool>("e:graft_cut", false).first;
@@ -198,7 +250,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
                         internal::SeamVisitor<SurfaceMesh>(&state)),
                     CGAL::parameters::edge_is_constrained_map(ecm_curtain));
     } catch (const std::exception&) {
-      why = "the curtain round a rim or the model's surface near it crosses itself";
+      why = "the model's surface crosses itself near a rim";
       return false;
     }
   }
@@ -548,11 +600,48 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
 
   // First the curtain join (exact shared borders); when it cannot be made clean, the zip.
   {
+    // Where a hole is pinched (and, on the second try, where an ear of the mesh sticks into
+    // it), the mesh's faces there are taken off first (the patch covers them), while any are
+    // left and for at most three rounds. True when the join is clean (`out`, `r` set); `why`
+    // otherwise; `trimmed_ears` whether the second try took an ear off.
+    bool trimmed_ears = false;
+    auto attempt = [&](bool ears, std::string& why) {
+    SurfaceMesh trimmed;
+    const SurfaceMesh* base = &mesh;
+    std::vector<std::vector<V>> base_rims = rims;
+    for (int round = 0; round < 3; ++round) {
+      const std::vector<V> pinch = pinch_points(*base, base_rims);
+      // Ears: faces of the mesh with two border edges on a rim, spikes into the hole round
+      // whose tip the curtain would fold.
+      std::vector<F> gone;
+      for (const auto& loop : ears ? base_rims : std::vector<std::vector<V>>())
+        for (V v : loop)
+          for (auto h : CGAL::halfedges_around_target(base->halfedge(v), *base)) {
+            if (base->is_border(h)) continue;
+            int borders = 0;
+            for (auto x : CGAL::halfedges_around_face(h, *base)) borders += base->is_border(base->opposite(x));
+            if (borders >= 2) gone.push_back(base->face(h));
+          }
+      if (ears && round == 0 && gone.empty()) return false;  // no ear: the first try again
+      if (pinch.empty() && gone.empty()) break;
+      trimmed_ears = trimmed_ears || (ears && !gone.empty());
+      if (base == &mesh) trimmed = mesh, base = &trimmed;
+      for (V v : pinch)
+        for (auto h : CGAL::halfedges_around_target(trimmed.halfedge(v), trimmed))
+          if (!trimmed.is_border(h)) gone.push_back(trimmed.face(h));
+      std::sort(gone.begin(), gone.end());
+      gone.erase(std::unique(gone.begin(), gone.end()), gone.end());
+      for (F f : gone) CGAL::Euler::remove_face(trimmed.halfedge(f), trimmed);
+      CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(trimmed);
+      base_rims = rims_in(trimmed, box);
+    }
+    const SurfaceMesh& cm = *base;
     CurtainSoup soup;
-    std::string why;
-    if (curtain_join(mesh, rims, model, region, opt, soup, why)) {
+    if (base_rims.empty()) {
+      why = "no rim is left in the box after taking the faces round a pinch off";
+    } else if (curtain_join(cm, base_rims, model, region, opt, soup, why)) {
       // Only the points the triangles use, in order.
-      const std::size_t nv = mesh.number_of_vertices() + mesh.number_of_removed_vertices();
+      const std::size_t nv = cm.number_of_vertices() + cm.number_of_removed_vertices();
       constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
       std::vector<std::uint32_t> to(soup.points.size(), none);
       std::vector<std::uint32_t> old_of;
@@ -567,7 +656,7 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
           v = to[v];
         }
       std::vector<char> rim_point(nv, 0);
-      for (const auto& loop : rims)
+      for (const auto& loop : base_rims)
         for (V v : loop) rim_point[v.idx()] = 1;
       bool degenerate = false;
       for (std::size_t t = 0; t < soup.triangles.size(); ++t)
@@ -604,11 +693,19 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
             r.patch_faces = soup.first_strip - soup.first_patch;
             r.strip_faces = soup.triangles.size() - soup.first_strip;
             r.strip_deviation = soup.strip_height;
-            return r;
+            return true;
           }
         }
       }
     }
+    return false;
+    };
+    std::string why;
+    if (attempt(false, why)) return r;
+    trimmed_ears = false;
+    std::string why_ears;
+    if (attempt(true, why_ears)) return r;
+    if (trimmed_ears) why += "; with the ears off: " + why_ears;
     r.curtain_failure = why;
   }
 
