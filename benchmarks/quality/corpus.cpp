@@ -681,16 +681,27 @@ void repair_cases(Corpus& corpus, std::vector<Case>& cases, bool fill) {
                                         "--json",
                                         (dir / "out.json").string()};
       };
-      c.judge = [&corpus, m, dir, given, turned](Outcome& o) {
+      c.judge = [&corpus, m, dir, given, flaw, turned](Outcome& o) {
         o.inputs = {dir / "input.off"};
         const Json j = read_json(dir / "out.json");
         o.status = status_of(j);
         const std::string chosen = j.contains("model") ? j["model"].get<std::string>() : "";
         o.figures["copy_chosen"] = chosen == m->name + "_copy";
+        // How far the database's copy itself (as placed on the original) strays from the
+        // original in the flaw's box, in % of the given box's diagonal: above the 2% the
+        // Hausdorff measure allows, no placement of the copy can pass (noted on a failure,
+        // success unchanged).
+        const Soup straight = soup_of(remeshed(*m));
+        const double strays =
+            std::max(one_sided(samples(straight), Distance(soup(*m)), &flaw),
+                     one_sided(samples(soup(*m)), Distance(straight), &flaw)) / diagonal_of(given) * 100;
+        o.figures["copy_strays_pct"] = strays;
+        const std::string beyond = strays > 2.0 ? " (beyond reach: the copy strays " + pct(strays) + " in the flaw)" : "";
         Soup s;
         Shape sh;
         if (!read_output(dir / "out.off", s, sh, o)) {
           if (!chosen.empty() && chosen != m->name + "_copy") o.failure = "chose " + chosen + ", not the copy";
+          o.failure += beyond;
           return;
         }
         const Soup in = read_soup(dir / "input.off");
@@ -712,6 +723,7 @@ void repair_cases(Corpus& corpus, std::vector<Case>& cases, bool fill) {
         v.need(sh.crossings_known && fresh == 0, std::to_string(fresh) + " new crossing pairs");
         v.need(h <= 2.0, "Hausdorff in the box " + pct(h) + " of its diagonal");
         o.success = v.ok;
+        if (!v.ok) o.failure += beyond;
       };
       cases.push_back(std::move(c));
     }
