@@ -103,9 +103,13 @@ struct CurtainSoup {
   double strip_height = 0;  // the strip's largest distance from the model (at the rims' points)
 };
 
+// `taller` (one factor per rim vertex, 1 at first) scales the curtain's heights; on a failure
+// where the model passes beyond the curtain's top or bottom, the vertices there are marked
+// in `short_at` (for a taller try).
 bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& rims, const SurfaceMesh& model,
-                  const std::array<double, 6>& region, const RimPatchOptions& opt, CurtainSoup& soup,
-                  std::string& why) {
+                  const std::array<double, 6>& region, const RimPatchOptions& opt,
+                  const std::vector<std::vector<double>>& taller, std::vector<std::vector<char>>& short_at,
+                  CurtainSoup& soup, std::string& why) {
   namespace PMP = CGAL::Polygon_mesh_processing;
   // The model's faces in the region, as a mesh of their own.
   SurfaceMesh crop;
@@ -161,7 +165,8 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
   constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
   auto tag = curtain.add_property_map<F, std::uint32_t>("f:graft_tag", 0).first;
   auto build_curtain = [&](bool capped) {
-    for (const auto& loop : rims) {
+    for (std::size_t ri = 0; ri < rims.size(); ++ri) {
+      const auto& loop = rims[ri];
       const std::size_t n = loop.size();
       if (n < 3) {
         why = "a rim has fewer than three edges";
@@ -189,7 +194,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
           const Kernel::Segment_3 e(mesh.point(loop[j]), mesh.point(loop[(j + 1) % n]));
           clear = std::min(clear, std::sqrt(CGAL::squared_distance(mesh.point(loop[i]), e)));
         }
-        height[i] = std::min(std::max(2.5 * h, 0.1 * edges / static_cast<double>(n)), 0.45 * clear);
+        height[i] = std::min(taller[ri][i] * std::max(2.5 * h, 0.1 * edges / static_cast<double>(n)), 0.45 * clear);
       }
       std::vector<V> r(n), up(n), down(n);
       for (std::size_t i = 0; i < n; ++i) {
@@ -292,6 +297,31 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
     strip_piece.push_back(rim && !border);
   }
   auto in_strip = [&](F f) { return f != F() && strip_piece[piece[f.idx()]]; };
+  // A rim edge with the strip on neither side (and C not along it): the model passes beyond
+  // the curtain's top or bottom there; the nearest rim vertex is marked for a taller try.
+  {
+    short_at.assign(rims.size(), {});
+    for (std::size_t ri = 0; ri < rims.size(); ++ri) short_at[ri].assign(rims[ri].size(), 0);
+    bool any = false;
+    for (auto e : curtain.edges()) {
+      if (!on_rim(e) || ecm_curtain[e]) continue;
+      const H h = curtain.halfedge(e);
+      if (in_strip(face_of(curtain, h)) || in_strip(face_of(curtain, curtain.opposite(h)))) continue;
+      const Point_3 mid = CGAL::midpoint(curtain.point(curtain.source(h)), curtain.point(curtain.target(h)));
+      std::size_t best_r = 0, best_i = 0;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t ri = 0; ri < rims.size(); ++ri)
+        for (std::size_t i = 0; i < rims[ri].size(); ++i) {
+          const double d = CGAL::squared_distance(mid, mesh.point(rims[ri][i]));
+          if (d < best) best = d, best_r = ri, best_i = i;
+        }
+      short_at[best_r][best_i] = 1, any = true;
+    }
+    if (any) {
+      why = "the model passes beyond the curtain's height round a rim";
+      return false;
+    }
+  }
 
   // Points: the mesh's, then the others by their coordinates (the corefinement gives a point
   // on C the same coordinates in the crop and in the curtain).
@@ -639,7 +669,25 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
     CurtainSoup soup;
     if (base_rims.empty()) {
       why = "no rim is left in the box after taking the faces round a pinch off";
-    } else if (curtain_join(cm, base_rims, model, region, opt, soup, why)) {
+    } else if ([&] {  // up to three tries, the curtain made taller where the model passed beyond it
+                 std::vector<std::vector<double>> taller(base_rims.size());
+                 for (std::size_t i = 0; i < base_rims.size(); ++i) taller[i].assign(base_rims[i].size(), 1.0);
+                 std::vector<std::vector<char>> short_at;
+                 for (int round = 0; round < 3; ++round) {
+                   if (curtain_join(cm, base_rims, model, region, opt, taller, short_at, soup, why)) return true;
+                   bool marked = false;
+                   for (std::size_t ri = 0; ri < short_at.size(); ++ri) {
+                     const std::size_t n = short_at[ri].size();
+                     for (std::size_t i = 0; i < n; ++i)
+                       if (short_at[ri][i]) {
+                         marked = true;
+                         for (std::size_t k : {(i + n - 1) % n, i, (i + 1) % n}) taller[ri][k] *= 2;
+                       }
+                   }
+                   if (!marked) return false;
+                 }
+                 return false;
+               }()) {
       // Only the points the triangles use, in order.
       const std::size_t nv = cm.number_of_vertices() + cm.number_of_removed_vertices();
       constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
