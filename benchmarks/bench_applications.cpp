@@ -91,6 +91,7 @@ void repair_run(benchmark::State& state, bool fill, bool rim_join) {
   state.counters["repaired"] = r.status == graft::RepairStatus::repaired ? 1 : 0;
   state.counters["closed"] = graft::inspect_mesh(out).closed ? 1 : 0;
   state.counters["rim_join"] = r.join == "rim" ? 1 : 0;
+  state.counters["curtain"] = r.join == "rim" && r.rim.join == "curtain" ? 1 : 0;  // else the zip
 }
 
 void FillHole(benchmark::State& state) { repair_run(state, true, true); }
