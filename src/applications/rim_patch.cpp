@@ -103,49 +103,51 @@ struct CurtainSoup {
   double strip_height = 0;  // the strip's largest distance from the model (at the rims' points)
 };
 
+// The model's faces in the region (by centroid), made pinch-free (close_face_set() with the
+// faces in the region grown by a tenth), as a mesh of their own. False with `why` when that
+// cannot be made a manifold.
+bool crop_of(const SurfaceMesh& model, const std::array<double, 6>& region, SurfaceMesh& crop, std::string& why) {
+  std::vector<std::uint32_t> number(model.number_of_vertices() + model.number_of_removed_vertices(),
+                                    std::numeric_limits<std::uint32_t>::max());
+  std::vector<std::array<double, 3>> pts;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::vector<std::size_t> from;
+  std::array<double, 6> wider = region;
+  for (int k = 0; k < 3; ++k) {
+    const double grow = 0.1 * (region[k + 3] - region[k]);
+    wider[k] -= grow, wider[k + 3] += grow;
+  }
+  const std::size_t nf = model.number_of_faces() + model.number_of_removed_faces();
+  std::vector<char> allowed(nf, 0), keep(nf, 0);
+  for (auto f : model.faces()) {
+    const Point_3 c = centroid(model, f);
+    allowed[f.idx()] = inside(c, wider), keep[f.idx()] = inside(c, region);
+  }
+  if (!close_face_set(model, allowed, keep)) {
+    why = "the model's surface in the region stays pinched at a vertex";
+    return false;
+  }
+  internal::append_faces(
+      model, [&](F f) { return keep[f.idx()] != 0; }, number, pts, tris, from);
+  std::vector<Point_3> points;
+  points.reserve(pts.size());
+  for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
+  if (tris.empty() || !internal::build_oriented_manifold(points, tris, crop)) {
+    why = "the model's surface in the region is not a manifold";
+    return false;
+  }
+  return true;
+}
+
 // `taller` (one factor per rim vertex, 1 at first) scales the curtain's heights; on a failure
 // where the model passes beyond the curtain's top or bottom, the vertices there are marked
 // in `short_at` (for a taller try).
 bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& rims, const SurfaceMesh& model,
-                  const std::array<double, 6>& region, const RimPatchOptions& opt,
-                  const std::vector<std::vector<double>>& taller, std::vector<std::vector<char>>& short_at,
-                  CurtainSoup& soup, std::string& why) {
+                  const std::array<double, 6>& region, const std::vector<std::vector<double>>& taller,
+                  std::vector<std::vector<char>>& short_at, CurtainSoup& soup, std::string& why) {
   namespace PMP = CGAL::Polygon_mesh_processing;
-  // The model's faces in the region, as a mesh of their own.
   SurfaceMesh crop;
-  {
-    std::vector<std::uint32_t> number(model.number_of_vertices() + model.number_of_removed_vertices(),
-                                      std::numeric_limits<std::uint32_t>::max());
-    std::vector<std::array<double, 3>> pts;
-    std::vector<std::array<std::uint32_t, 3>> tris;
-    std::vector<std::size_t> from;
-    // Its faces in the region, made pinch-free (close_face_set) with the faces in the region
-    // grown by a tenth.
-    std::array<double, 6> wider = region;
-    for (int k = 0; k < 3; ++k) {
-      const double grow = 0.1 * (region[k + 3] - region[k]);
-      wider[k] -= grow, wider[k + 3] += grow;
-    }
-    const std::size_t nf = model.number_of_faces() + model.number_of_removed_faces();
-    std::vector<char> allowed(nf, 0), keep(nf, 0);
-    for (auto f : model.faces()) {
-      const Point_3 c = centroid(model, f);
-      allowed[f.idx()] = inside(c, wider), keep[f.idx()] = inside(c, region);
-    }
-    if (!close_face_set(model, allowed, keep)) {
-      why = "the model's surface in the region stays pinched at a vertex";
-      return false;
-    }
-    internal::append_faces(
-        model, [&](F f) { return keep[f.idx()] != 0; }, number, pts, tris, from);
-    std::vector<Point_3> points;
-    points.reserve(pts.size());
-    for (const auto& p : pts) points.emplace_back(p[0], p[1], p[2]);
-    if (tris.empty() || !internal::build_oriented_manifold(points, tris, crop)) {
-      why = "the model's surface in the region is not a manifold";
-      return false;
-    }
-  }
+  if (!crop_of(model, region, crop, why)) return false;
   using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
   using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
   Tree tree(faces(crop).first, faces(crop).second, crop);
@@ -525,6 +527,149 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
   return true;
 }
 
+// The mesh with its faces taken off where a hole is pinched (round the pinch) and, with
+// `ears`, where an ear sticks into a hole (faces with two rim edges), while any are left and
+// for at most three rounds; `rims` become the trimmed mesh's rims in the box. Returns the mesh
+// to join (`mesh` itself when nothing was taken off) and sets `took_ears`.
+const SurfaceMesh& trim_rims(const SurfaceMesh& mesh, const std::array<double, 6>& box, bool ears,
+                             SurfaceMesh& trimmed, std::vector<std::vector<V>>& rims, bool& took_ears) {
+  const SurfaceMesh* base = &mesh;
+  took_ears = false;
+  for (int round = 0; round < 3; ++round) {
+    const std::vector<V> pinch = pinch_points(*base, rims);
+    std::vector<F> gone;
+    if (ears)
+      for (const auto& loop : rims)
+        for (V v : loop)
+          for (auto h : CGAL::halfedges_around_target(base->halfedge(v), *base)) {
+            if (base->is_border(h)) continue;
+            int borders = 0;
+            for (auto x : CGAL::halfedges_around_face(h, *base)) borders += base->is_border(base->opposite(x));
+            if (borders >= 2) gone.push_back(base->face(h));
+          }
+    if (pinch.empty() && gone.empty()) break;
+    took_ears = took_ears || !gone.empty();
+    if (base == &mesh) trimmed = mesh, base = &trimmed;
+    for (V v : pinch)
+      for (auto h : CGAL::halfedges_around_target(trimmed.halfedge(v), trimmed))
+        if (!trimmed.is_border(h)) gone.push_back(trimmed.face(h));
+    std::sort(gone.begin(), gone.end());
+    gone.erase(std::unique(gone.begin(), gone.end()), gone.end());
+    for (F f : gone) CGAL::Euler::remove_face(trimmed.halfedge(f), trimmed);
+    CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(trimmed);
+    rims = rims_in(trimmed, box);
+  }
+  return *base;
+}
+
+// curtain_join() up to three times, the curtain made twice as tall round the rim vertices
+// where the model passed beyond it.
+bool curtain_with_retries(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& rims, const SurfaceMesh& model,
+                          const std::array<double, 6>& region, CurtainSoup& soup, std::string& why) {
+  std::vector<std::vector<double>> taller(rims.size());
+  for (std::size_t i = 0; i < rims.size(); ++i) taller[i].assign(rims[i].size(), 1.0);
+  std::vector<std::vector<char>> short_at;
+  for (int round = 0; round < 3; ++round) {
+    if (curtain_join(mesh, rims, model, region, taller, short_at, soup, why)) return true;
+    bool marked = false;
+    for (std::size_t ri = 0; ri < short_at.size(); ++ri) {
+      const std::size_t n = short_at[ri].size();
+      for (std::size_t i = 0; i < n; ++i)
+        if (short_at[ri][i]) {
+          marked = true;
+          for (std::size_t k : {(i + n - 1) % n, i, (i + 1) % n}) taller[ri][k] *= 2;
+        }
+    }
+    if (!marked) return false;
+  }
+  return false;
+}
+
+// The curtain join's soup made the result, if it keeps the join's promise: no degenerate
+// triangle, manifold, nothing left open on a rim or the patch, the strip within
+// options.follow of the model, no new crossing. True with `out` and `r` set; `why` otherwise.
+bool curtain_result(CurtainSoup& soup, std::size_t mesh_points, const std::vector<std::vector<V>>& rims,
+                    const RimPatchOptions& opt, SurfaceMesh& out, RimPatchResult& r, std::string& why) {
+  // Only the points the triangles use, in order.
+  constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> to(soup.points.size(), none);
+  std::vector<std::uint32_t> old_of;
+  std::vector<Point_3> points;
+  for (auto& t : soup.triangles)
+    for (auto& v : t) {
+      if (to[v] == none) {
+        to[v] = static_cast<std::uint32_t>(points.size());
+        old_of.push_back(v);
+        points.emplace_back(soup.points[v][0], soup.points[v][1], soup.points[v][2]);
+      }
+      v = to[v];
+    }
+  for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
+    const auto& x = soup.triangles[t];
+    if (!soup.unchanged[t] && CGAL::collinear(points[x[0]], points[x[1]], points[x[2]])) {
+      why = "the strip has a degenerate triangle";
+      return false;
+    }
+  }
+  SurfaceMesh m;
+  if (!internal::build_oriented_manifold(points, soup.triangles, m)) {
+    why = "the curtain's strip does not make a manifold";
+    return false;
+  }
+  std::vector<char> rim_point(mesh_points, 0);
+  for (const auto& loop : rims)
+    for (V v : loop) rim_point[v.idx()] = 1;
+  std::size_t open = 0;
+  for (auto h : m.halfedges())
+    if (m.is_border(h)) {
+      const std::uint32_t o = old_of[m.target(h).idx()];
+      open += o >= mesh_points || rim_point[o];
+    }
+  if (open > 0) {
+    why = "the curtain join left " + std::to_string(open) + " edges open";
+    return false;
+  }
+  if (soup.strip_height > opt.follow) {
+    why = "the curtain's strip is " + std::to_string(soup.strip_height) + " high (more than " +
+          std::to_string(opt.follow) + ")";
+    return false;
+  }
+  const std::size_t fresh = internal::count_new_crossings(m, soup.source, soup.unchanged, true);
+  if (fresh > 0) {
+    why = std::to_string(fresh) + " pairs of faces cross where the curtain's patch meets the mesh";
+    return false;
+  }
+  out = std::move(m);
+  r.ok = true;
+  r.join = "curtain";
+  r.mesh_faces = soup.first_patch;
+  r.patch_faces = soup.first_strip - soup.first_patch;
+  r.strip_faces = soup.triangles.size() - soup.first_strip;
+  r.strip_deviation = soup.strip_height;
+  return true;
+}
+
+// The curtain join's stages: trim the rims (pinches; ears with `ears`), the curtain with its
+// retries, the result checked. `took_ears` says whether ears were taken off; with `ears` and
+// none to take off, nothing is tried (the first try was this one).
+bool join_by_curtain(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& rims, const SurfaceMesh& model,
+                     const std::array<double, 6>& box, const std::array<double, 6>& region,
+                     const RimPatchOptions& opt, bool ears, SurfaceMesh& out, RimPatchResult& r, std::string& why,
+                     bool& took_ears) {
+  SurfaceMesh trimmed;
+  std::vector<std::vector<V>> base_rims = rims;
+  const SurfaceMesh& base = trim_rims(mesh, box, ears, trimmed, base_rims, took_ears);
+  if (ears && !took_ears) return false;
+  if (base_rims.empty()) {
+    why = "no rim is left in the box after taking the faces round a pinch off";
+    return false;
+  }
+  CurtainSoup soup;
+  return curtain_with_retries(base, base_rims, model, region, soup, why) &&
+         curtain_result(soup, base.number_of_vertices() + base.number_of_removed_vertices(), base_rims, opt, out, r,
+                        why);
+}
+
 }  // namespace
 
 namespace internal {
@@ -630,130 +775,12 @@ RimPatchResult patch_holes(const SurfaceMesh& mesh, const SurfaceMesh& model, co
 
   // First the curtain join (exact shared borders); when it cannot be made clean, the zip.
   {
-    // Where a hole is pinched (and, on the second try, where an ear of the mesh sticks into
-    // it), the mesh's faces there are taken off first (the patch covers them), while any are
-    // left and for at most three rounds. True when the join is clean (`out`, `r` set); `why`
-    // otherwise; `trimmed_ears` whether the second try took an ear off.
-    bool trimmed_ears = false;
-    auto attempt = [&](bool ears, std::string& why) {
-    SurfaceMesh trimmed;
-    const SurfaceMesh* base = &mesh;
-    std::vector<std::vector<V>> base_rims = rims;
-    for (int round = 0; round < 3; ++round) {
-      const std::vector<V> pinch = pinch_points(*base, base_rims);
-      // Ears: faces of the mesh with two border edges on a rim, spikes into the hole round
-      // whose tip the curtain would fold.
-      std::vector<F> gone;
-      for (const auto& loop : ears ? base_rims : std::vector<std::vector<V>>())
-        for (V v : loop)
-          for (auto h : CGAL::halfedges_around_target(base->halfedge(v), *base)) {
-            if (base->is_border(h)) continue;
-            int borders = 0;
-            for (auto x : CGAL::halfedges_around_face(h, *base)) borders += base->is_border(base->opposite(x));
-            if (borders >= 2) gone.push_back(base->face(h));
-          }
-      if (ears && round == 0 && gone.empty()) return false;  // no ear: the first try again
-      if (pinch.empty() && gone.empty()) break;
-      trimmed_ears = trimmed_ears || (ears && !gone.empty());
-      if (base == &mesh) trimmed = mesh, base = &trimmed;
-      for (V v : pinch)
-        for (auto h : CGAL::halfedges_around_target(trimmed.halfedge(v), trimmed))
-          if (!trimmed.is_border(h)) gone.push_back(trimmed.face(h));
-      std::sort(gone.begin(), gone.end());
-      gone.erase(std::unique(gone.begin(), gone.end()), gone.end());
-      for (F f : gone) CGAL::Euler::remove_face(trimmed.halfedge(f), trimmed);
-      CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(trimmed);
-      base_rims = rims_in(trimmed, box);
-    }
-    const SurfaceMesh& cm = *base;
-    CurtainSoup soup;
-    if (base_rims.empty()) {
-      why = "no rim is left in the box after taking the faces round a pinch off";
-    } else if ([&] {  // up to three tries, the curtain made taller where the model passed beyond it
-                 std::vector<std::vector<double>> taller(base_rims.size());
-                 for (std::size_t i = 0; i < base_rims.size(); ++i) taller[i].assign(base_rims[i].size(), 1.0);
-                 std::vector<std::vector<char>> short_at;
-                 for (int round = 0; round < 3; ++round) {
-                   if (curtain_join(cm, base_rims, model, region, opt, taller, short_at, soup, why)) return true;
-                   bool marked = false;
-                   for (std::size_t ri = 0; ri < short_at.size(); ++ri) {
-                     const std::size_t n = short_at[ri].size();
-                     for (std::size_t i = 0; i < n; ++i)
-                       if (short_at[ri][i]) {
-                         marked = true;
-                         for (std::size_t k : {(i + n - 1) % n, i, (i + 1) % n}) taller[ri][k] *= 2;
-                       }
-                   }
-                   if (!marked) return false;
-                 }
-                 return false;
-               }()) {
-      // Only the points the triangles use, in order.
-      const std::size_t nv = cm.number_of_vertices() + cm.number_of_removed_vertices();
-      constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
-      std::vector<std::uint32_t> to(soup.points.size(), none);
-      std::vector<std::uint32_t> old_of;
-      std::vector<Point_3> points;
-      for (auto& t : soup.triangles)
-        for (auto& v : t) {
-          if (to[v] == none) {
-            to[v] = static_cast<std::uint32_t>(points.size());
-            old_of.push_back(v);
-            points.emplace_back(soup.points[v][0], soup.points[v][1], soup.points[v][2]);
-          }
-          v = to[v];
-        }
-      std::vector<char> rim_point(nv, 0);
-      for (const auto& loop : base_rims)
-        for (V v : loop) rim_point[v.idx()] = 1;
-      bool degenerate = false;
-      for (std::size_t t = 0; t < soup.triangles.size(); ++t)
-        if (!soup.unchanged[t]) {
-          const auto& x = soup.triangles[t];
-          degenerate = degenerate || CGAL::collinear(points[x[0]], points[x[1]], points[x[2]]);
-        }
-      SurfaceMesh m;
-      if (degenerate) {
-        why = "the strip has a degenerate triangle";
-      } else if (!internal::build_oriented_manifold(points, soup.triangles, m)) {
-        why = "the curtain's strip does not make a manifold";
-      } else {
-        std::size_t open = 0;
-        for (auto h : m.halfedges())
-          if (m.is_border(h)) {
-            const std::uint32_t o = old_of[m.target(h).idx()];
-            open += o >= nv || rim_point[o];
-          }
-        if (open > 0) {
-          why = "the curtain join left " + std::to_string(open) + " edges open";
-        } else if (soup.strip_height > opt.follow) {
-          why = "the curtain's strip is " + std::to_string(soup.strip_height) + " high (more than " +
-                std::to_string(opt.follow) + ")";
-        } else {
-          const std::size_t fresh = internal::count_new_crossings(m, soup.source, soup.unchanged, true);
-          if (fresh > 0) {
-            why = std::to_string(fresh) + " pairs of faces cross where the curtain's patch meets the mesh";
-          } else {
-            out = std::move(m);
-            r.ok = true;
-            r.join = "curtain";
-            r.mesh_faces = soup.first_patch;
-            r.patch_faces = soup.first_strip - soup.first_patch;
-            r.strip_faces = soup.triangles.size() - soup.first_strip;
-            r.strip_deviation = soup.strip_height;
-            return true;
-          }
-        }
-      }
-    }
-    return false;
-    };
     std::string why;
-    if (attempt(false, why)) return r;
-    trimmed_ears = false;
+    bool ears = false;
+    if (join_by_curtain(mesh, rims, model, box, region, opt, false, out, r, why, ears)) return r;
     std::string why_ears;
-    if (attempt(true, why_ears)) return r;
-    if (trimmed_ears) why += "; with the ears off: " + why_ears;
+    if (join_by_curtain(mesh, rims, model, box, region, opt, true, out, r, why_ears, ears)) return r;
+    if (ears) why += "; with the ears off: " + why_ears;
     r.curtain_failure = why;
   }
 
