@@ -82,18 +82,7 @@ std::vector<V> pinch_points(const SurfaceMesh& mesh, const std::vector<std::vect
   return out;
 }
 
-// The curtain join. Round each rim stands a curtain: a band of triangles along the rim, up
-// and down the mesh's normal by about twice the model's distance there, the rim itself one of
-// its polylines. CGAL's corefinement cuts the model's crop and the curtain along the curve C
-// where the model passes through it (exact points, the same in both). The patch is the
-// model's surface inside C; the strip is the curtain between the rim and C, so that the
-// mesh, the strip and the patch share their borders point for point: nothing is zipped, and
-// where the model passes through the rim (noise) the strip narrows to that point. The mesh's
-// faces along the rim are split where C meets it. Returns false with `why` when any step
-// cannot be done cleanly (a curtain crossing itself or the model, a curve C that does not
-// close round a rim, a patch that leaks out of the region); `points` and `triangles` are the
-// soup of the result otherwise: the mesh's points first (vertex i is point i), its faces, then
-// the patch's, then the strip's (`first_patch`, `first_strip`).
+// The curtain join's result as a soup (see curtain_join()).
 struct CurtainSoup {
   std::vector<std::array<double, 3>> points;
   std::vector<std::array<std::uint32_t, 3>> triangles;
@@ -139,6 +128,18 @@ bool crop_of(const SurfaceMesh& model, const std::array<double, 6>& region, Surf
   return true;
 }
 
+// The curtain join. Round each rim stands a curtain: a band of triangles along the rim, up
+// and down the mesh's normal by 2.5 times the model's distance there, the rim itself one of
+// its polylines. CGAL's corefinement cuts the model's crop and the curtain along the curve C
+// where the model passes through it (exact points, the same in both). The patch is the
+// model's surface inside C; the strip is the curtain between the rim and C, so that the
+// mesh, the strip and the patch share their borders point for point: nothing is zipped, and
+// where the model passes through the rim (noise) the strip narrows to that point. The mesh's
+// faces along the rim are split where C meets it. Returns false with `why` when any step
+// cannot be done cleanly (a curtain crossing itself or the model, a curve C that does not
+// close round a rim, a patch that leaks out of the region); `soup` holds the result
+// otherwise: the mesh's points first (vertex i is point i), its faces, then
+// the patch's, then the strip's (`first_patch`, `first_strip`).
 // `taller` (one factor per rim vertex, 1 at first) scales the curtain's heights; on a failure
 // where the model passes beyond the curtain's top or bottom, the vertices there are marked
 // in `short_at` (for a taller try).

@@ -64,25 +64,31 @@ bool close_face_set(const SurfaceMesh& m, const std::vector<char>& allowed, std:
 ///    the strip the curtain between the rim and the curve: mesh, strip and patch share their
 ///    borders point for point (nothing is zipped), and where the model passes through the rim
 ///    (noise, another meshing) the strip narrows to that point and the mesh's face along the
-///    rim is split there. Not taken (`curtain_failure` says why) for a hole pinched at a point,
-///    a curtain or model crossing itself near a rim, a curve that does not close round a rim.
+///    rim is split there. Where a hole is pinched at a point (its rim passing twice through
+///    one place) the mesh's faces round the pinch are taken off first (the patch covers them);
+///    a second try also takes off ears (faces with two rim edges); a curtain that crosses
+///    itself is stood again with each height below 0.45 of the rim's distance to its own
+///    other edges; where the model passes beyond the curtain it is made twice as tall there
+///    (three tries). Not taken (`curtain_failure` says why) when it still crosses itself, the
+///    model crosses itself near a rim, or the model's curve does not close round a rim.
 ///  - "zip": the model's faces in `region` (which holds the box) whose corners are all farther
 ///    than options.gap from the mesh and than options.offset from every rim, in pieces that
 ///    reach a rim (pieces pinched at a vertex are made whole, small gaps inside filled),
 ///    zipped to the rims (stitch(), no smoothing).
 /// `out` is the mesh's faces in order (`mesh_faces` of them: unchanged, but for the curtain's
-/// split rim faces, each replaced in place by the triangles that cover it), then the patch's,
-/// then the strip's.
+/// split rim faces, each replaced in place by the triangles that cover it, and the faces taken
+/// off round a pinch or an ear), then the patch's, then the strip's.
 ///
 /// Requires triangle meshes, `model` placed on `mesh`. Guarantees with ok: every such rim is
 /// closed, no border edge of the patch or strip is left open, the strip lies within
-/// options.follow of the model, `out` is
-/// manifold, and `new_crossings` is 0 (the mesh's own crossings
-/// are not counted, CGAL's exact self-intersection test on every face whose box meets a new
-/// one's or the other part's). Otherwise ok is false with `failure` and `out` holds what was
-/// made (or is empty). Deterministic. Complexity: O((F_mesh + F_model) log F_mesh) for the
-/// distances and the crossing test, the corefinement of the model's faces in `region` with
-/// the curtains (O(|rims|) triangles), plus O(|rim| * |patch loop|) per zipped pair.
+/// options.follow of the model, `out` is manifold, and no pair of its faces crosses that did
+/// not in the mesh (`new_crossings` 0: the mesh's own crossings are not counted; CGAL's exact
+/// self-intersection test on every face whose box meets a new one's or the other part's).
+/// Otherwise ok is false with `failure` and `out` holds what was made (or is empty).
+/// Deterministic. Complexity: O((F_mesh + F_model) log F_mesh) for the distances and the
+/// crossing test; per curtain try (at most six), the corefinement of the model's faces in
+/// `region` with the curtains (4 triangles per rim edge), plus O(|rim|^2) when a curtain is
+/// stood below its clearance; O(|rim| * |patch loop|) per zipped pair.
 namespace internal {
 /// Appends the faces f of `m` with keep(f) to a soup (`points`, `triangles`, and `from`, the
 /// face index of each), numbering each vertex once: number[v] is its point, and vertices that
