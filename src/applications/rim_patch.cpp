@@ -187,6 +187,10 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
         soup_height = std::max(soup_height, dist[i]);
         edges += std::sqrt(CGAL::squared_distance(mesh.point(loop[i]), mesh.point(loop[(i + 1) % n])));
       }
+      if (capped && n > 4000) {  // the clearance is O(n^2): not for a rim this long
+        why = "the curtain round a rim crosses itself (a rim of " + std::to_string(n) + " edges)";
+        return false;
+      }
       for (std::size_t i = 0; i < n; ++i) {
         const std::size_t a = (i + n - 1) % n, c = (i + 1) % n;
         const double h = std::max({dist[a], dist[i], dist[c]});
@@ -306,19 +310,23 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
     short_at.assign(rims.size(), {});
     for (std::size_t ri = 0; ri < rims.size(); ++ri) short_at[ri].assign(rims[ri].size(), 0);
     bool any = false;
+    std::vector<KdTree::Point> at;  // the rims' vertices, for the nearest one
+    std::vector<std::pair<std::size_t, std::size_t>> which;
+    for (std::size_t ri = 0; ri < rims.size(); ++ri)
+      for (std::size_t i = 0; i < rims[ri].size(); ++i) {
+        const Point_3& p = mesh.point(rims[ri][i]);
+        at.push_back({p.x(), p.y(), p.z()}), which.emplace_back(ri, i);
+      }
+    const KdTree rim_tree(at, false);
     for (auto e : curtain.edges()) {
       if (!on_rim(e) || ecm_curtain[e]) continue;
       const H h = curtain.halfedge(e);
       if (in_strip(face_of(curtain, h)) || in_strip(face_of(curtain, curtain.opposite(h)))) continue;
       const Point_3 mid = CGAL::midpoint(curtain.point(curtain.source(h)), curtain.point(curtain.target(h)));
-      std::size_t best_r = 0, best_i = 0;
-      double best = std::numeric_limits<double>::infinity();
-      for (std::size_t ri = 0; ri < rims.size(); ++ri)
-        for (std::size_t i = 0; i < rims[ri].size(); ++i) {
-          const double d = CGAL::squared_distance(mid, mesh.point(rims[ri][i]));
-          if (d < best) best = d, best_r = ri, best_i = i;
-        }
-      short_at[best_r][best_i] = 1, any = true;
+      double d2 = 0;
+      const std::uint32_t k = rim_tree.nearest({mid.x(), mid.y(), mid.z()}, std::numeric_limits<double>::infinity(), d2);
+      if (k != KdTree::none) short_at[which[k].first][which[k].second] = 1;
+      any = true;
     }
     if (any) {
       why = "the model passes beyond the curtain's height round a rim";

@@ -88,7 +88,8 @@ bool close_face_set(const SurfaceMesh& m, const std::vector<char>& allowed, std:
 /// Deterministic. Complexity: O((F_mesh + F_model) log F_mesh) for the distances and the
 /// crossing test; per curtain try (at most six), the corefinement of the model's faces in
 /// `region` with the curtains (4 triangles per rim edge), plus O(|rim|^2) when a curtain is
-/// stood below its clearance; O(|rim| * |patch loop|) per zipped pair.
+/// stood below its clearance (not tried for a rim of more than 4000 edges); O(|rim| *
+/// |patch loop|) per zipped pair.
 namespace internal {
 /// Appends the faces f of `m` with keep(f) to a soup (`points`, `triangles`, and `from`, the
 /// face index of each), numbering each vertex once: number[v] is its point, and vertices that
