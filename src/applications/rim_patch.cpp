@@ -352,10 +352,15 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
     if (added) soup.points.push_back(a);
     return it->second;
   };
+  // A curtain vertex's point in the soup, numbered when first asked for (only the strip's
+  // and the rims' vertices are).
   std::vector<std::uint32_t> curtain_index(curtain.number_of_vertices() + curtain.number_of_removed_vertices(), none);
-  for (auto v : curtain.vertices())
-    curtain_index[v.idx()] = v.idx() < rim_vertex.size() && rim_vertex[v.idx()] != none ? rim_vertex[v.idx()]
-                                                                                       : point_index(curtain.point(v));
+  auto curtain_point = [&](V v) {
+    auto& x = curtain_index[v.idx()];
+    if (x == none)
+      x = v.idx() < rim_vertex.size() && rim_vertex[v.idx()] != none ? rim_vertex[v.idx()] : point_index(curtain.point(v));
+    return x;
+  };
 
   // The points the curve C puts on each rim edge, in the rim's direction: walk the rim's
   // polyline in the curtain from r_i (its halfedges that have a face above on their left).
@@ -376,7 +381,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
       }
       v = curtain.target(next);
       if (v.idx() < rim_vertex.size() && rim_vertex[v.idx()] != none) break;
-      between.push_back(curtain_index[v.idx()]);
+      between.push_back(curtain_point(v));
     }
     if (!between.empty()) on_edge[{rim_vertex[v0.idx()], rim_vertex[v.idx()]}] = std::move(between);
   }
@@ -529,7 +534,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
     std::array<std::uint32_t, 3> t{};
     int k = 0;
     for (auto v : CGAL::vertices_around_face(curtain.halfedge(f), curtain))
-      if (k < 3) t[k++] = curtain_index[v.idx()];
+      if (k < 3) t[k++] = curtain_point(v);
     if (tag[f] == 2) std::swap(t[1], t[2]);
     soup.triangles.push_back(t), soup.source.push_back(internal::kUnknownSource), soup.unchanged.push_back(0);
   }
