@@ -668,12 +668,13 @@ TEST(Deformation, AForearmCutOffFromItsHandIsSplit) {
   EXPECT_EQ(r.new_self_intersections, 0u);
 }
 
-TEST(Deformation, TwoTurnedHeadsCrossWhereTheCowsCoincide) {
+TEST(Deformation, TwoTurnedHeadsJoinWhereTheCowsCoincide) {
   // The gallery's Fig. 10, first step: the cow's head turned left and right by deformation, the
   // two composed (body and left head from one, right head from the other). Near the neck the
-  // two cows' surfaces coincide, triangulated differently, and faces of both are kept one over
-  // the other: self_intersecting, with the count an independent check finds (with the seam's
-  // strips and without them).
+  // two cows' surfaces coincide, so A's and B's cut curves lie on top of each other and the
+  // seam between them is a row of triangles of no area; they are taken out (53 new crossing
+  // pairs before 2026-12-25): one closed piece, no crossing pair but the cow's own 101 (in its
+  // tail, kept from the left cow), with the seam's strips and without them.
   SurfaceMesh cow;
   read_mesh(test::sample("cow.off"), cow);
   const auto body = select_faces(cow, parse_selection("box:-0.6,-0.4,-0.3,0.1,0.4,0.3"));
@@ -688,19 +689,24 @@ TEST(Deformation, TwoTurnedHeadsCrossWhereTheCowsCoincide) {
   std::sort(keep_a.begin(), keep_a.end());
   keep_a.erase(std::unique(keep_a.begin(), keep_a.end()), keep_a.end());
   const auto keep_b = select_faces(right, parse_selection("sphere:0.36,0.17,-0.14,0.09"));
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own;
+  PMP::self_intersections(cow, std::back_inserter(own));
   for (bool strips : {true, false}) {
     SCOPED_TRACE(strips);
     ComposeOptions o;
     o.resolution = 96;
     o.seam_strips = strips;
     const ComposeResult r = compose(left, keep_a, right, keep_b, o, out);
-    EXPECT_EQ(r.status, ComposeStatus::self_intersecting) << to_string(r.status) << " " << r.message;
-    // Every crossing pair but the cow's own 101 (in its tail, kept from the left cow).
-    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs, own;
+    EXPECT_EQ(r.status, ComposeStatus::composed) << to_string(r.status) << " " << r.message;
+    EXPECT_TRUE(r.exact_seam);
+    const MeshReport rep = inspect_mesh(out);
+    EXPECT_TRUE(rep.closed && rep.manifold());
+    EXPECT_EQ(rep.components, 1u);
+    EXPECT_EQ(rep.degenerate_faces, 0u);
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
     PMP::self_intersections(out, std::back_inserter(pairs));
-    PMP::self_intersections(cow, std::back_inserter(own));
-    EXPECT_EQ(r.new_self_intersections + own.size(), pairs.size());
-    EXPECT_GT(r.new_self_intersections, 0u);
+    EXPECT_EQ(pairs.size(), own.size());
+    EXPECT_EQ(r.new_self_intersections, 0u);
   }
 }
 

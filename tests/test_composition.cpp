@@ -8,6 +8,7 @@
 #include <graft/composition/clip.h>
 #include <graft/composition/compose.h>
 #include <graft/composition/seam_strip.h>
+#include <graft/composition/internal/seam_slivers.h>
 #include <graft/composition/stitch.h>
 #include <graft/composition/min_cut.h>
 #include <graft/composition/rasterize.h>
@@ -1116,6 +1117,47 @@ std::pair<double, double> area_away(const SurfaceMesh& m, const SurfaceMesh& a, 
   return {away / total, farthest};
 }
 }  // namespace
+
+TEST(SeamSlivers, ACapOfNoAreaIsFlippedAway) {
+  // An octahedron whose edge q-r (q = +x, r = +y) carries a point p at its middle: the face
+  // q-r-s1 beside it is split at p, and a seam triangle q-r-p of no area closes the gap (as where
+  // two cut curves lie on top of each other). The pass flips q-r with the face r-q-s2 beyond:
+  // the sliver goes, that face is split at p, and the soup stays closed and oriented.
+  StitchedMesh s;
+  s.points = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0.5, 0.5, 0}};
+  const std::uint32_t q = 0, r = 1, top = 4, bottom = 5, p = 6;
+  // Outward: the top faces (i, i+1, top), the bottom ones (i+1, i, bottom); q-r-top is split at p.
+  s.triangles = {{q, p, top}, {p, r, top}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4},
+                 {r, q, bottom}, {2, 1, 5}, {3, 2, 5}, {0, 3, 5}, {q, r, p}};
+  s.origin.assign(s.triangles.size(), FaceOrigin::a);
+  s.origin.back() = FaceOrigin::seam;
+  s.origin[5] = FaceOrigin::b;
+  std::vector<std::uint8_t> fixed(s.triangles.size(), 0);
+  fixed[5] = 1;
+  EXPECT_EQ(internal::remove_seam_slivers(s, fixed, 1e-9), 1u);
+  ASSERT_EQ(s.triangles.size(), 10u);
+  std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const auto& tr = s.triangles[t];
+    const Point_3 a(s.points[tr[0]][0], s.points[tr[0]][1], s.points[tr[0]][2]);
+    const Point_3 b(s.points[tr[1]][0], s.points[tr[1]][1], s.points[tr[1]][2]);
+    const Point_3 c(s.points[tr[2]][0], s.points[tr[2]][1], s.points[tr[2]][2]);
+    EXPECT_FALSE(CGAL::collinear(a, b, c)) << t;
+    EXPECT_NE(s.origin[t], FaceOrigin::seam) << t;
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(edges.insert({tr[k], tr[(k + 1) % 3]}).second) << t;
+  }
+  for (const auto& [u, v] : edges) EXPECT_TRUE(edges.count({v, u})) << u << " " << v;  // closed
+  // The two halves of the bottom face took its origin and flag; nothing else changed.
+  std::size_t of_b = 0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) of_b += s.origin[t] == FaceOrigin::b && fixed[t];
+  EXPECT_EQ(of_b, 2u);
+  double volume = 0;  // the octahedron's: 4/3
+  for (const auto& tr : s.triangles) {
+    const auto &a = s.points[tr[0]], &b = s.points[tr[1]], &c = s.points[tr[2]];
+    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6;
+  }
+  EXPECT_NEAR(volume, 4.0 / 3, 1e-12);
+}
 
 TEST(SeamStrips, TheSeamSpansFromOneModelToTheOther) {
   // The hand with a copy of itself turned by 30 degrees, kept at its two ends (the compose

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <graft/composition/clip.h>
+#include <graft/composition/internal/seam_slivers.h>
 #include <graft/composition/compose.h>
 #include <graft/composition/rasterize.h>
 #include <graft/composition/seam.h>
@@ -386,6 +387,9 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     if (!progress.report("stitch", 0)) return r.status = ComposeStatus::cancelled, r;
     t = std::chrono::steady_clock::now();
     StitchedMesh& s = joined.mesh;
+    // Where the surfaces coincide at the cut the curves coincide, and the seam between them
+    // is a row of triangles of no area.
+    internal::remove_seam_slivers(s, joined.fixed, 1e-7 * raster.grid.h);
     r.dropped_pieces = drop_loose_pieces(s, joined.fixed, joined.on_cut);
     r.seam_loops = joined.curves_a;
     if (!opt.stitch) {  // the two cut models, without the seam's faces
