@@ -314,8 +314,10 @@ fi
 fails_cleanly snap_bad_weights "three numbers" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --weights 1,2 -o "$tmp/x.off"
 fails_cleanly snap_bad_k "elasticity" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --elasticity 20 -o "$tmp/x.off"
 # The cow cut across y = 0 with a thin shared band (0.012 wide), the upper half turned by 4
-# degrees about its box's centre and pushed by about 1% of the diagonal: the merge does not
-# zip into one closed piece. Written, exit 4, status merge_flawed, and the file is as flawed as
+# degrees about its box's centre and pushed by about 1% of the diagonal: the merge is flawed
+# (until 2026-12-25 it was not one closed piece; since the region fit samples the faces, it
+# is one closed piece on the cow, but points of the parts lie off it by more than a quarter of
+# an edge). Written, exit 4, status merge_flawed with its reason, and the file is as flawed as
 # the report says.
 split_cow lower 2 0.006 >"$tmp/cow_below.off"
 split_cow upper 2 0.006 >"$tmp/cow_above.off"
@@ -325,10 +327,10 @@ if run snap_flawed 4 snap "$tmp/cow_below.off" "$tmp/cow_above_moved.off" --anch
      --json "$tmp/snap_flawed.json"; then
   has snap_flawed out "status: merge_flawed"
   if grep -q '"status": "merge_flawed"' "$tmp/snap_flawed.json"; then ok; else ko "snap: JSON status is not merge_flawed"; fi
+  has snap_flawed out "reason: "
   if run info_snap_flawed 0 info "$tmp/cow_flawed.off"; then
     check "$(field info_snap_flawed border_loops) == $(field snap_flawed open_loops)" "snap: the written mesh's border loops are not the reported ones"
     check "$(field info_snap_flawed components) == $(field snap_flawed pieces)" "snap: the written mesh's pieces are not the reported ones"
-    check "$(field info_snap_flawed border_loops) > 0 || $(field info_snap_flawed components) > 1" "snap: a flawed merge that is one closed piece"
   fi
 fi
 

@@ -170,6 +170,44 @@ TEST(SnapStages, RegionFitUndoesTheMotionOfB) {
   EXPECT_LT(largest_gap(none.motion, Affine(), at), 1e-12);
 }
 
+// The cow split with a band a third of an edge wide, about one row of faces: A and B share
+// those faces but hardly a vertex off their borders, so the vertices alone give the fit next to
+// no pairs (the snap family's coarse thin cases: the figure eight, the helmet, the coupling).
+// The points inside the faces hold it: the motion is undone exactly.
+TEST(SnapStages, RegionFitHoldsAThinOverlapOfACoarseMesh) {
+  SurfaceMesh cow;
+  read_mesh(sample("cow.off"), cow);
+  const Band& s = band();
+  const Part whole = make_part(cow);
+  const double d = whole.mean_edge / 3;
+  const SurfaceMesh ma = scenes::faces_where(cow, [&](const Point_3& c) { return c.x() < s.x0 + d; });
+  const SurfaceMesh mb = scenes::faces_where(cow, [&](const Point_3& c) { return c.x() > s.x0 - d; });
+  const Part a = make_part(ma);
+  Part b = make_part(mb);
+  ASSERT_EQ(a.loops.size(), 1u);
+  ASSERT_EQ(b.loops.size(), 1u);
+  std::size_t shared_inner = 0;  // vertices of B off its border that A holds off its own
+  {
+    std::set<std::array<double, 3>> inner_a;
+    for (std::size_t v = 0; v < a.size(); ++v)
+      if (!a.on_border[v]) inner_a.insert(a.rest[v]);
+    for (std::size_t v = 0; v < b.size(); ++v) shared_inner += !b.on_border[v] && inner_a.count(b.rest[v]);
+  }
+  std::printf("thin band: %zu inner vertices shared\n", shared_inner);
+  ASSERT_LT(shared_inner, 12u);  // too few for the fit on vertices alone
+  const double edge = 0.5 * (a.mean_edge + b.mean_edge), R = 4 * edge;
+  const Affine t = motion(3, {s.x0, 0, 0}, {0.008 * s.diag, -0.006 * s.diag, 0.004 * s.diag});
+  for (auto& p : b.pos) p = t(p);
+  const RegionFit fit = fit_regions(a, b, border_distance(b, 1.5 * R), {R}, edge);
+  std::printf("thin band fit: %zu pairs, median gap %.3g -> %.3g\n", fit.pairs, fit.before, fit.after);
+  ASSERT_TRUE(fit.improved);
+  EXPECT_GE(fit.pairs, 12u);  // the driver takes the overlap as holding B (held)
+  EXPECT_LT(fit.after, 1e-6 * s.diag);
+  std::vector<V3> at;
+  for (std::size_t i = 0; i < b.rest.size(); i += 97) at.push_back(b.rest[i]);
+  EXPECT_LT(largest_gap(t.then(fit.motion), Affine(), at), 1e-6 * s.diag);
+}
+
 // The one loop pair of two parts, their zones as the driver builds them, the match scales and
 // A's normals (B's are the caller's: it moves).
 struct OnePair {

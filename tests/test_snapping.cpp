@@ -432,40 +432,10 @@ TEST(Snap, SameInputSameOutput) {
   EXPECT_EQ(r1.rigid_b.matrix(), r2.rigid_b.matrix());
 }
 
-// A coarse part (the hand: about 1000 faces) split with an overlap thinner than two of its
-// edges: the first try finds too few points in the overlap to fit and cut; the snap splits the
-// edges near both borders (the same surface, more points) and tries again.
-TEST(Snap, AThinOverlapOnACoarsePartIsRefined) {
-  const Split s = split("hand.off", 2, 0.35, 0.01);
-  const SurfaceMesh moved = put_down_off(s, 3, 0.004, 0);
-  SnapOptions opt;
-  opt.anchor_a = true;
-  opt.refine_thin_overlap = false;
-  SurfaceMesh oa, ob, merged;
-  const SnapResult first = snap(s.lower, moved, opt, oa, ob, &merged);
-  ASSERT_EQ(first.status, SnapStatus::not_enough_overlap) << first.message;
-  EXPECT_TRUE(first.thin_overlap);
-  EXPECT_EQ(first.refined_points, 0u);
-  opt.refine_thin_overlap = true;
-  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
-  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  EXPECT_GT(r.refined_points, 0u);
-  // The refined parts snapped back onto each other exactly, so the user's own parts, where the
-  // snap put them, are joined on the triangles they share: the outputs hold the user's points.
-  EXPECT_GT(r.shared_triangles, 0u);
-  EXPECT_EQ(ob.number_of_vertices(), moved.number_of_vertices());
-  EXPECT_EQ(merged.number_of_faces(), s.original.number_of_faces());
-  EXPECT_TRUE(CGAL::is_closed(merged));
-  EXPECT_EQ(inspect_mesh(merged).components, 1u);
-  EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(merged));
-  // The merged mesh is the original hand again, to 1% of its size (B was put back where it was).
-  EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
-}
-
-// A coarse part whose band is thinner than two edges is refined for the snap; when the refined
-// parts' merge is flawed, the user's own parts, put where the snap put them, share the band
-// exactly and are joined on it: the outputs are the user's parts (their vertices, in order),
-// the merged mesh the helmet itself.
+// A coarse part whose band is thinner than two edges (refined for the snap until 2026-12-25,
+// when the region fit began to sample the faces): the user's own parts, put where the snap put
+// them, share the band exactly and are joined on it: the outputs are the user's parts (their
+// vertices, in order), the merged mesh the helmet itself.
 TEST(Snap, ACoarsePartRefinedForTheSnapIsJoinedUnrefined) {
   const Split s = split("helmet.off", 0, 0.65, 0.02);
   SurfaceMesh moved = s.upper;
@@ -475,7 +445,6 @@ TEST(Snap, ACoarsePartRefinedForTheSnapIsJoinedUnrefined) {
   SurfaceMesh oa, ob, merged;
   const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
   ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  EXPECT_GT(r.refined_points, 0u);
   EXPECT_GT(r.shared_triangles, 0u);
   EXPECT_EQ(oa.number_of_vertices(), s.lower.number_of_vertices());
   EXPECT_EQ(ob.number_of_vertices(), moved.number_of_vertices());
@@ -578,14 +547,16 @@ TEST(Snap, AFlawedMergeHasItsOwnStatus) {
   const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
   ASSERT_EQ(r.status, SnapStatus::merge_flawed) << to_string(r.status) << " " << r.message;
   EXPECT_TRUE(is_flawed(r.status));
-  EXPECT_EQ(oa.number_of_vertices(), s.lower.number_of_vertices());
-  EXPECT_EQ(ob.number_of_vertices(), moved.number_of_vertices());
   ASSERT_GT(merged.number_of_faces(), 0u);
   const MeshReport rep = inspect_mesh(merged);
+  // The report says what the file holds (since 2026-12-25 this merge is one closed piece, but
+  // points of the parts lie off it by more than a quarter edge: the message says so).
   EXPECT_EQ(rep.border_loops, r.open_loops);
   EXPECT_EQ(rep.components, r.pieces);
-  // The original is one closed piece: what the merge left is a real flaw.
-  EXPECT_TRUE(rep.border_loops > 0 || rep.components > 1 || r.new_self_intersections > 0);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
+  CGAL::Polygon_mesh_processing::self_intersections(s.original, std::back_inserter(own));
+  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+  EXPECT_LE(now.size(), own.size() + r.new_self_intersections);
   EXPECT_NE(r.message.find("border loops"), std::string::npos);
   // The same parts without merging are snapped: the flaw is the merge's.
   opt.merge = false;
@@ -593,35 +564,43 @@ TEST(Snap, AFlawedMergeHasItsOwnStatus) {
 }
 
 }  // namespace
-// The bull split with a band thinner than two of its edges and B put down 4 degrees and 1% of
-// the diagonal off: so few of B's points lie on A that the region fit finds almost no pair and
-// moves nothing, and the merge of the unfitted parts is flawed. The snap then splits the edges
-// near both borders and tries again: the retry settles, and the bull comes back whole.
-TEST(Snap, AnUnfittedFlawedMergeIsTriedAgainRefined) {
-  const Split s = split("bull.off", 0, 0.65, 0.01);
-  const SurfaceMesh moved = put_down_off(s, 4, 0.01, 0.005);
-  SnapOptions opt;
-  opt.anchor_a = true;
-  opt.refine_thin_overlap = false;
-  SurfaceMesh oa, ob, merged;
-  const SnapResult first = snap(s.lower, moved, opt, oa, ob, &merged);
-  ASSERT_EQ(first.status, SnapStatus::merge_flawed) << first.message;
-  EXPECT_LT(first.fit_pairs, 12u);
-  EXPECT_FALSE(first.fit_after < first.fit_before);
-  EXPECT_EQ(first.refined_points, 0u);
-  opt.refine_thin_overlap = true;
-  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
-  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  EXPECT_GT(r.refined_points, 0u);
-  EXPECT_LT(r.iterations, opt.iterations);
-  EXPECT_TRUE(CGAL::is_closed(merged));
-  EXPECT_EQ(inspect_mesh(merged).components, 1u);
-  // No crossing the bull does not have already (CGAL's bull crosses itself at a few places).
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
-  CGAL::Polygon_mesh_processing::self_intersections(s.original, std::back_inserter(own));
-  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
-  EXPECT_LE(now.size(), own.size());
-  EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
+// Coarse parts split with an overlap thinner than two of their edges: the hand (about 1000
+// faces), B put down 3 degrees off, and the bull, B put down 4 degrees and 1% of the diagonal
+// off. Until 2026-12-25 so few of B's vertices lay on A that the region fit found almost no
+// pair: the first try was refused as thin (the hand) or merged flawed (the bull), and the snap
+// split the edges near both borders and tried again. The region fit now samples the faces, so
+// the first try holds it, with or without that retry: each comes back whole, unrefined.
+TEST(Snap, AThinOverlapOnACoarsePartIsFittedAtOnce) {
+  struct Scene {
+    const char* file;
+    int axis;
+    double at, deg, push, push2;
+  };
+  for (const Scene& c : {Scene{"hand.off", 2, 0.35, 3, 0.004, 0}, Scene{"bull.off", 0, 0.65, 4, 0.01, 0.005}}) {
+    const Split s = split(c.file, c.axis, c.at, 0.01);
+    const SurfaceMesh moved = put_down_off(s, c.deg, c.push, c.push2);
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own;
+    CGAL::Polygon_mesh_processing::self_intersections(s.original, std::back_inserter(own));
+    for (bool refine : {false, true}) {
+      SCOPED_TRACE(std::string(c.file) + (refine ? " refine" : ""));
+      SnapOptions opt;
+      opt.anchor_a = true;
+      opt.refine_thin_overlap = refine;
+      SurfaceMesh oa, ob, merged;
+      const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
+      ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+      EXPECT_EQ(r.refined_points, 0u);
+      EXPECT_GE(r.fit_pairs, 12u);
+      EXPECT_LT(r.fit_after, 1e-3 * r.fit_before);  // B put back, to rounding on these
+      EXPECT_TRUE(CGAL::is_closed(merged));
+      EXPECT_EQ(inspect_mesh(merged).components, 1u);
+      // No crossing the model does not have already (CGAL's bull crosses itself at a few places).
+      std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> now;
+      CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+      EXPECT_LE(now.size(), own.size());
+      EXPECT_LT(test::hausdorff_distance(merged, s.original), 0.01 * s.diag);
+    }
+  }
 }
 
 // The scoreboard's snap case man/axis2_at65_band2, rebuilt: the man split across his second

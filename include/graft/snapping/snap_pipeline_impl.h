@@ -128,9 +128,14 @@ SnapResult snap_surface_meshes(const SurfaceMesh& a, const SurfaceMesh& b, const
   SnapResult r = snap_once(a, b, opt, out_a, out_b, merged);
   // Too thin to fit on these tessellations: refused as a thin overlap; or merged flawed after
   // a pair of loops was refused as thin (its loops left open), or without a fit (the region
-  // fit found fewer than a dozen pairs and did not move B).
+  // fit found fewer than a dozen pairs and did not move B), or merged flawed at all when the
+  // parts are coarse (under kCoarseFaces faces together: on the scoreboard's CAD and thin
+  // cases their overlap held too few points to cut and zip; larger parts have the points, and
+  // refining them costs seconds).
+  constexpr std::size_t kCoarseFaces = 60000;
+  const bool coarse = a.number_of_faces() + b.number_of_faces() < kCoarseFaces;
   const bool retry_flawed = r.status == SnapStatus::merge_flawed &&
-                            (r.thin_overlap || (r.fit_pairs < 12 && !(r.fit_after < r.fit_before)));
+                            (coarse || r.thin_overlap || (r.fit_pairs < 12 && !(r.fit_after < r.fit_before)));
   if (!opt.refine_thin_overlap || !((r.status == SnapStatus::not_enough_overlap && r.thin_overlap) || retry_flawed))
     return r;
   // The parts face each other but overlap by less than two edges (or so few of B's points lie
