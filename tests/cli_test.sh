@@ -313,16 +313,16 @@ if run snap_cow 0 snap "$tmp/cow_lower.off" "$tmp/cow_upper.off" -o "$tmp/cow_sn
 fi
 fails_cleanly snap_bad_weights "three numbers" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --weights 1,2 -o "$tmp/x.off"
 fails_cleanly snap_bad_k "elasticity" snap "$tmp/leg_1.ply" "$tmp/leg_2.ply" --elasticity 20 -o "$tmp/x.off"
-# The cow cut across y = 0 with a thin shared band (0.012 wide), the upper half turned by 4
-# degrees about its box's centre and pushed by about 1% of the diagonal: the merge is flawed
-# (until 2026-12-25 it was not one closed piece; since the region fit samples the faces, it
-# is one closed piece on the cow, but points of the parts lie off it by more than a quarter of
-# an edge). Written, exit 4, status merge_flawed with its reason, and the file is as flawed as
-# the report says.
+# The cow cut across y = 0 with a thin shared band (0.012 wide), the upper half shrunk by 10%
+# about the origin, so that the two halves no longer share their surface: the merge is flawed
+# (its seam crosses faces). Written, exit 4, status merge_flawed with its reason, and the file
+# is as flawed as the report says. (Until 2026-12-25 this case turned the upper half by 4
+# degrees and pushed it by 1% of the diagonal; since the region fit samples the faces that
+# snaps cleanly.)
 split_cow lower 2 0.006 >"$tmp/cow_below.off"
 split_cow upper 2 0.006 >"$tmp/cow_above.off"
 run cow_above_moved 0 transform "$tmp/cow_above.off" -o "$tmp/cow_above_moved.off" \
-  -t "translate:-0.0225,-0.1325,0;rotate:0.3,1,0.2,4;translate:0.0347,0.1264,0.0061"
+  -t "scale:0.9"
 if run snap_flawed 4 snap "$tmp/cow_below.off" "$tmp/cow_above_moved.off" --anchor-a -o "$tmp/cow_flawed.off" \
      --json "$tmp/snap_flawed.json"; then
   has snap_flawed out "status: merge_flawed"
@@ -331,6 +331,7 @@ if run snap_flawed 4 snap "$tmp/cow_below.off" "$tmp/cow_above_moved.off" --anch
   if run info_snap_flawed 0 info "$tmp/cow_flawed.off"; then
     check "$(field info_snap_flawed border_loops) == $(field snap_flawed open_loops)" "snap: the written mesh's border loops are not the reported ones"
     check "$(field info_snap_flawed components) == $(field snap_flawed pieces)" "snap: the written mesh's pieces are not the reported ones"
+    check "$(field snap_flawed self_intersections) > 0" "snap: a flawed merge whose report names no flaw"
   fi
 fi
 

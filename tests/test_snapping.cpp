@@ -13,6 +13,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
@@ -534,35 +535,6 @@ TEST(Snap, RefiningFarAwayKeepsTheRegionsAndTheSnap) {
   EXPECT_LT(worst, 0.1 * rp.pairs[0].region_b);
 }
 
-// A merge that does not give one clean mesh says so: the cow split across its height at 50%
-// (the plane meets it in several loops), B turned by 4 degrees and moved by 1% of
-// the diagonal. The merged mesh is written (status merge_flawed) with counts that are the
-// mesh's own.
-TEST(Snap, AFlawedMergeHasItsOwnStatus) {
-  const Split s = split("cow.off", 1, 0.5, 0.01);
-  const SurfaceMesh moved = put_down_off(s, 4, 0.01, -0.005, 0.005);
-  SnapOptions opt;
-  opt.anchor_a = true;
-  SurfaceMesh oa, ob, merged;
-  const SnapResult r = snap(s.lower, moved, opt, oa, ob, &merged);
-  ASSERT_EQ(r.status, SnapStatus::merge_flawed) << to_string(r.status) << " " << r.message;
-  EXPECT_TRUE(is_flawed(r.status));
-  ASSERT_GT(merged.number_of_faces(), 0u);
-  const MeshReport rep = inspect_mesh(merged);
-  // The report says what the file holds (since 2026-12-25 this merge is one closed piece, but
-  // points of the parts lie off it by more than a quarter edge: the message says so).
-  EXPECT_EQ(rep.border_loops, r.open_loops);
-  EXPECT_EQ(rep.components, r.pieces);
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
-  CGAL::Polygon_mesh_processing::self_intersections(s.original, std::back_inserter(own));
-  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
-  EXPECT_LE(now.size(), own.size() + r.new_self_intersections);
-  EXPECT_NE(r.message.find("border loops"), std::string::npos);
-  // The same parts without merging are snapped: the flaw is the merge's.
-  opt.merge = false;
-  EXPECT_EQ(snap(s.lower, moved, opt, oa, ob).status, SnapStatus::snapped);
-}
-
 }  // namespace
 // Coarse parts split with an overlap thinner than two of their edges: the hand (about 1000
 // faces), B put down 3 degrees off, and the bull, B put down 4 degrees and 1% of the diagonal
@@ -609,43 +581,59 @@ TEST(Snap, AThinOverlapOnACoarsePartIsFittedAtOnce) {
 // joined on the triangles they share, the man himself; the regions' correspondence distances
 // stay high (his arms lie against his hips: matches between those sheets), which is not a gap
 // the merge bridged, since the shared join adds no triangle: the result is `snapped`.
-TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
-  SurfaceMesh man;
-  read_mesh(sample("man.off"), man);
+// A scoreboard snap case rebuilt: the model split across its principal axis `axis` (0: the
+// longest) at `at` of its extent, the parts sharing a band of 2 * half_band of it (A below its
+// upper edge, B above its lower one), as benchmarks/quality/corpus.cpp makes them.
+struct ScoreboardSplit {
+  SurfaceMesh a, b;
+};
+ScoreboardSplit scoreboard_split(const SurfaceMesh& m, int axis, double at, double half_band) {
   // Principal axes of the area-weighted face centroids, longest first, largest component > 0.
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   double total = 0;
   auto centroid_area = [&](SurfaceMesh::Face_index f, Eigen::Vector3d& g) {
     std::array<Eigen::Vector3d, 3> p;
     int i = 0;
-    for (auto v : CGAL::vertices_around_face(man.halfedge(f), man))
-      p[i++] = Eigen::Vector3d(man.point(v).x(), man.point(v).y(), man.point(v).z());
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
+      p[i++] = Eigen::Vector3d(m.point(v).x(), m.point(v).y(), m.point(v).z());
     g = (p[0] + p[1] + p[2]) / 3;
     return 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
   };
-  for (auto f : man.faces()) {
+  for (auto f : m.faces()) {
     Eigen::Vector3d g;
-    const double a = centroid_area(f, g);
-    c += a * g, total += a;
+    const double w = centroid_area(f, g);
+    c += w * g, total += w;
   }
   c /= total;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (auto f : man.faces()) {
+  for (auto f : m.faces()) {
     Eigen::Vector3d g;
-    const double a = centroid_area(f, g);
-    cov += a * (g - c) * (g - c).transpose();
+    const double w = centroid_area(f, g);
+    cov += w * (g - c) * (g - c).transpose();
   }
-  Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(1);  // the second
+  Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2 - axis);
   int big = 0;
   for (int i = 1; i < 3; ++i)
     if (std::abs(e[i]) > std::abs(e[big])) big = i;
   if (e[big] < 0) e = -e;
   auto along = [&](const Point_3& p) { return (Eigen::Vector3d(p.x(), p.y(), p.z()) - c).dot(e); };
   double lo = 1e300, hi = -1e300;
-  for (auto v : man.vertices()) lo = std::min(lo, along(man.point(v))), hi = std::max(hi, along(man.point(v)));
-  const double cut = lo + 0.65 * (hi - lo), half = 0.01 * (hi - lo);
-  const SurfaceMesh a = faces_where(man, [&](const Point_3& g) { return along(g) <= cut + half; });
-  SurfaceMesh b = faces_where(man, [&](const Point_3& g) { return along(g) >= cut - half; });
+  for (auto v : m.vertices()) lo = std::min(lo, along(m.point(v))), hi = std::max(hi, along(m.point(v)));
+  const double cut = lo + at * (hi - lo), half = half_band * (hi - lo);
+  ScoreboardSplit sp{faces_where(m, [&](const Point_3& g) { return along(g) <= cut + half; }),
+                     faces_where(m, [&](const Point_3& g) { return along(g) >= cut - half; })};
+  // As graft reads the case's files: a vertex where two parts of a side touch is split in two.
+  CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(sp.a);
+  CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(sp.b);
+  return sp;
+}
+
+TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
+  SurfaceMesh man;
+  read_mesh(sample("man.off"), man);
+  ScoreboardSplit sp = scoreboard_split(man, 1, 0.65, 0.01);
+  const SurfaceMesh& a = sp.a;
+  SurfaceMesh& b = sp.b;
   const Transform::Matrix m{0.99898198580513242,  -0.013547898326136728, 0.043028438128509136, -0.0039749805706980118,
                             0.012146110083508455, 0.99939224993608178,   0.032674191306528759, -0.0065188257137912976,
                             -0.043444954214195822, -0.032118300369742593, 0.99853940870387559, 0.0075496139196463991};
@@ -661,6 +649,69 @@ TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
   EXPECT_GT(r.mean_after, 0.3 * r.mean_before);  // what the gap check measures
   EXPECT_LT(test::hausdorff_distance(merged, man), 1e-6 * diagonal(man));
   EXPECT_EQ(merged.number_of_faces(), man.number_of_faces());
+}
+
+// The scoreboard's snap case cow/axis2_at35_band2, rebuilt: the cow split across its second
+// axis at 35% (five loops: the legs and the body) with a band of 2%, B moved by the case's
+// motion. At one loop the region is under an edge wide; the fit lays B on A to rounding, so
+// the parts share that overlap as they lie and are joined on it (refused as not overlapping
+// until 2026-12-25): one closed piece, the cow again.
+TEST(Snap, AThinRegionTheFitHoldsIsJoined) {
+  SurfaceMesh cow;
+  read_mesh(sample("cow.off"), cow);
+  ScoreboardSplit sp = scoreboard_split(cow, 1, 0.35, 0.01);
+  const Transform::Matrix m{0.99852833225306781, -0.051005652930578203, -0.018428050820213294, -0.0062238621458903945,
+                            0.051548793463198551, 0.99821040665167338,  0.030310162401237222,  0.0016249951579354303,
+                            0.01684908247933585,  -0.031215499698487543, 0.99937065245992607,  -0.0023162026744249662};
+  move(sp.b, Transform::from_matrix(m));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(sp.a, sp.b, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_LT(r.fit_after, 1e-6 * diagonal(cow));
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
+  CGAL::Polygon_mesh_processing::self_intersections(cow, std::back_inserter(own));
+  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+  EXPECT_LE(now.size(), own.size());
+  EXPECT_LT(test::hausdorff_distance(merged, cow), 0.01 * diagonal(cow));
+}
+
+// A merge that does not give one clean mesh says so: the scoreboard's snap case
+// man/axis2_at65_band5, rebuilt (the man split across his second axis at 65%, a band of 5%, B
+// moved by the case's motion; until 2026-12-25 this test used the cow split at half its height,
+// which snaps cleanly since the region fit samples the faces). The merge is one closed piece
+// but its seam crosses faces where his arms lie against his hips in the overlap: the merged
+// mesh is written, status merge_flawed, with counts that are the mesh's own.
+TEST(Snap, AFlawedMergeHasItsOwnStatus) {
+  SurfaceMesh man;
+  read_mesh(sample("man.off"), man);
+  ScoreboardSplit sp = scoreboard_split(man, 1, 0.65, 0.025);
+  const Transform::Matrix m{0.99852966424625322,  0.050606179054145765,  -0.01942998357705223, 0.0022020472245259035,
+                            -0.050325566875771062, 0.99862512464673181,  0.014669619726891722, 0.0025814628034348482,
+                            0.020145643174073039, -0.013670225522611337, 0.99970359506969053,  -0.001486454660579221};
+  move(sp.b, Transform::from_matrix(m));
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(sp.a, sp.b, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::merge_flawed) << to_string(r.status) << " " << r.message;
+  EXPECT_TRUE(is_flawed(r.status));
+  ASSERT_GT(merged.number_of_faces(), 0u);
+  const MeshReport rep = inspect_mesh(merged);
+  EXPECT_EQ(rep.border_loops, r.open_loops);
+  EXPECT_EQ(rep.components, r.pieces);
+  EXPECT_GT(r.new_self_intersections, 0u);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
+  CGAL::Polygon_mesh_processing::self_intersections(man, std::back_inserter(own));
+  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+  EXPECT_LE(now.size(), own.size() + r.new_self_intersections);
+  EXPECT_NE(r.message.find("crossing faces"), std::string::npos);
+  // The same parts without merging are snapped: the flaw is the merge's.
+  opt.merge = false;
+  EXPECT_EQ(snap(sp.a, sp.b, opt, oa, ob).status, SnapStatus::snapped);
 }
 
 }  // namespace graft::test

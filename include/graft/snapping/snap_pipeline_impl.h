@@ -325,8 +325,11 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
     return r;
   }
   both([&] { build_zone(pa, plan.loop_a, qa, opt, za); }, [&] { build_zone(pb, plan.loop_b, qb, opt, zb); });
+  // A region under an edge wide has too few points to snap, unless the fit laid B on A (held):
+  // then the parts share that overlap as they lie and the merge joins them on it.
+  const double least = held ? 0.25 : 1.0;
   for (std::size_t k = 0; k < plan.loop_a.size(); ++k)
-    if (!(za.R[k] >= pa.mean_edge) || !(zb.R[k] >= pb.mean_edge)) {
+    if (!(za.R[k] >= least * pa.mean_edge) || !(zb.R[k] >= least * pb.mean_edge)) {
       r.status = SnapStatus::not_enough_overlap;
       r.thin_overlap = true;
       r.message = "the parts overlap by less than an edge at loop " + std::to_string(plan.loop_a[k]) +
