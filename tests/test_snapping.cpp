@@ -583,11 +583,13 @@ TEST(Snap, AThinOverlapOnACoarsePartIsFittedAtOnce) {
 // the merge bridged, since the shared join adds no triangle: the result is `snapped`.
 // A scoreboard snap case rebuilt: the model split across its principal axis `axis` (0: the
 // longest) at `at` of its extent, the parts sharing a band of 2 * half_band of it (A below its
-// upper edge, B above its lower one), as benchmarks/quality/corpus.cpp makes them.
+// upper edge, B above its lower one), as benchmarks/quality/corpus.cpp makes them; B then moved
+// by `motion` (rows of a 3x4 matrix).
 struct ScoreboardSplit {
   SurfaceMesh a, b;
 };
-ScoreboardSplit scoreboard_split(const SurfaceMesh& m, int axis, double at, double half_band) {
+ScoreboardSplit scoreboard_split(const SurfaceMesh& m, int axis, double at, double half_band,
+                                 const Transform::Matrix& motion) {
   // Principal axes of the area-weighted face centroids, longest first, largest component > 0.
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   double total = 0;
@@ -625,19 +627,19 @@ ScoreboardSplit scoreboard_split(const SurfaceMesh& m, int axis, double at, doub
   // As graft reads the case's files: a vertex where two parts of a side touch is split in two.
   CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(sp.a);
   CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(sp.b);
+  move(sp.b, Transform::from_matrix(motion));  // the motion the case drew (its motion.txt)
   return sp;
 }
 
 TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
   SurfaceMesh man;
   read_mesh(sample("man.off"), man);
-  ScoreboardSplit sp = scoreboard_split(man, 1, 0.65, 0.01);
-  const SurfaceMesh& a = sp.a;
-  SurfaceMesh& b = sp.b;
-  const Transform::Matrix m{0.99898198580513242,  -0.013547898326136728, 0.043028438128509136, -0.0039749805706980118,
-                            0.012146110083508455, 0.99939224993608178,   0.032674191306528759, -0.0065188257137912976,
-                            -0.043444954214195822, -0.032118300369742593, 0.99853940870387559, 0.0075496139196463991};
-  move(b, Transform::from_matrix(m));
+  const ScoreboardSplit sp =
+      scoreboard_split(man, 1, 0.65, 0.01,
+                       {0.99898198580513242, -0.013547898326136728, 0.043028438128509136, -0.0039749805706980118,
+                        0.012146110083508455, 0.99939224993608178, 0.032674191306528759, -0.0065188257137912976,
+                        -0.043444954214195822, -0.032118300369742593, 0.99853940870387559, 0.0075496139196463991});
+  const SurfaceMesh &a = sp.a, &b = sp.b;
   SnapOptions opt;
   opt.anchor_a = true;
   SurfaceMesh oa, ob, merged;
@@ -659,11 +661,10 @@ TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
 TEST(Snap, AThinRegionTheFitHoldsIsJoined) {
   SurfaceMesh cow;
   read_mesh(sample("cow.off"), cow);
-  ScoreboardSplit sp = scoreboard_split(cow, 1, 0.35, 0.01);
-  const Transform::Matrix m{0.99852833225306781, -0.051005652930578203, -0.018428050820213294, -0.0062238621458903945,
+  const ScoreboardSplit sp = scoreboard_split(cow, 1, 0.35, 0.01,
+                                              {0.99852833225306781, -0.051005652930578203, -0.018428050820213294, -0.0062238621458903945,
                             0.051548793463198551, 0.99821040665167338,  0.030310162401237222,  0.0016249951579354303,
-                            0.01684908247933585,  -0.031215499698487543, 0.99937065245992607,  -0.0023162026744249662};
-  move(sp.b, Transform::from_matrix(m));
+                            0.01684908247933585,  -0.031215499698487543, 0.99937065245992607,  -0.0023162026744249662});
   SnapOptions opt;
   opt.anchor_a = true;
   SurfaceMesh oa, ob, merged;
@@ -688,11 +689,10 @@ TEST(Snap, AThinRegionTheFitHoldsIsJoined) {
 TEST(Snap, AFlawedMergeHasItsOwnStatus) {
   SurfaceMesh man;
   read_mesh(sample("man.off"), man);
-  ScoreboardSplit sp = scoreboard_split(man, 1, 0.65, 0.025);
-  const Transform::Matrix m{0.99852966424625322,  0.050606179054145765,  -0.01942998357705223, 0.0022020472245259035,
+  const ScoreboardSplit sp = scoreboard_split(man, 1, 0.65, 0.025,
+                                              {0.99852966424625322,  0.050606179054145765,  -0.01942998357705223, 0.0022020472245259035,
                             -0.050325566875771062, 0.99862512464673181,  0.014669619726891722, 0.0025814628034348482,
-                            0.020145643174073039, -0.013670225522611337, 0.99970359506969053,  -0.001486454660579221};
-  move(sp.b, Transform::from_matrix(m));
+                            0.020145643174073039, -0.013670225522611337, 0.99970359506969053,  -0.001486454660579221});
   SnapOptions opt;
   opt.anchor_a = true;
   SurfaceMesh oa, ob, merged;
