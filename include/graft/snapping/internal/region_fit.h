@@ -158,8 +158,8 @@ inline RegionFit fit_clouds(const PointCloud& target, const PointCloud& source, 
 /// ring of vertices, or none, but its faces overlap A's all the same); and that with B's faces
 /// along its border too. The motion kept is the one that leaves the fullest sampling's
 /// overlapping points closest (medians), a denser sampling's only when it lays B on A to a
-/// tenth of an edge; `before` and `after` are measured there, `pairs` are the kept fit's (the
-/// vertices' when none improved). The denser fits are not run when the vertices' fit lays B on
+/// tenth of an edge; a denser fit's `before` and `after` are measured there (the vertices' fit
+/// keeps its own), `pairs` are the kept fit's. The denser fits are not run when the vertices' fit lays B on
 /// A exactly, or when more than 12000 faces of A lie within twice its farthest pairs of B's
 /// points (the faces sampled; the vertices are plenty there). `improved` when the points of B that
 /// overlap A after the fit are closer by more than 1% (medians) than they were before it.
@@ -280,7 +280,7 @@ inline RegionFit fit_regions(const Part& a, const Part& b,
     if (i > 0 && !(gaps.second <= 0.1 * edge)) continue;
     if (gaps.second < best_after) best = i, best_after = gaps.second;
   }
-  if (best < 0) return fits[0];
+  if (best <= 0) return fits[0];  // the vertices' fit as it judged itself
   RegionFit fit = fits[best];
   fit.before = before, fit.after = best_after, fit.source_points = rim_source.size();
   fit.improved = best_after < 0.99 * before;
