@@ -13,7 +13,6 @@
 #include <graft/core/transform_mesh.h>
 #include <graft/io/write_mesh.h>
 
-#include <CGAL/Polygon_mesh_processing/compute_normal.h>
 #include <CGAL/boost/graph/Face_filtered_graph.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
@@ -599,6 +598,7 @@ TEST(RimPatch, ThePinchOfAHoleIsTakenOffBeforeTheCurtain) {
   EXPECT_TRUE(rep.manifold());
   EXPECT_EQ(rep.components, 1u);
   EXPECT_EQ(count_new_crossings_of(holed, out), 0u);
+  EXPECT_FALSE(PMP::does_self_intersect(out));  // CGAL's own test: the capsule is clean
   EXPECT_EQ(moved_outside(holed, out, box, 0.0), 0u);
 }
 

@@ -692,9 +692,11 @@ void repair_cases(Corpus& corpus, std::vector<Case>& cases, bool fill) {
         // Hausdorff measure allows, no placement of the copy can pass (noted on a failure,
         // success unchanged).
         const Soup straight = soup_of(remeshed(*m));
+        const Distance to_orig(soup(*m));  // (also the Hausdorff measure's, below)
+        const auto orig_samples = samples(soup(*m));
         const double strays =
-            std::max(one_sided(samples(straight), Distance(soup(*m)), &flaw),
-                     one_sided(samples(soup(*m)), Distance(straight), &flaw)) / diagonal_of(given) * 100;
+            std::max(one_sided(samples(straight), to_orig, &flaw), one_sided(orig_samples, Distance(straight), &flaw)) /
+            diagonal_of(given) * 100;
         o.figures["copy_strays_pct"] = strays;
         const std::string beyond = strays > 2.0 ? " (beyond reach: the copy strays " + pct(strays) + " in the flaw)" : "";
         Soup s;
@@ -710,8 +712,8 @@ void repair_cases(Corpus& corpus, std::vector<Case>& cases, bool fill) {
         const Shape scopy = measure(copy);
         const std::size_t fresh =
             new_crossings(s, sh, {{&in, &sin}, {&copy, &scopy}, {&soup(*m), &shape(*m)}}, m->diagonal);
-        const Distance to_out(s), to_orig(soup(*m));
-        const double h = std::max(one_sided(samples(s), to_orig, &given), one_sided(samples(soup(*m)), to_out, &given)) /
+        const Distance to_out(s);
+        const double h = std::max(one_sided(samples(s), to_orig, &given), one_sided(orig_samples, to_out, &given)) /
                          diagonal_of(given) * 100;
         o.figures["new_crossings"] = static_cast<double>(fresh);
         o.figures["hausdorff_box_pct"] = h;

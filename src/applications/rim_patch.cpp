@@ -166,7 +166,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
   SurfaceMesh curtain;
   std::vector<std::uint32_t> rim_vertex;  // curtain vertex -> mesh vertex (none for the others)
   constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
-  auto tag = curtain.add_property_map<F, std::uint32_t>("f:graft_tag", 0).first;
+  SurfaceMesh::Property_map<F, std::uint32_t> tag;  // added with each curtain (clear() drops it)
   auto build_curtain = [&](bool capped) {
     for (std::size_t ri = 0; ri < rims.size(); ++ri) {
       const auto& loop = rims[ri];
@@ -214,9 +214,9 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
         nv = nv / std::sqrt(nv.squared_length());
         const double h = height[i];
         r[i] = curtain.add_vertex(p), up[i] = curtain.add_vertex(p + h * nv), down[i] = curtain.add_vertex(p - h * nv);
-        rim_vertex.resize(curtain.number_of_vertices(), none);
-        rim_vertex[r[i].idx()] = static_cast<std::uint32_t>(loop[i].idx());
       }
+      rim_vertex.resize(curtain.number_of_vertices(), none);
+      for (std::size_t i = 0; i < n; ++i) rim_vertex[r[i].idx()] = static_cast<std::uint32_t>(loop[i].idx());
       for (std::size_t i = 0; i < n; ++i) {
         const std::size_t j = (i + 1) % n;
         const F f[4] = {curtain.add_face(r[i], r[j], up[j]), curtain.add_face(r[i], up[j], up[i]),
@@ -412,7 +412,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
       if (on[e]) ring.insert(ring.end(), on[e]->rbegin(), on[e]->rend());
     }
     std::uint32_t apex = t[(last + 2) % 3];
-    std::size_t first = 0, count = ring.size() - 1;  // one edge split: the fan from its third corner
+    std::size_t count = ring.size() - 1;  // one edge split: the fan from its third corner
     if (splits > 1) {
       std::array<double, 3> c{0, 0, 0};
       for (int i = 0; i < 3; ++i)
@@ -421,7 +421,7 @@ bool curtain_join(const SurfaceMesh& mesh, const std::vector<std::vector<V>>& ri
       soup.points.push_back(c);
       count = ring.size();
     }
-    for (std::size_t i = first; i < first + count; ++i) {
+    for (std::size_t i = 0; i < count; ++i) {
       const std::uint32_t x = ring[i % ring.size()], y = ring[(i + 1) % ring.size()];
       if (x == apex || y == apex) continue;
       soup.triangles.push_back({x, y, apex});

@@ -40,8 +40,9 @@ struct SnapOptions {
   /// where the snap put them, share their overlap exactly, they are joined on it instead
   /// (outputs with the user's vertices and faces).
   /// A flawed merge after a pair was refused as thin, or after a region fit that found fewer
-  /// than a dozen pairs and did not move B, is tried once more the same way; the retry is kept
-  /// only when it is snapped and Soft-ICP met its tolerance before the iterations ran out.
+  /// than a dozen pairs and did not move B, or any flawed merge of parts under 60000 faces
+  /// together, is tried once more the same way; the retry is kept only when it is snapped and
+  /// Soft-ICP met its tolerance before the iterations ran out.
   bool refine_thin_overlap = true;
   bool allow_scale = true;  ///< per-point transforms include a scale (§6); false: rigid
   /// false (the paper): A and B take turns to move. true: only B moves, A is the fixed target.
@@ -56,7 +57,8 @@ struct SnapOptions {
   /// Not enough overlap when the median distance from a loop to the other part exceeds this
   /// many times the loop's radius, or when a snapping region is under two edges wide and the
   /// region fit did not lay B on A (at least 12 pairs, their median distance under a tenth of
-  /// an edge).
+  /// an edge), or when a snapping region is under an edge wide (a quarter of an edge when the
+  /// fit laid B on A: the parts then share that overlap as they lie and are joined on it).
   double max_gap = 0.5;
   /// Where the other loop's closest points are looked for: within this many loop radii (the
   /// largest loop of the pairs) of the part's own loops, along the mesh's edges. The search

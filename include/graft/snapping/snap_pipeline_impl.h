@@ -332,7 +332,8 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
     if (!(za.R[k] >= least * pa.mean_edge) || !(zb.R[k] >= least * pb.mean_edge)) {
       r.status = SnapStatus::not_enough_overlap;
       r.thin_overlap = true;
-      r.message = "the parts overlap by less than an edge at loop " + std::to_string(plan.loop_a[k]) +
+      r.message = std::string("the parts overlap by less than ") + (held ? "a quarter of an edge" : "an edge") +
+                  " at loop " + std::to_string(plan.loop_a[k]) +
                   " of A: drag the parts so that their open ends overlap";
       return r;
     }
