@@ -680,6 +680,35 @@ TEST(Snap, AThinRegionTheFitHoldsIsJoined) {
   EXPECT_LT(test::hausdorff_distance(merged, cow), 0.01 * diagonal(cow));
 }
 
+// A loop small beside the placement's error: the scoreboard's snap case cactus/axis2_at65_band2
+// rebuilt (the cactus split across its second axis at 65%, a band of 2%, B moved by the case's
+// motion: 2.7% of the diagonal and 1.4 degrees). The arm's loops (radius 0.056) lie 0.029
+// apart, more than max_gap (half a radius); until 2026-12-25 the pair was refused before the
+// region fit was tried (not_enough_overlap). The fit is now given pairs up to twice max_gap, and
+// after it the pair passes max_gap itself: B comes back to rounding and the merge is whole.
+TEST(Snap, ALoopSmallBesideThePlacementsErrorIsFittedFirst) {
+  SurfaceMesh cactus;
+  read_mesh(sample("cactus.off"), cactus);
+  const ScoreboardSplit sp = scoreboard_split(cactus, 1, 0.65, 0.01,
+                                              {0.99996593242524123, 0.0042918043192308108, -0.0070508442475625535, 0.014261385035142984,
+                            -0.0041256166917646607, 0.99971725488543917, 0.023417719172341464, -0.0067419536404581164,
+                            0.0071493549240883971, -0.023387832306724109, 0.99970090328265793, 0.022551133478466066});
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(sp.a, sp.b, opt, oa, ob, &merged);
+  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  EXPECT_GT(r.fit_before, 0.01 * diagonal(cactus));
+  EXPECT_LT(r.fit_after, 1e-6 * diagonal(cactus));
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
+  CGAL::Polygon_mesh_processing::self_intersections(cactus, std::back_inserter(own));
+  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+  EXPECT_LE(now.size(), own.size());
+  EXPECT_LT(test::hausdorff_distance(merged, cactus), 0.01 * diagonal(cactus));
+}
+
 // A merge that does not give one clean mesh says so: the scoreboard's snap case
 // man/axis2_at65_band5, rebuilt (the man split across his second axis at 65%, a band of 5%, B
 // moved by the case's motion; until 2026-12-25 this test used the cow split at half its height,

@@ -55,7 +55,9 @@ struct SnapOptions {
   /// loop's radius (mean distance of its vertices from its centroid).
   double pair_distance = 2.0;
   /// Not enough overlap when the median distance from a loop to the other part exceeds this
-  /// many times the loop's radius, or when a snapping region is under two edges wide and the
+  /// many times the loop's radius where the region fit left the parts (the fit itself is
+  /// tried on the pairs up to twice as far apart, and undone when it carries a pair's loops
+  /// apart: a fit that slides along a surface that does not hold it), or when a snapping region is under two edges wide and the
   /// region fit did not lay B on A (at least 12 pairs, their median distance under a tenth of
   /// an edge), or when a snapping region is under an edge wide (a quarter of an edge when the
   /// fit laid B on A: the parts then share that overlap as they lie and are joined on it).

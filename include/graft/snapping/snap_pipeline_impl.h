@@ -251,15 +251,15 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
   bool thin = false;          // the first pair refused was refused for a thin overlap
   bool thin_dropped = false;  // some pair was refused for a thin overlap
   r.mean_edge_a = pa.mean_edge, r.mean_edge_b = pb.mean_edge;
-  auto select_pairs = [&](Plan plan, bool wide_needed) {
+  auto select_pairs = [&](Plan plan, bool wide_needed, const SnapOptions& o) {
     while (!plan.loop_a.empty()) {
-      both([&] { qa = probe(pa, plan.loop_a, pb, plan.loop_b, opt); },
-           [&] { qb = probe(pb, plan.loop_b, pa, plan.loop_a, opt); });
+      both([&] { qa = probe(pa, plan.loop_a, pb, plan.loop_b, o); },
+           [&] { qb = probe(pb, plan.loop_b, pa, plan.loop_a, o); });
       Plan kept;
       for (std::size_t k = 0; k < plan.loop_a.size(); ++k) {
         const int i = plan.loop_a[k], j = plan.loop_b[k];
         const bool gap_ok =
-            qa.gap[k] <= opt.max_gap * pb.loop_radius[j] && qb.gap[k] <= opt.max_gap * pa.loop_radius[i];
+            qa.gap[k] <= o.max_gap * pb.loop_radius[j] && qb.gap[k] <= o.max_gap * pa.loop_radius[i];
         const bool wide = qa.R_plain[k] >= 2 * pa.mean_edge && qb.R_plain[k] >= 2 * pb.mean_edge;
         if (gap_ok && (wide || !wide_needed)) {
           kept.loop_a.push_back(i), kept.loop_b.push_back(j);
@@ -286,7 +286,13 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
   // then find the regions again where the parts now lie.
   Affine pre_a, pre_b;  // applied to the parts before Soft-ICP
   bool held = false;    // the fit put B where the overlap says
-  plan = select_pairs(plan, false);
+  // The fit is given the pairs whose gap is up to twice max_gap: a loop small beside the
+  // placement's error (a cactus's arm, a tail) still has a strip for the fit to register, and
+  // after the fit its pair must pass max_gap itself.
+  SnapOptions loose = opt;
+  loose.max_gap = 2 * opt.max_gap;
+  plan = select_pairs(plan, false, loose);
+  const std::string why_loose = why;  // why a pair was refused even so (reported if nothing is left)
   if (!plan.loop_a.empty()) {
     const RegionFit fit = fit_regions(pa, pb, qb.growth, qb.R_plain, edge);
     r.fit_before = fit.before, r.fit_after = fit.after, r.fit_pairs = fit.pairs;
@@ -294,6 +300,13 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
     // holds B: enough of B's points lie on A after it, to a tenth of an edge.
     held = fit.pairs >= 12 && fit.after <= 0.1 * edge;
     if (fit.improved) {
+      // The parts as they lie, kept, with the number of pairs that pass max_gap there: a fit
+      // that slides B along a surface that does not hold it (a cylinder's axis, a turn round
+      // it) can carry the loops apart, and then the placement given is the better start.
+      const Plan before = plan;
+      const std::size_t passing = select_pairs(plan, false, opt).loop_a.size();
+      const auto rest_a = pa.rest, rest_b = pb.rest;
+      const auto centre_a = pa.loop_centre, centre_b = pb.loop_centre;
       if (opt.anchor_a) {
         pre_b = fit.motion;
       } else {  // both move, halfway each
@@ -311,15 +324,24 @@ SnapResult snap_once(const SurfaceMesh& a, const SurfaceMesh& b, const SnapOptio
       // other (a small loop, a tail's or a horn's, is allowed a gap of half its radius, and the
       // placement's error is the whole part's): pair all loops again.
       plan = pair_loops(pa, pb, opt);  // (the loops asked for, when given)
+      if (select_pairs(plan, false, opt).loop_a.size() < passing) {
+        pa.rest = rest_a, pb.rest = rest_b, pa.pos = rest_a, pb.pos = rest_b;
+        pa.loop_centre = centre_a, pb.loop_centre = centre_b;
+        pre_a = pre_b = Affine();
+        plan = before;
+        held = false;
+        r.fit_after = r.fit_before;
+      }
     }
   }
   why.clear();
   thin = thin_dropped = false;
-  plan = select_pairs(plan, !held);
+  plan = select_pairs(plan, !held, opt);
   r.thin_overlap = thin_dropped;
   if (plan.loop_a.empty()) {
     r.status = SnapStatus::not_enough_overlap;
     r.thin_overlap = thin;
+    if (why.empty()) why = why_loose;
     r.message = (why.empty() ? std::string("no loop of A faces a loop of B") : why) +
                 ": drag the parts so that their open ends overlap";
     return r;
