@@ -14,7 +14,10 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace graft {
 namespace {
@@ -135,19 +138,62 @@ struct Candidate {
 };
 
 // How well `points` of the input, moved back by `back` (input -> model), lie on the model:
-// the trimmed mean (best 80%) of their capped distances at scale tau.
-double fit(const ModelDatabase::Model& m, const PointCloud& points, const Transform& back, double tau) {
-  std::vector<double> v;
-  v.reserve(points.size());
-  for (const auto& p : points.points) v.push_back(capped_distance(*m.target, m.spacing, back.apply(p), tau));
+// the trimmed mean (best 80%) of their capped distances at scale tau. With a `bound`, the
+// points stop as soon as the mean is sure to exceed it (the smallest of the distances seen so
+// far, less the largest that the trim may still drop, already sum to more): the result is then
+// +infinity, and otherwise exactly the trimmed mean.
+double fit(const ModelDatabase::Model& m, const PointCloud& points, const Transform& back, double tau,
+           double bound = std::numeric_limits<double>::infinity()) {
+  const std::size_t n = points.size();
+  const std::size_t k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(0.8 * n)));
+  const std::size_t drop = n > k ? n - k : 0;  // values the trim leaves out
+  const bool bounded = std::isfinite(bound);
+  std::vector<double> v, top;  // top: the `drop` largest so far, ascending
+  v.reserve(n);
+  top.reserve(drop);
+  double sum = 0, top_sum = 0;
+  for (const auto& p : points.points) {
+    const double d = capped_distance(*m.target, m.spacing, back.apply(p), tau);
+    v.push_back(d);
+    if (!bounded) continue;
+    sum += d;
+    if (drop > 0 && (top.size() < drop || d > top.front())) {
+      if (top.size() == drop) top_sum -= top.front(), top.erase(top.begin());
+      top.insert(std::upper_bound(top.begin(), top.end(), d), d);
+      top_sum += d;
+    }
+    // (1e-12: rounding; the distances are at most 1 and the points a few hundred)
+    if (v.size() > drop && (sum - top_sum) / static_cast<double>(k) > bound + 1e-12)
+      return std::numeric_limits<double>::infinity();
+  }
   return trimmed_mean(v, 0.8);
 }
 
+// The `count` smallest scores seen so far: worst() is the one a new score must beat.
+class Best {
+ public:
+  explicit Best(std::size_t count) : count_(count) {}
+  double worst() const {
+    return heap_.size() < count_ ? std::numeric_limits<double>::infinity() : heap_.front();
+  }
+  void add(double s) {
+    if (!(s < worst()) && heap_.size() >= count_) return;
+    heap_.push_back(s);
+    std::push_heap(heap_.begin(), heap_.end());
+    if (heap_.size() > count_) std::pop_heap(heap_.begin(), heap_.end()), heap_.pop_back();
+  }
 
-// The coarse score of a placement on `points` (the query's coarse points, or fewer).
+ private:
+  std::size_t count_;
+  std::vector<double> heap_;  // max-heap
+};
+
+
+// The coarse score of a placement on `points` (the query's coarse points, or fewer); above
+// `bound`, possibly +infinity (see fit()).
 double coarse_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement,
-                    const PointCloud* points = nullptr) {
-  return fit(m, points ? *points : q.coarse, rigid_inverse(placement), 0.25 * q.diagonal);
+                    const PointCloud* points = nullptr, double bound = std::numeric_limits<double>::infinity()) {
+  return fit(m, points ? *points : q.coarse, rigid_inverse(placement), 0.25 * q.diagonal, bound);
 }
 
 double fine_score(const Query& q, const ModelDatabase::Model& m, const Transform& placement, double tolerance) {
@@ -219,6 +265,10 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (const auto& p : pts)
     for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  // A round that meets more than 256 cells stops counting there and widens them (a hash set
+  // of the cells met); the round that keeps its cells lists each with its first sample.
+  std::unordered_set<std::uint64_t> met;
+  std::unordered_map<std::uint64_t, std::uint32_t> first;
   for (int round = 0; round < 8; ++round, h *= 1.5) {
     sites.clear();
     long long base[3];
@@ -228,28 +278,47 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
       packable = packable && std::floor(hi[k] / h) - static_cast<double>(base[k]) < double(1 << 20);
     }
     if (!packable) continue;  // a model a million cells wide: wider cells
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> cells(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) {
+    auto key_of = [&](const P3& p) {
       std::uint64_t key = 0;
       for (int k = 0; k < 3; ++k)
-        key = (key << 21) | static_cast<std::uint64_t>(static_cast<long long>(std::floor(pts[i][k] / h)) - base[k]);
-      cells[i] = {key, static_cast<std::uint32_t>(i)};
+        key = (key << 21) | static_cast<std::uint64_t>(static_cast<long long>(std::floor(p[k] / h)) - base[k]);
+      return key;
+    };
+    const bool last = round == 7;
+    if (!last) {
+      met.clear();
+      bool over = false;
+      for (const auto& p : pts)
+        if (met.insert(key_of(p)).second && met.size() > 256) {
+          over = true;
+          break;
+        }
+      if (over) continue;
     }
+    first.clear();
+    for (std::size_t i = 0; i < pts.size(); ++i) first.emplace(key_of(pts[i]), static_cast<std::uint32_t>(i));
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> cells(first.begin(), first.end());
     std::sort(cells.begin(), cells.end());
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      if (i == 0 || cells[i].first != cells[i - 1].first) sites.push_back(cells[i].second);
-    if (sites.size() <= 256) break;
+    for (const auto& c : cells) sites.push_back(c.second);
+    break;
   }
   // Every site on a few points; the best 12 again on the coarse points; the best 3 go on.
+  // A site that cannot be among the 12 (then the 3) best stops early (fit()'s bound): the
+  // same sites win as when every one is scored on every point.
   std::vector<Candidate> by_site;
+  Best twelve(12), three(3);
   for (auto i : sites) {
     const Transform t = Transform::translation(q.anchor[0] - pts[i][0], q.anchor[1] - pts[i][1], q.anchor[2] - pts[i][2]);
-    by_site.push_back({t, coarse_score(q, m, t, &q.few), Kind::site});
+    by_site.push_back({t, coarse_score(q, m, t, &q.few, twelve.worst()), Kind::site});
+    twelve.add(by_site.back().coarse);
   }
   auto by_score = [](const Candidate& a, const Candidate& b) { return a.coarse < b.coarse; };
   std::stable_sort(by_site.begin(), by_site.end(), by_score);
   if (by_site.size() > 12) by_site.resize(12);
-  for (auto& c : by_site) c.coarse = coarse_score(q, m, c.placement);
+  for (auto& c : by_site) {
+    c.coarse = coarse_score(q, m, c.placement, nullptr, three.worst());
+    three.add(c.coarse);
+  }
   std::stable_sort(by_site.begin(), by_site.end(), by_score);
   for (std::size_t i = 0; i < std::min<std::size_t>(3, by_site.size()); ++i) out.push_back(by_site[i]);
   if (o.turned && !q.whole.points.empty()) {
@@ -258,7 +327,7 @@ std::vector<Candidate> candidates(const Query& q, const ModelDatabase::Model& m,
     Transform best;
     double best_score = 2;
     for (const Transform& t : internal::frame_placements(m.frame, q.whole_frame)) {
-      const double s = fit(m, q.whole_few, rigid_inverse(t), 0.1 * q.whole_diagonal);
+      const double s = fit(m, q.whole_few, rigid_inverse(t), 0.1 * q.whole_diagonal, best_score);
       if (s < best_score) best_score = s, best = t;
     }
     out.push_back({best, coarse_score(q, m, best), Kind::turned, best_score});
