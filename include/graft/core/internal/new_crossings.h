@@ -15,6 +15,8 @@
 #include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
 #include <CGAL/box_intersection_d.h>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -196,17 +198,49 @@ inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<s
       CGAL::box_intersection_d(x.begin(), x.end(), y.begin(), y.end(), mark, std::ptrdiff_t(10),
                                CGAL::Box_intersection_d::CLOSED, CGAL::Box_intersection_d::BIPARTITE);
     }
-  std::vector<Face> faces;
-  for (auto f : m.faces())
-    if (candidate[f.idx()]) faces.push_back(f);
-  std::vector<std::pair<Face, Face>> pairs;
-  CGAL::Polygon_mesh_processing::self_intersections(faces, m, std::back_inserter(pairs));
+  // The candidates' crossing pairs, decided as CGAL's self_intersections() decides them (its
+  // own face-pair test, exact predicates; a degenerate face is a pair with itself), except that
+  // a pair the rule calls old is not tested: two unchanged faces of one input (most of the
+  // pairs whose boxes meet are such neighbours). The tests run in parallel.
+  auto is_old = [&](Face f, Face g) {
+    return unchanged[f.idx()] && unchanged[g.idx()] && source[f.idx()] == source[g.idx()] &&
+           source[f.idx()] != kUnknownSource;
+  };
+  const auto vpm = get(CGAL::vertex_point, m);
+  using FaceBox = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, std::size_t, CGAL::Box_intersection_d::ID_EXPLICIT>;
+  std::vector<FaceBox> boxes;
   std::size_t fresh = 0;
-  for (const auto& [f, g] : pairs) {
-    const bool old = unchanged[f.idx()] && unchanged[g.idx()] && source[f.idx()] == source[g.idx()] &&
-                     source[f.idx()] != kUnknownSource;
-    fresh += !old;
+  for (auto f : m.faces()) {
+    if (!candidate[f.idx()]) continue;
+    const auto h = m.halfedge(f);
+    const Point_3 &p = m.point(m.target(h)), &q = m.point(m.target(m.next(h))), &r = m.point(m.target(m.prev(h)));
+    if (CGAL::collinear(p, q, r))
+      fresh += !is_old(f, f);
+    else
+      boxes.emplace_back(p.bbox() + q.bbox() + r.bbox(), f.idx());
   }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> to_test;
+  CGAL::box_self_intersection_d(
+      boxes.begin(), boxes.end(),
+      [&](const FaceBox& x, const FaceBox& y) {
+        const Face f(static_cast<SurfaceMesh::size_type>(x.handle())), g(static_cast<SurfaceMesh::size_type>(y.handle()));
+        if (!is_old(f, g)) to_test.push_back({f.idx(), g.idx()});
+      },
+      std::ptrdiff_t(2000));
+  const Kernel gt;
+  const auto segment = gt.construct_segment_3_object();
+  const auto triangle = gt.construct_triangle_3_object();
+  const auto meet = gt.do_intersect_3_object();
+  std::vector<std::size_t> counts((to_test.size() + 255) / 256, 0);
+  tbb::parallel_for(std::size_t(0), counts.size(), [&](std::size_t block) {
+    std::size_t n = 0;
+    for (std::size_t i = 256 * block; i < std::min(to_test.size(), 256 * (block + 1)); ++i) {
+      const auto h = m.halfedge(Face(to_test[i].first)), g = m.halfedge(Face(to_test[i].second));
+      n += CGAL::Polygon_mesh_processing::internal::do_faces_intersect<Kernel>(h, g, m, vpm, segment, triangle, meet);
+    }
+    counts[block] = n;
+  });
+  for (std::size_t n : counts) fresh += n;
   return fresh;
 }
 
