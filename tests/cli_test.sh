@@ -97,6 +97,16 @@ cp "$data/head.off" "$tmp/head_copy.off"
 before=$(cksum <"$tmp/head_copy.off")
 fails_cleanly overwrite_input "refusing to write over the input" transform "$tmp/head_copy.off" -t scale:2 -o "$tmp/head_copy.off"
 fails_cleanly overwrite_input_json "refusing to write over the input" info "$tmp/head_copy.off" --json "$tmp/head_copy.off"
+# Two outputs on one path, or an output into a missing folder: refused before any work, nothing
+# written (until 2026-12-25 the JSON replaced the mesh, exit 0; the mesh was written before a
+# --json into a missing folder failed).
+rm -f "$tmp/twice.off"
+fails_cleanly outputs_twice "named as two outputs" transform "$data/camel.off" -t scale:2 -o "$tmp/twice.off" --json "$tmp/twice.off"
+if [ -e "$tmp/twice.off" ]; then ko "outputs_twice: $tmp/twice.off was written"; else ok; fi
+rm -f "$tmp/lonely.off"
+fails_cleanly json_missing_folder "does not exist" transform "$data/camel.off" -t scale:2 -o "$tmp/lonely.off" --json "$tmp/no_such_folder/x.json"
+if [ -e "$tmp/lonely.off" ]; then ko "json_missing_folder: the mesh was written"; else ok; fi
+fails_cleanly compose_outputs_twice "named as two outputs" compose "$data/camel.off" "$data/camel.off" --keep-a box:0,-1,-1,1,1,1 --keep-b box:-1,-1,-1,0,1,1 -o "$tmp/c2.off" --surface-out "$tmp/./c2.off"
 if [ "$(cksum <"$tmp/head_copy.off")" = "$before" ]; then ok; else ko "the input file was changed"; fi
 if ls -a "$tmp" | grep -q graft-tmp; then ko "a temporary file was left behind"; else ok; fi
 

@@ -108,7 +108,8 @@ void add_repair(CLI::App& app, int& status, bool fill) {
     const std::filesystem::path cache = x->no_cache        ? std::filesystem::path()
                                         : x->cache.empty() ? dir / ".graft-database.cache"
                                                            : std::filesystem::path(x->cache);
-    check_outputs({x->out, x->json, cache.string()}, inputs);
+    check_outputs({x->out, x->json}, inputs);  // (a cache that cannot be written is skipped)
+    if (!cache.empty()) io::check_not_an_input(cache, inputs);
     if (!cache.empty() && (std::filesystem::path(x->out) == cache || std::filesystem::path(x->json) == cache))
       throw Error(ErrorCategory::invalid_argument, "the cache is also an output", "choose another --cache");
     const ModelDatabase db = ModelDatabase::open(dir, {}, cache);

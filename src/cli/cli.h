@@ -50,8 +50,9 @@ inline const std::string bad_input =
 void exit_statuses(CLI::App* cmd, const std::vector<std::pair<int, std::string>>& statuses,
                    const std::string& before = {});
 
-/// Throws Error(io) when one of the (non-empty) outputs is one of the inputs: checked before
-/// any work is done, so that nothing is written when one output is refused.
+/// Throws Error(io) when one of the (non-empty) outputs is one of the inputs, two name the same
+/// file, one is a folder or its folder does not exist (io::check_outputs_writable): checked
+/// before any work is done, so that nothing is written when one output is refused.
 void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::filesystem::path>& inputs);
 
 /// Writes two meshes, both or neither: when the second fails, the first is removed again.

@@ -123,8 +123,7 @@ void write_both(const std::string& path_1, const SurfaceMesh& mesh_1, const std:
 }
 
 void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::filesystem::path>& inputs) {
-  for (const std::string& o : outputs)
-    if (!o.empty()) io::check_not_an_input(o, inputs);
+  io::check_outputs_writable(std::vector<std::filesystem::path>(outputs.begin(), outputs.end()), inputs);
 }
 
 LoadedMesh load(const std::string& path) {
@@ -160,6 +159,7 @@ void add_info(CLI::App& app, int& status) {
   add_json_option(cmd, a->json);
   cmd->callback([a, &status] {
     const auto t0 = std::chrono::steady_clock::now();
+    check_outputs({a->json}, {a->mesh});
     LoadedMesh m = load(a->mesh);
     InspectOptions opt;
     opt.self_intersections = a->self_intersections;

@@ -37,6 +37,50 @@ inline void check_not_an_input(const std::filesystem::path& output, const std::v
   }
 }
 
+/// Throws graft::Error (io) when `path` is a folder or its folder does not exist; returns the
+/// folder.
+inline std::filesystem::path check_writable_place(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw Error(ErrorCategory::io, "'" + path.string() + "' is a folder, not a file",
+                "give a file name for the output");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec))
+    throw Error(ErrorCategory::io, "'" + path.string() + "': the folder '" + dir.string() + "' does not exist",
+                "create the folder first or choose another output path");
+  return dir;
+}
+
+/// Throws graft::Error (io) unless every non-empty path of `outputs` can be written by
+/// write_file_atomically() as far as can be told before any work is done: no two name the same
+/// file (as check_not_an_input compares them), none is an input, none is a folder, and each
+/// one's folder exists. A command calls it before it computes anything, so that a bad path
+/// costs no work and leaves nothing behind (a mesh written, then its --json refused).
+/// O(outputs^2 + outputs * inputs) path comparisons.
+inline void check_outputs_writable(const std::vector<std::filesystem::path>& outputs,
+                                   const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const fs::path& out = outputs[i];
+    if (out.empty()) continue;
+    check_not_an_input(out, inputs);
+    std::vector<fs::path> before;
+    for (std::size_t j = 0; j < i; ++j)
+      if (!outputs[j].empty()) before.push_back(outputs[j]);
+    const fs::path out_abs = fs::absolute(out, ec).lexically_normal();
+    for (const fs::path& other : before) {
+      bool same = out_abs == fs::absolute(other, ec).lexically_normal();
+      if (!same && fs::exists(out, ec) && fs::exists(other, ec)) same = fs::equivalent(out, other, ec);
+      if (same)
+        throw Error(ErrorCategory::io, "'" + out.string() + "' is named as two outputs of one command",
+                    "give each output a path of its own");
+    }
+    check_writable_place(out);
+  }
+}
+
 /// Writes a file through a temporary file in the same folder, renamed over `path` only when
 /// `write` returned normally and every byte reached the disk. On any failure (the callback
 /// throws, the disk is full, the folder is not writable) the temporary file is removed, an
@@ -50,13 +94,7 @@ inline void write_file_atomically(const std::filesystem::path& path, const std::
   namespace fs = std::filesystem;
   check_not_an_input(path, inputs);
   std::error_code ec;
-  if (fs::is_directory(path, ec))
-    throw Error(ErrorCategory::io, "'" + path.string() + "' is a folder, not a file",
-                "give a file name for the output");
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir, ec))
-    throw Error(ErrorCategory::io, "'" + path.string() + "': the folder '" + dir.string() + "' does not exist",
-                "create the folder first or choose another output path");
+  const fs::path dir = check_writable_place(path);
 
   static std::atomic<unsigned> counter{0};
   const fs::path tmp = dir / ("." + path.filename().string() + ".graft-tmp-" + std::to_string(::getpid()) + "-" +
