@@ -107,6 +107,22 @@ rm -f "$tmp/lonely.off"
 fails_cleanly json_missing_folder "does not exist" transform "$data/camel.off" -t scale:2 -o "$tmp/lonely.off" --json "$tmp/no_such_folder/x.json"
 if [ -e "$tmp/lonely.off" ]; then ko "json_missing_folder: the mesh was written"; else ok; fi
 fails_cleanly compose_outputs_twice "named as two outputs" compose "$data/camel.off" "$data/camel.off" --keep-a box:0,-1,-1,1,1,1 --keep-b box:-1,-1,-1,0,1,1 -o "$tmp/c2.off" --surface-out "$tmp/./c2.off"
+# Options and inputs that used to be quietly replaced or misread (2026-12-25): a zero or
+# negative grid, negative smoothing, an inverted box, a picture that is not a PNG, a negative
+# OFF count, coordinates where lengths overflow, a move that rounding turns into another shape.
+fails_cleanly compose_resolution_0 "not a number greater than 0" compose "$data/camel.off" "$data/camel.off" --keep-a box:0,-1,-1,1,1,1 --keep-b box:-1,-1,-1,0,1,1 --resolution 0 -o "$tmp/r0.off"
+fails_cleanly compose_voxel_nan "not a number greater than 0" compose "$data/camel.off" "$data/camel.off" --keep-a box:0,-1,-1,1,1,1 --keep-b box:-1,-1,-1,0,1,1 --voxel-size nan -o "$tmp/r1.off"
+fails_cleanly compose_smooth_negative "not a number of at least 0" compose "$data/camel.off" "$data/camel.off" --keep-a box:0,-1,-1,1,1,1 --keep-b box:-1,-1,-1,0,1,1 --smooth -1 -o "$tmp/r2.off"
+fails_cleanly inverted_box "the box is inverted" select "$data/camel.off" --select box:1,1,1,0,0,0
+fails_cleanly render_not_png "graft renders PNG pictures only" render "$data/camel.off" -o "$tmp/x.jpg"
+if [ -e "$tmp/x.jpg" ]; then ko "render_not_png: $tmp/x.jpg was written"; else ok; fi
+printf 'OFF\n-3 1 0\n' >"$tmp/negative.off"
+fails_cleanly negative_count "cannot be negative" info "$tmp/negative.off"
+printf 'OFF\n3 1 0\n0 0 0\n1e308 0 0\n0 1 0\n3 0 1 2\n' >"$tmp/far.off"
+fails_cleanly far_coordinates "beyond 1e150" info "$tmp/far.off"
+fails_cleanly move_beyond "beyond 1e150" transform "$data/camel.off" -t translate:1e308,0,0 -o "$tmp/m1.off"
+fails_cleanly move_rounded_away "loses the model's shape in rounding" transform "$data/camel.off" -t translate:1e17,0,0 -o "$tmp/m2.off"
+if [ -e "$tmp/m1.off" ] || [ -e "$tmp/m2.off" ]; then ko "a refused move wrote its output"; else ok; fi
 if [ "$(cksum <"$tmp/head_copy.off")" = "$before" ]; then ok; else ko "the input file was changed"; fi
 if ls -a "$tmp" | grep -q graft-tmp; then ko "a temporary file was left behind"; else ok; fi
 

@@ -104,10 +104,14 @@ TEST(Selection, FaceListsAndParsing) {
                ErrorCategory::empty_selection, {"selects no face"});
   expect_error([&] { parse_selection("faces:" + (dir / "none.txt").string()); }, ErrorCategory::io, {"none.txt"});
 
-  const auto b = std::get<BoxSelection>(parse_selection("box:1,0,5,0,1,2"));  // any two opposite corners
+  const auto b = std::get<BoxSelection>(parse_selection("box:0,0,2,1,1,5"));
   EXPECT_EQ(b.min, (std::array<double, 3>{0, 0, 2}));
   EXPECT_EQ(b.max, (std::array<double, 3>{1, 1, 5}));
   EXPECT_EQ(to_string(Selection(b)), "box:0,0,2,1,1,5");
+  // An inverted box is refused (until 2026-12-25 its corners were quietly swapped), as
+  // fill-hole's and restore's --box are: a typo must not select something else.
+  expect_error([] { parse_selection("box:1,0,5,0,1,2"); }, ErrorCategory::invalid_argument,
+               {"box:1,0,5,0,1,2", "inverted", "x range"});
   const auto sp = std::get<SphereSelection>(parse_selection(" sphere:1,2,3,0.5 "));
   EXPECT_EQ(sp.radius, 0.5);
   EXPECT_EQ(std::get<SegmentSelection>(parse_selection("segment:1,2,3")).point, (std::array<double, 3>{1, 2, 3}));

@@ -20,6 +20,11 @@ namespace graft::cli {
 
 using Json = nlohmann::ordered_json;
 
+/// Option checks with a plain message: a number greater than 0 (positive()) or at least 0
+/// (non_negative()); NaN, text and infinities are refused too.
+CLI::Validator positive();
+CLI::Validator non_negative();
+
 /// A progress bar on stderr when stderr is a terminal; nothing when it is piped or a file.
 ProgressCallback terminal_progress();
 

@@ -11,8 +11,10 @@
 #include <graft/render/render.h>
 #include <graft/render/render_mesh.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <cstdio>
 #include <iostream>
@@ -33,6 +35,23 @@ ProgressCallback terminal_progress() {
     return true;
   };
 }
+
+namespace {
+CLI::Validator number_at_least(bool strict) {
+  return CLI::Validator(
+      [strict](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool number = end && end != text.c_str() && *end == '\0' && std::isfinite(v);
+        if (number && (strict ? v > 0 : v >= 0)) return {};
+        return "'" + text + "' is not a number " + (strict ? "greater than 0" : "of at least 0");
+      },
+      strict ? "POSITIVE" : "NON-NEGATIVE");
+}
+}  // namespace
+
+CLI::Validator positive() { return number_at_least(true); }
+CLI::Validator non_negative() { return number_at_least(false); }
 
 void write_json(const std::string& path, const Json& j, const std::vector<std::filesystem::path>& inputs) {
   io::write_file_atomically(
@@ -194,6 +213,14 @@ void add_render(CLI::App& app, int& status) {
   add_json_option(cmd, a->json);
   cmd->callback([a, &status] {
     const auto t0 = std::chrono::steady_clock::now();
+    {
+      std::string ext = std::filesystem::path(a->out).extension().string();
+      for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (ext != ".png")
+        throw Error(ErrorCategory::invalid_argument,
+                    "render: '" + a->out + "' does not end in .png; graft renders PNG pictures only",
+                    "name the output OUT.png");
+    }
     render::RenderOptions opt;
     opt.view = render::parse_view(a->view);
     opt.size = a->size;
@@ -301,7 +328,51 @@ void add_transform(CLI::App& app, int& status) {
     LoadedMesh m = load(a->mesh);
     const std::vector<std::filesystem::path> inputs{m.path};
     check_outputs({a->out, a->json}, inputs);
+    // The points before and after: a move that sends them beyond what can be measured (or
+    // collapses distinct points, as 1e308 + x does) is refused, not written.
+    std::vector<Point_3> before;
+    for (auto v : m.mesh.vertices()) before.push_back(m.mesh.point(v));
     transform_mesh(m.mesh, t);
+    {
+      const double limit = kLargestCoordinate;
+      std::size_t i = 0;
+      for (auto v : m.mesh.vertices()) {
+        const Point_3& p = m.mesh.point(v);
+        ++i;
+        if (!(std::abs(p.x()) <= limit && std::abs(p.y()) <= limit && std::abs(p.z()) <= limit))
+          throw Error(ErrorCategory::invalid_argument,
+                      "transform: the move sends point " + std::to_string(i - 1) +
+                          " beyond 1e150 in magnitude, where lengths and areas overflow",
+                      "give a smaller move");
+      }
+      // A move that turns and scales (no shear) keeps every distance times its scale: the
+      // point farthest from the first must stay that far, to a millionth, or rounding ate the
+      // model (a translation a hundred million times its size).
+      const auto& a = t.matrix();
+      const double s2 = (a[0] * a[0] + a[4] * a[4] + a[8] * a[8] + a[1] * a[1] + a[5] * a[5] + a[9] * a[9] +
+                         a[2] * a[2] + a[6] * a[6] + a[10] * a[10]) / 3;
+      bool similarity = s2 > 0;
+      for (int r = 0; r < 3 && similarity; ++r)
+        for (int c = 0; c < 3; ++c) {
+          const double dot = a[r] * a[c] + a[4 + r] * a[4 + c] + a[8 + r] * a[8 + c];
+          similarity = similarity && std::abs(dot - (r == c ? s2 : 0.0)) <= 1e-9 * s2;
+        }
+      if (similarity && !before.empty()) {
+        std::size_t far = 0;
+        double d_far = 0;
+        for (std::size_t k = 0; k < before.size(); ++k) {
+          const double d = CGAL::squared_distance(before[0], before[k]);
+          if (d > d_far) d_far = d, far = k;
+        }
+        const auto first = *m.mesh.vertices().begin(), other = *std::next(m.mesh.vertices().begin(), far);
+        const double want = std::sqrt(s2 * d_far), got = std::sqrt(CGAL::squared_distance(m.mesh.point(first), m.mesh.point(other)));
+        if (d_far > 0 && !(std::abs(got - want) <= 1e-6 * want))
+          throw Error(ErrorCategory::invalid_argument,
+                      "transform: the move loses the model's shape in rounding (its size is lost beside the distance "
+                      "it is moved by)",
+                      "give a smaller move, or move the model in steps that keep it near the origin");
+      }
+    }
     WriteOptions wo;
     wo.inputs = inputs;
     wo.face_colors = m.read.face_colors;
@@ -449,12 +520,13 @@ void add_compose(CLI::App& app, int& status) {
   cmd->add_option("--move-a", x->move_a, "a transform applied to A after selecting");
   cmd->add_option("--move-b", x->move_b, "a transform applied to B after selecting");
   cmd->add_option("--volume", x->volume, "the transition volume x0,y0,z0,x1,y1,z1 (default: both models' box)");
-  auto* res = cmd->add_option("--resolution", x->resolution, "voxels along the volume's longest side");
-  cmd->add_option("--voxel-size", x->voxel_size, "the voxel side")->excludes(res);
+  auto* res = cmd->add_option("--resolution", x->resolution, "voxels along the volume's longest side")
+                  ->check(positive());
+  cmd->add_option("--voxel-size", x->voxel_size, "the voxel side")->excludes(res)->check(positive());
   cmd->add_flag("--no-stitch", x->no_stitch, "write the two clipped models: -o is a prefix (PREFIX_a, PREFIX_b)");
   cmd->add_option("--format", x->format, "with --no-stitch: off, ply or obj")
       ->check(CLI::IsMember({"off", "ply", "obj"}));
-  cmd->add_option("--smooth", x->smooth, "smoothing passes near the seam (default 3)");
+  cmd->add_option("--smooth", x->smooth, "smoothing passes near the seam (default 3)")->check(non_negative());
   cmd->add_option("--cap-cost", x->cap_cost,
                   "the cut's weight of a voxel inside exactly one model, against 1 for a voxel one surface crosses "
                   "(default 1; 0: the paper's eq. 2)")

@@ -29,7 +29,7 @@ struct ComposeOptions {
   std::optional<std::array<double, 6>> volume;
   /// Voxels along the volume's longest side; 0: voxel_size if set, else the default.
   std::uint32_t resolution = 0;
-  double voxel_size = 0;  ///< the voxel side, when resolution is 0
+  double voxel_size = 0;  ///< the voxel side, when resolution is 0 (0: the default grid; negative or NaN: Error)
   /// Default resolution: 96 along the longest side, lowered to fit memory_budget.
   std::uint32_t default_resolution = 96;
   /// Memory the voxel stages may use. An explicit resolution or voxel size that needs more is
@@ -49,7 +49,7 @@ struct ComposeOptions {
   /// model to the other with no point of its own in between. false: the surface's own
   /// triangles (points in every voxel it crosses).
   bool seam_strips = true;
-  int smooth_iterations = 3;     ///< Laplacian passes near the seam (§4.5); 0: none
+  int smooth_iterations = 3;     ///< Laplacian passes near the seam (§4.5); 0: none; negative: Error
   double smooth_distance = 1.5;  ///< in voxel sides: how far from the seam vertices move
   double smooth_weight = 0.5;    ///< how far each pass moves a vertex towards its neighbours' mean
   bool keep_labels = false;      ///< fill ComposeResult::labels

@@ -260,6 +260,14 @@ ComposeResult compose_surface_meshes(const SurfaceMesh& a, const std::vector<std
     throw Error(ErrorCategory::invalid_argument,
                 "compose: cap_cost is " + std::to_string(opt.cap_cost) + "; it must be finite and at least 0",
                 "use 1 (the default) to charge the cut for the caps it leaves, or 0 for the paper's eq. 2");
+  if (!(opt.voxel_size >= 0) || !std::isfinite(opt.voxel_size))
+    throw Error(ErrorCategory::invalid_argument,
+                "compose: voxel_size is " + std::to_string(opt.voxel_size) + "; it must be finite and at least 0",
+                "give a positive voxel side, or 0 for the default grid");
+  if (opt.smooth_iterations < 0)
+    throw Error(ErrorCategory::invalid_argument,
+                "compose: smooth_iterations is " + std::to_string(opt.smooth_iterations) + "; it must be at least 0",
+                "give 0 for no smoothing, or the number of passes");
   Progress progress(opt.progress);
   ComposeResult r;
   out.clear();

@@ -148,8 +148,13 @@ inline Selection parse_selection(std::string_view text) {
     const auto v = internal::parse_numbers(args, t, {6}, "box:x0,y0,z0,x1,y1,z1");
     BoxSelection b;
     for (int i = 0; i < 3; ++i) {
-      b.min[i] = std::min(v[i], v[i + 3]);
-      b.max[i] = std::max(v[i], v[i + 3]);
+      if (v[i] > v[i + 3])
+        throw Error(ErrorCategory::invalid_argument,
+                    "selection '" + std::string(t) + "': the box is inverted (its " + std::string(1, "xyz"[i]) +
+                        " range runs from " + std::to_string(v[i]) + " down to " + std::to_string(v[i + 3]) + ")",
+                    "give the smaller corner first: box:x0,y0,z0,x1,y1,z1 with x0 <= x1, y0 <= y1, z0 <= z1");
+      b.min[i] = v[i];
+      b.max[i] = v[i + 3];
     }
     return b;
   }

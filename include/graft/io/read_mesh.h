@@ -17,6 +17,11 @@
 
 namespace graft {
 
+/// The largest coordinate magnitude read_mesh() accepts (Error(invalid_mesh) beyond it): the
+/// squares and products of such coordinates, the lengths, areas and distances every pipeline
+/// measures, stay finite.
+inline constexpr double kLargestCoordinate = 1e150;
+
 /// How read_mesh turns a file's polygons into a mesh.
 struct ReadOptions {
   /// Merge exactly coincident points where the file's surface is open there (both on a border

@@ -21,6 +21,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -70,6 +71,15 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
     is.seekg(0);
     return;
   }
+  is.clear();
+  is.seekg(after);
+  while (is >> std::ws && is.peek() == '#') is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  long long sv = 0, sf = 0;
+  if (off_keyword && (is >> sv >> sf) && (sv < 0 || sf < 0))
+    throw Error(ErrorCategory::io,
+                name + ": its header announces " + std::to_string(sv) + " vertices and " + std::to_string(sf) +
+                    " faces: a count cannot be negative",
+                "the file is corrupt");
   is.clear();
   is.seekg(after);
   while (is >> std::ws && is.peek() == '#') is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
@@ -247,7 +257,7 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   return s;
 }
 
-/// Checks finiteness, indices and non-emptiness; throws Error(invalid_mesh).
+/// Checks finiteness, magnitude (kLargestCoordinate), indices and non-emptiness; throws Error(invalid_mesh).
 inline void check_soup(const Soup& s, const std::string& name) {
   std::size_t bad = 0, first_bad = 0;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
@@ -261,6 +271,23 @@ inline void check_soup(const Soup& s, const std::string& name) {
                 name + ": " + std::to_string(bad) + " points have NaN or infinite coordinates (the first is point " +
                     std::to_string(first_bad) + ")",
                 "repair the file: every coordinate must be a finite number");
+  // Lengths, areas and squared distances of coordinates beyond 1e150 overflow to infinity: no
+  // measure of such a mesh would be true.
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const auto& p = s.points[i];
+    if (std::abs(p.x()) > kLargestCoordinate || std::abs(p.y()) > kLargestCoordinate ||
+        std::abs(p.z()) > kLargestCoordinate)
+      throw Error(ErrorCategory::invalid_mesh,
+                  name + ": point " + std::to_string(i) + " has a coordinate beyond 1e150 in magnitude (" +
+                      [&] {
+                        char buf[32];
+                        std::snprintf(buf, sizeof buf, "%.3g",
+                                      std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())}));
+                        return std::string(buf);
+                      }() +
+                      "), where lengths and areas overflow",
+                  "repair the file: every coordinate must lie within 1e150 of 0");
+  }
   if (s.polygons.empty())
     throw Error(ErrorCategory::invalid_mesh, name + ": the file has no faces",
                 "graft works on surface meshes; a point cloud must be meshed first");
