@@ -468,6 +468,19 @@ if run scene_flawed 4 run "$tmp/scene_flawed.json" --json "$tmp/scene_flawed_rep
 fi
 printf '{"steps": [' >"$tmp/bad_scene.json"
 fails_cleanly run_bad_json "not valid JSON" run "$tmp/bad_scene.json"
+# A misspelt field stops the scene at its step, before the step runs (until 2026-12-25 it was
+# ignored and the default used).
+cat >"$tmp/typo_scene.json" <<JSON
+{"steps": [
+  {"op": "load", "file": "$data/camel.off", "as": "c"},
+  {"op": "compose", "a": "c", "b": "c", "keep_a": "box:0,-1,-1,1,1,1", "keep_b": "box:-1,-1,-1,0,1,1", "resolutoin": 32, "as": "x"},
+  {"op": "save", "mesh": "x", "file": "$tmp/typo_out.off"}
+]}
+JSON
+if run scene_typo 3 run "$tmp/typo_scene.json"; then
+  has scene_typo err 'unknown field "resolutoin"'
+  if [ -e "$tmp/typo_out.off" ]; then ko "run: a scene with a misspelt field wrote its output"; else ok; fi
+fi
 # fill-hole and restore: a database of the bull, the hand and a copy of the cow moved by 2 mm
 # (none of its points where the input's are).
 mkdir -p "$tmp/db" && cp "$data/bull.off" "$data/hand.off" "$tmp/db/"

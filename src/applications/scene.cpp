@@ -129,7 +129,9 @@ struct Runner {
     if (!j.is_object())
       throw Error(ErrorCategory::invalid_argument, "step " + std::to_string(step.index) + ": not an object");
     step.op = j.contains("op") && j["op"].is_string() ? j["op"].get<std::string>() : "";
-    const Fields f{j, "step " + std::to_string(step.index) + " (" + (step.op.empty() ? "?" : step.op) + ")"};
+    // (a long op name is cut short in messages)
+    const std::string shown = step.op.size() > 40 ? step.op.substr(0, 40) + "..." : step.op;
+    const Fields f{j, "step " + std::to_string(step.index) + " (" + (shown.empty() ? "?" : shown) + ")"};
     if (step.op.empty()) f.fail("needs \"op\"");
     auto faces_detail = [&](const SurfaceMesh& m) {
       const MeshReport r = inspect_mesh(m);
@@ -142,6 +144,28 @@ struct Runner {
       meshes[name] = std::move(m);
     };
     step.status = "ok";
+    // Every field must be one the op reads: a misspelt one ("resolutoin") would otherwise be
+    // ignored and its default used without a word.
+    static const std::map<std::string, std::vector<std::string>> fields{
+        {"load", {"file", "as"}},
+        {"move", {"mesh", "transform", "as"}},
+        {"align", {"mesh", "to", "scale", "part_to", "part", "as"}},
+        {"compose", {"a", "b", "volume", "resolution", "keep_a", "keep_b", "as"}},
+        {"snap", {"a", "b", "elasticity", "iterations", "as"}},
+        {"cut", {"mesh", "stroke", "width", "as"}},
+        {"deform", {"mesh", "keep_fixed", "keep_moved", "move", "as"}},
+        {"fill", {"mesh", "database", "box", "as"}},
+        {"restore", {"mesh", "database", "box", "as"}},
+        {"save", {"mesh", "file"}}};
+    if (const auto known = fields.find(step.op); known != fields.end())
+      for (const auto& [key, value] : j.items()) {
+        (void)value;
+        if (key == "op" || std::find(known->second.begin(), known->second.end(), key) != known->second.end()) continue;
+        std::string list;
+        for (const auto& k : known->second) list += (list.empty() ? "" : ", ") + k;
+        f.fail("unknown field \"" + (key.size() > 40 ? key.substr(0, 40) + "..." : key) + "\" (" + step.op +
+               " takes: " + list + ")");
+      }
     if (step.op == "load") {
       const fs::path p = path(f, "file");
       SurfaceMesh m;
@@ -244,7 +268,7 @@ struct Runner {
       step.name = f.text("mesh");
       step.wrote.push_back(p.string());
     } else {
-      f.fail("unknown op '" + step.op + "' (load, move, align, compose, snap, cut, deform, fill, restore, save)");
+      f.fail("unknown op '" + shown + "' (load, move, align, compose, snap, cut, deform, fill, restore, save)");
     }
   }
 };

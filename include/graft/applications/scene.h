@@ -57,6 +57,7 @@ struct SceneReport {
 ///   {"op": "fill" | "restore", "mesh": N, "box": [6 numbers], "database": FOLDER, "as": R}
 ///   {"op": "save",    "mesh": N, "file": F}
 ///
+/// A field an op does not take (a misspelt "resolutoin") fails its step before it runs.
 /// A step that fails (bad fields, an unknown mesh name, a graft::Error, or an operation whose
 /// status is not success: no overlap, not snapped, ...) stops the scene: the report's last
 /// step says why, naming the step by number and op. Files written by earlier save steps stay
