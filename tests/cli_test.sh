@@ -83,6 +83,10 @@ for f in garbage.ply garbage.stl garbage.off truncated.off points.off huge.off i
   fails_cleanly "bad_$f" "$f" info "$tmp/$f"
 done
 fails_cleanly huge_counts "more than a file of" info "$tmp/huge.off"
+# A face line whose corner count the file cannot hold: refused before anything is allocated
+# (until 2026-12-25 the 45-byte file below took 19 s and 15.6 GB before "cannot parse").
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n' >"$tmp/corner_bomb.off"
+fails_cleanly corner_bomb "a face announces 2000000000 corners" info "$tmp/corner_bomb.off"
 printf '1 2 3\n' >"$tmp/cloud.xyz"
 fails_cleanly unknown_format "unknown mesh format" info "$tmp/cloud.xyz"
 fails_cleanly no_args "graft --help" info

@@ -49,6 +49,24 @@ inline std::string upper(std::string s) {
   return s;
 }
 
+/// A polygon as CGAL's OFF reader fills it: the reader sizes it by the count at the start of
+/// its face line, before reading an index, so a corrupt count ("2000000000 0 1 2" in a file
+/// of 45 bytes) would allocate gigabytes. This one refuses a size the file being read cannot
+/// hold (each index takes at least two bytes): `limit` and `file` are set around the read, on
+/// the reading thread.
+struct BoundedPolygon : std::vector<std::size_t> {
+  static inline thread_local std::uintmax_t limit = 0;
+  static inline thread_local const std::string* file = nullptr;
+  void resize(std::size_t n) {
+    if (n > limit)
+      throw Error(ErrorCategory::io,
+                  (file ? *file : std::string("the file")) + ": a face announces " + std::to_string(n) +
+                      " corners, more than the file can hold",
+                  "the file is truncated or corrupt");
+    std::vector<std::size_t>::resize(n);
+  }
+};
+
 /// A polygon soup as read from a file, before it becomes a mesh.
 struct Soup {
   std::vector<Point_3> points;
@@ -199,8 +217,17 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   try {
     if (format == "off") {
       check_off_counts(is, size, name);
-      ok = CGAL::IO::read_OFF(is, s.points, s.polygons,
+      // The polygons sized by the file (BoundedPolygon), then moved into the soup.
+      std::vector<BoundedPolygon> polygons;
+      BoundedPolygon::limit = size / 2;
+      BoundedPolygon::file = &name;
+      struct Reset {
+        ~Reset() { BoundedPolygon::limit = 0, BoundedPolygon::file = nullptr; }
+      } reset;
+      ok = CGAL::IO::read_OFF(is, s.points, polygons,
                               CGAL::parameters::face_color_output_iterator(std::back_inserter(colors)).verbose(false));
+      s.polygons.reserve(polygons.size());
+      for (auto& p : polygons) s.polygons.push_back(std::move(static_cast<std::vector<std::size_t>&>(p)));
     } else if (format == "obj") {
       ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
     } else if (format == "ply") {
