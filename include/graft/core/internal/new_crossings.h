@@ -201,7 +201,8 @@ inline std::size_t count_new_crossings(const SurfaceMesh& m, const std::vector<s
   // The candidates' crossing pairs, decided as CGAL's self_intersections() decides them (its
   // own face-pair test, exact predicates; a degenerate face is a pair with itself), except that
   // a pair the rule calls old is not tested: two unchanged faces of one input (most of the
-  // pairs whose boxes meet are such neighbours). The tests run in parallel.
+  // pairs whose boxes meet are such neighbours). The tests run in parallel. (The face-pair test
+  // is CGAL's internal do_faces_intersect, as in CGAL 5.5, the version the project builds on.)
   auto is_old = [&](Face f, Face g) {
     return unchanged[f.idx()] && unchanged[g.idx()] && source[f.idx()] == source[g.idx()] &&
            source[f.idx()] != kUnknownSource;
