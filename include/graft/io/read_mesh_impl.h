@@ -269,10 +269,33 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
     throw Error(ErrorCategory::io, name + ": its header announces more elements than memory can hold",
                 "the file is corrupt or truncated");
   }
-  if (!ok)
+  if (!ok) {
+    // Text formats: CGAL's readers stop at a coordinate written "nan" or "inf" without saying
+    // so. Only here, on the way out, the file is looked through for such a word.
+    is.clear();
+    is.seekg(0);
+    std::string line;
+    for (std::size_t n = 1; std::getline(is, line); ++n) {
+      std::string word;
+      for (std::size_t i = 0; i <= line.size(); ++i) {
+        const char c = i < line.size() ? line[i] : ' ';
+        if (std::isalpha(static_cast<unsigned char>(c))) {
+          word += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+          continue;
+        }
+        if (word == "nan" || word == "inf" || word == "infinity")
+          throw Error(ErrorCategory::invalid_mesh,
+                      name + ": line " + std::to_string(n) + " has a coordinate '" + word +
+                          "' (NaN or infinite)",
+                      "repair the file: every coordinate must be a finite number");
+        word.clear();
+      }
+      if (n > 100000000) break;
+    }
     throw Error(ErrorCategory::io,
                 name + ": cannot parse it as " + upper(format) + " (truncated, or not " + upper(format) + ")",
                 "check the file, e.g. by opening it in MeshLab");
+  }
   if (colors.size() == s.polygons.size() && !colors.empty()) {
     s.colors.reserve(colors.size());
     for (const auto& c : colors) s.colors.push_back(Rgb{c.red(), c.green(), c.blue()});
