@@ -88,6 +88,8 @@ printf 'OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n' >"$tmp/nan_text.off"
 fails_cleanly nan_text "line 4 has a coordinate 'nan'" info "$tmp/nan_text.off"
 printf 'v 0 0 0\nv 1 -inf 0\nv 0 1 0\nf 1 2 3\n' >"$tmp/inf_text.obj"
 fails_cleanly inf_text "coordinate 'inf'" info "$tmp/inf_text.obj"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n' >"$tmp/zero_index.obj"
+fails_cleanly obj_zero_index "numbered from 1; 0 is not a point in OBJ" info "$tmp/zero_index.obj"
 # A face line whose corner count the file cannot hold: refused before anything is allocated
 # (until 2026-12-25 the 45-byte file below took 19 s and 15.6 GB before "cannot parse").
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n' >"$tmp/corner_bomb.off"

@@ -230,6 +230,15 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
       for (auto& p : polygons) s.polygons.push_back(std::move(static_cast<std::vector<std::size_t>&>(p)));
     } else if (format == "obj") {
       ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
+      // In the file's own numbering (from 1; CGAL takes 0 and negatives as counted from the
+      // points read so far), for check_soup's message would count from 0.
+      for (std::size_t f = 0; ok && f < s.polygons.size(); ++f)
+        for (std::size_t v : s.polygons[f])
+          if (v >= s.points.size())
+            throw Error(ErrorCategory::invalid_mesh,
+                        name + ": face " + std::to_string(f + 1) + " refers to a point the file does not have (it has " +
+                            std::to_string(s.points.size()) + " points, numbered from 1; 0 is not a point in OBJ)",
+                        "the file is corrupt");
     } else if (format == "ply") {
       std::vector<CGAL::IO::Color> vertex_colors;
       ok = CGAL::IO::read_PLY(is, s.points, s.polygons, colors, vertex_colors, false);
