@@ -631,6 +631,27 @@ ScoreboardSplit scoreboard_split(const SurfaceMesh& m, int axis, double at, doub
   return sp;
 }
 
+// Snaps a scoreboard split with --anchor-a and expects the model back whole: snapped, the
+// fit laying B on A to 1e-6 of the diagonal, one closed piece, no crossing pair beyond the
+// model's own, within 1% of the diagonal of it. Returns the result for further checks.
+SnapResult expect_snapped_whole(const SurfaceMesh& model, const ScoreboardSplit& sp) {
+  SnapOptions opt;
+  opt.anchor_a = true;
+  SurfaceMesh oa, ob, merged;
+  const SnapResult r = snap(sp.a, sp.b, opt, oa, ob, &merged);
+  EXPECT_EQ(r.status, SnapStatus::snapped) << r.message;
+  if (r.status != SnapStatus::snapped) return r;
+  EXPECT_LT(r.fit_after, 1e-6 * diagonal(model));
+  EXPECT_TRUE(CGAL::is_closed(merged));
+  EXPECT_EQ(inspect_mesh(merged).components, 1u);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
+  CGAL::Polygon_mesh_processing::self_intersections(model, std::back_inserter(own));
+  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
+  EXPECT_LE(now.size(), own.size());
+  EXPECT_LT(test::hausdorff_distance(merged, model), 0.01 * diagonal(model));
+  return r;
+}
+
 TEST(Snap, ASharedJoinIsNotFlawedByTheRegionsOtherSheets) {
   SurfaceMesh man;
   read_mesh(sample("man.off"), man);
@@ -665,19 +686,7 @@ TEST(Snap, AThinRegionTheFitHoldsIsJoined) {
                                               {0.99852833225306781, -0.051005652930578203, -0.018428050820213294, -0.0062238621458903945,
                             0.051548793463198551, 0.99821040665167338,  0.030310162401237222,  0.0016249951579354303,
                             0.01684908247933585,  -0.031215499698487543, 0.99937065245992607,  -0.0023162026744249662});
-  SnapOptions opt;
-  opt.anchor_a = true;
-  SurfaceMesh oa, ob, merged;
-  const SnapResult r = snap(sp.a, sp.b, opt, oa, ob, &merged);
-  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
-  EXPECT_LT(r.fit_after, 1e-6 * diagonal(cow));
-  EXPECT_TRUE(CGAL::is_closed(merged));
-  EXPECT_EQ(inspect_mesh(merged).components, 1u);
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
-  CGAL::Polygon_mesh_processing::self_intersections(cow, std::back_inserter(own));
-  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
-  EXPECT_LE(now.size(), own.size());
-  EXPECT_LT(test::hausdorff_distance(merged, cow), 0.01 * diagonal(cow));
+  expect_snapped_whole(cow, sp);
 }
 
 // A loop small beside the placement's error: the scoreboard's snap case cactus/axis2_at65_band2
@@ -693,20 +702,8 @@ TEST(Snap, ALoopSmallBesideThePlacementsErrorIsFittedFirst) {
                                               {0.99996593242524123, 0.0042918043192308108, -0.0070508442475625535, 0.014261385035142984,
                             -0.0041256166917646607, 0.99971725488543917, 0.023417719172341464, -0.0067419536404581164,
                             0.0071493549240883971, -0.023387832306724109, 0.99970090328265793, 0.022551133478466066});
-  SnapOptions opt;
-  opt.anchor_a = true;
-  SurfaceMesh oa, ob, merged;
-  const SnapResult r = snap(sp.a, sp.b, opt, oa, ob, &merged);
-  ASSERT_EQ(r.status, SnapStatus::snapped) << r.message;
+  const SnapResult r = expect_snapped_whole(cactus, sp);
   EXPECT_GT(r.fit_before, 0.01 * diagonal(cactus));
-  EXPECT_LT(r.fit_after, 1e-6 * diagonal(cactus));
-  EXPECT_TRUE(CGAL::is_closed(merged));
-  EXPECT_EQ(inspect_mesh(merged).components, 1u);
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> own, now;
-  CGAL::Polygon_mesh_processing::self_intersections(cactus, std::back_inserter(own));
-  CGAL::Polygon_mesh_processing::self_intersections(merged, std::back_inserter(now));
-  EXPECT_LE(now.size(), own.size());
-  EXPECT_LT(test::hausdorff_distance(merged, cactus), 0.01 * diagonal(cactus));
 }
 
 // A merge that does not give one clean mesh says so: the scoreboard's snap case

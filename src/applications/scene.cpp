@@ -268,7 +268,9 @@ struct Runner {
       step.name = f.text("mesh");
       step.wrote.push_back(p.string());
     } else {
-      f.fail("unknown op '" + shown + "' (load, move, align, compose, snap, cut, deform, fill, restore, save)");
+      std::string ops;
+      for (const auto& [op, keys] : fields) ops += (ops.empty() ? "" : ", ") + op;
+      f.fail("unknown op '" + shown + "' (" + ops + ")");
     }
   }
 };

@@ -328,51 +328,41 @@ void add_transform(CLI::App& app, int& status) {
     LoadedMesh m = load(a->mesh);
     const std::vector<std::filesystem::path> inputs{m.path};
     check_outputs({a->out, a->json}, inputs);
-    // The points before and after: a move that sends them beyond what can be measured (or
-    // collapses distinct points, as 1e308 + x does) is refused, not written.
-    std::vector<Point_3> before;
-    for (auto v : m.mesh.vertices()) before.push_back(m.mesh.point(v));
+    // A move that sends a point beyond what can be measured, or that rounding turns into
+    // another shape (1e17 + x loses a model of size 1), is refused, not written. The shape is
+    // checked for moves that turn and scale without shear: the point farthest from the first
+    // must stay that far times the scale, to a millionth.
+    const auto& a4 = t.matrix();
+    const double s2 = (a4[0] * a4[0] + a4[4] * a4[4] + a4[8] * a4[8] + a4[1] * a4[1] + a4[5] * a4[5] + a4[9] * a4[9] +
+                       a4[2] * a4[2] + a4[6] * a4[6] + a4[10] * a4[10]) / 3;
+    bool similarity = s2 > 0;
+    for (int r = 0; r < 3 && similarity; ++r)
+      for (int c = 0; c < 3; ++c) {
+        const double dot = a4[r] * a4[c] + a4[4 + r] * a4[4 + c] + a4[8 + r] * a4[8 + c];
+        similarity = similarity && std::abs(dot - (r == c ? s2 : 0.0)) <= 1e-9 * s2;
+      }
+    const auto first = *m.mesh.vertices().begin();
+    auto far = first;
+    double d_far = 0;
+    for (auto v : m.mesh.vertices())
+      if (const double d = CGAL::squared_distance(m.mesh.point(first), m.mesh.point(v)); d > d_far) d_far = d, far = v;
     transform_mesh(m.mesh, t);
-    {
-      const double limit = kLargestCoordinate;
-      std::size_t i = 0;
-      for (auto v : m.mesh.vertices()) {
-        const Point_3& p = m.mesh.point(v);
-        ++i;
-        if (!(std::abs(p.x()) <= limit && std::abs(p.y()) <= limit && std::abs(p.z()) <= limit))
-          throw Error(ErrorCategory::invalid_argument,
-                      "transform: the move sends point " + std::to_string(i - 1) +
-                          " beyond 1e150 in magnitude, where lengths and areas overflow",
-                      "give a smaller move");
-      }
-      // A move that turns and scales (no shear) keeps every distance times its scale: the
-      // point farthest from the first must stay that far, to a millionth, or rounding ate the
-      // model (a translation a hundred million times its size).
-      const auto& a = t.matrix();
-      const double s2 = (a[0] * a[0] + a[4] * a[4] + a[8] * a[8] + a[1] * a[1] + a[5] * a[5] + a[9] * a[9] +
-                         a[2] * a[2] + a[6] * a[6] + a[10] * a[10]) / 3;
-      bool similarity = s2 > 0;
-      for (int r = 0; r < 3 && similarity; ++r)
-        for (int c = 0; c < 3; ++c) {
-          const double dot = a[r] * a[c] + a[4 + r] * a[4 + c] + a[8 + r] * a[8 + c];
-          similarity = similarity && std::abs(dot - (r == c ? s2 : 0.0)) <= 1e-9 * s2;
-        }
-      if (similarity && !before.empty()) {
-        std::size_t far = 0;
-        double d_far = 0;
-        for (std::size_t k = 0; k < before.size(); ++k) {
-          const double d = CGAL::squared_distance(before[0], before[k]);
-          if (d > d_far) d_far = d, far = k;
-        }
-        const auto first = *m.mesh.vertices().begin(), other = *std::next(m.mesh.vertices().begin(), far);
-        const double want = std::sqrt(s2 * d_far), got = std::sqrt(CGAL::squared_distance(m.mesh.point(first), m.mesh.point(other)));
-        if (d_far > 0 && !(std::abs(got - want) <= 1e-6 * want))
-          throw Error(ErrorCategory::invalid_argument,
-                      "transform: the move loses the model's shape in rounding (its size is lost beside the distance "
-                      "it is moved by)",
-                      "give a smaller move, or move the model in steps that keep it near the origin");
-      }
+    for (auto v : m.mesh.vertices()) {
+      const Point_3& p = m.mesh.point(v);
+      if (!(std::abs(p.x()) <= kLargestCoordinate && std::abs(p.y()) <= kLargestCoordinate &&
+            std::abs(p.z()) <= kLargestCoordinate))
+        throw Error(ErrorCategory::invalid_argument,
+                    "transform: the move sends point " + std::to_string(v.idx()) +
+                        " beyond 1e150 in magnitude, where lengths and areas overflow",
+                    "give a smaller move");
     }
+    const double want = std::sqrt(s2 * d_far),
+                 got = std::sqrt(CGAL::squared_distance(m.mesh.point(first), m.mesh.point(far)));
+    if (similarity && d_far > 0 && !(std::abs(got - want) <= 1e-6 * want))
+      throw Error(ErrorCategory::invalid_argument,
+                  "transform: the move loses the model's shape in rounding (its size is lost beside the distance "
+                  "it is moved by)",
+                  "give a smaller move, or move the model in steps that keep it near the origin");
     WriteOptions wo;
     wo.inputs = inputs;
     wo.face_colors = m.read.face_colors;

@@ -18,23 +18,22 @@
 
 namespace graft::io {
 
-/// Throws graft::Error (io) when `output` names the same file as one of `inputs`.
-///
-/// Two paths are the same file when they are equal after normalisation or when both exist and
+/// Whether two paths name the same file: equal after normalisation, or both exist and
 /// `std::filesystem::equivalent` says so (hard links, symlinks, `./a` vs `a`).
-inline void check_not_an_input(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs) {
+inline bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path out_abs = fs::absolute(output, ec).lexically_normal();
-  for (const fs::path& in : inputs) {
-    const fs::path in_abs = fs::absolute(in, ec).lexically_normal();
-    bool same = (out_abs == in_abs);
-    if (!same && fs::exists(output, ec) && fs::exists(in, ec)) same = fs::equivalent(output, in, ec);
-    if (same)
+  if (fs::absolute(a, ec).lexically_normal() == fs::absolute(b, ec).lexically_normal()) return true;
+  return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
+}
+
+/// Throws graft::Error (io) when `output` names the same file as one of `inputs` (same_file).
+inline void check_not_an_input(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs) {
+  for (const std::filesystem::path& in : inputs)
+    if (same_file(output, in))
       throw Error(ErrorCategory::io,
                   "'" + output.string() + "': refusing to write over the input file '" + in.string() + "'",
                   "choose another output path");
-  }
 }
 
 /// Throws graft::Error (io) when `path` is a folder or its folder does not exist; returns the
@@ -60,23 +59,14 @@ inline std::filesystem::path check_writable_place(const std::filesystem::path& p
 /// O(outputs^2 + outputs * inputs) path comparisons.
 inline void check_outputs_writable(const std::vector<std::filesystem::path>& outputs,
                                    const std::vector<std::filesystem::path>& inputs) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const fs::path& out = outputs[i];
+    const std::filesystem::path& out = outputs[i];
     if (out.empty()) continue;
     check_not_an_input(out, inputs);
-    std::vector<fs::path> before;
     for (std::size_t j = 0; j < i; ++j)
-      if (!outputs[j].empty()) before.push_back(outputs[j]);
-    const fs::path out_abs = fs::absolute(out, ec).lexically_normal();
-    for (const fs::path& other : before) {
-      bool same = out_abs == fs::absolute(other, ec).lexically_normal();
-      if (!same && fs::exists(out, ec) && fs::exists(other, ec)) same = fs::equivalent(out, other, ec);
-      if (same)
+      if (!outputs[j].empty() && same_file(out, outputs[j]))
         throw Error(ErrorCategory::io, "'" + out.string() + "' is named as two outputs of one command",
                     "give each output a path of its own");
-    }
     check_writable_place(out);
   }
 }

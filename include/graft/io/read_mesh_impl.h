@@ -92,17 +92,18 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
   is.clear();
   is.seekg(after);
   while (is >> std::ws && is.peek() == '#') is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-  long long sv = 0, sf = 0;
-  if (off_keyword && (is >> sv >> sf) && (sv < 0 || sf < 0))
-    throw Error(ErrorCategory::io,
-                name + ": its header announces " + std::to_string(sv) + " vertices and " + std::to_string(sf) +
-                    " faces: a count cannot be negative",
-                "the file is corrupt");
-  is.clear();
-  is.seekg(after);
-  while (is >> std::ws && is.peek() == '#') is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  std::string tv, tf;  // the counts as written: a sign is refused, not wrapped round
   unsigned long long v = 0, f = 0;
-  if (off_keyword && (is >> v >> f)) {
+  auto count = [](const std::string& t, unsigned long long& c) {
+    char* end = nullptr;
+    c = std::strtoull(t.c_str(), &end, 10);
+    return !t.empty() && std::isdigit(static_cast<unsigned char>(t[0])) && end && *end == '\0';
+  };
+  if (off_keyword && (is >> tv >> tf) && (tv[0] == '-' || tf[0] == '-'))
+    throw Error(ErrorCategory::io,
+                name + ": its header announces " + tv + " vertices and " + tf + " faces: a count cannot be negative",
+                "the file is corrupt");
+  if (off_keyword && count(tv, v) && count(tf, f)) {
     // At least "x y z\n" (6 bytes) per vertex and "3 a b c\n" (8 bytes) per face.
     if (v > size / 6 || f > size / 8 || 6 * v + 8 * f > size)
       throw Error(ErrorCategory::io,
@@ -299,7 +300,6 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
                       "repair the file: every coordinate must be a finite number");
         word.clear();
       }
-      if (n > 100000000) break;
     }
     throw Error(ErrorCategory::io,
                 name + ": cannot parse it as " + upper(format) + " (truncated, or not " + upper(format) + ")",
@@ -318,11 +318,16 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
 
 /// Checks finiteness, magnitude (kLargestCoordinate), indices and non-emptiness; throws Error(invalid_mesh).
 inline void check_soup(const Soup& s, const std::string& name) {
-  std::size_t bad = 0, first_bad = 0;
+  // One pass: the points that are not finite, and the first beyond kLargestCoordinate (where
+  // lengths, areas and squared distances overflow to infinity: no measure would be true).
+  std::size_t bad = 0, first_bad = 0, first_far = s.points.size();
   for (std::size_t i = 0; i < s.points.size(); ++i) {
     const auto& p = s.points[i];
     if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
       if (bad++ == 0) first_bad = i;
+    } else if (first_far == s.points.size() &&
+               std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())}) > kLargestCoordinate) {
+      first_far = i;
     }
   }
   if (bad)
@@ -330,22 +335,14 @@ inline void check_soup(const Soup& s, const std::string& name) {
                 name + ": " + std::to_string(bad) + " points have NaN or infinite coordinates (the first is point " +
                     std::to_string(first_bad) + ")",
                 "repair the file: every coordinate must be a finite number");
-  // Lengths, areas and squared distances of coordinates beyond 1e150 overflow to infinity: no
-  // measure of such a mesh would be true.
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const auto& p = s.points[i];
-    if (std::abs(p.x()) > kLargestCoordinate || std::abs(p.y()) > kLargestCoordinate ||
-        std::abs(p.z()) > kLargestCoordinate)
-      throw Error(ErrorCategory::invalid_mesh,
-                  name + ": point " + std::to_string(i) + " has a coordinate beyond 1e150 in magnitude (" +
-                      [&] {
-                        char buf[32];
-                        std::snprintf(buf, sizeof buf, "%.3g",
-                                      std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())}));
-                        return std::string(buf);
-                      }() +
-                      "), where lengths and areas overflow",
-                  "repair the file: every coordinate must lie within 1e150 of 0");
+  if (first_far < s.points.size()) {
+    const auto& p = s.points[first_far];
+    char magnitude[32];
+    std::snprintf(magnitude, sizeof magnitude, "%.3g", std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())}));
+    throw Error(ErrorCategory::invalid_mesh,
+                name + ": point " + std::to_string(first_far) + " has a coordinate beyond 1e150 in magnitude (" +
+                    magnitude + "), where lengths and areas overflow",
+                "repair the file: every coordinate must lie within 1e150 of 0");
   }
   if (s.polygons.empty())
     throw Error(ErrorCategory::invalid_mesh, name + ": the file has no faces",

@@ -263,8 +263,8 @@ inline RegionFit fit_regions(const Part& a, const Part& b,
   // and with them (each sampling mends the others' failures on the scoreboard's thin and CAD
   // cases: too few pairs, or pairs that hold B a little off); the one kept leaves the fullest
   // sampling's overlapping points closest to A's.
+  if (rim_source.size() < 6 || dense_target.size() < 6) return coarse;
   RegionFit fits[3] = {coarse, fit_clouds(dense_target, dense_source, edge), fit_clouds(dense_target, rim_source, edge)};
-  if (rim_source.size() < 6 || dense_target.size() < 6) return fits[0];
   const KdTree tree(dense_target.points, false);
   double reach = 3 * edge;
   for (const auto& f : fits) reach = std::max(reach, f.reach);
