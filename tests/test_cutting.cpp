@@ -367,3 +367,288 @@ TEST(StrokeCut, BadStrokesGiveAStatus) {
   test::expect_error([&] { StrokeCutter q(test::to_mesh(test::cube_soup(true))); }, ErrorCategory::invalid_mesh,
                      {"triangle"});
 }
+
+// ---- The stages, one by one (cutting/internal/), on the creased shape of two spheres. ----
+
+#include <graft/core/internal/graph_cut.h>
+#include <graft/cutting/internal/band_cut.h>
+#include <graft/cutting/internal/cut_smoothing.h>
+#include <graft/cutting/internal/fuzzy_band.h>
+#include <graft/cutting/internal/loop_completion.h>
+#include <graft/cutting/internal/split_parts.h>
+#include <graft/cutting/internal/stroke_banks.h>
+#include <graft/cutting/internal/stroke_faces.h>
+
+#include <thread>
+
+namespace {
+namespace cs = graft::internal::cutting;
+
+// The face whose centroid is nearest p (brute force).
+std::uint32_t nearest_face(const cs::CutGraph& g, const std::array<double, 3>& p) {
+  std::uint32_t best = 0;
+  double bd = 1e300;
+  for (std::uint32_t f = 0; f < g.size(); ++f) {
+    const double d = graft::internal::norm3(graft::internal::sub3(g.centroid[f], p));
+    if (d < bd) bd = d, best = f;
+  }
+  return best;
+}
+
+// Points along the circle of latitude z of the upper sphere, from angle 0 to `turn` x 2 pi.
+std::vector<std::array<double, 3>> arc_at(double z, double turn, int n) {
+  std::vector<std::array<double, 3>> pts;
+  const double r = std::sqrt(1 - (z - 0.6) * (z - 0.6));
+  for (int i = 0; i <= n; ++i) {
+    const double phi = 2 * pi * turn * i / n;
+    pts.push_back({r * std::cos(phi), r * std::sin(phi), z});
+  }
+  return pts;
+}
+
+// The stroke's faces on the peanut for an arc at height z (through stage 1).
+std::vector<std::uint32_t> stroke_on(const cs::CutGraph& g, double z, double turn) {
+  std::vector<std::uint32_t> samples;
+  for (const auto& p : arc_at(z, turn, 200)) samples.push_back(nearest_face(g, p));
+  cs::RunScratch scratch;
+  return cs::longest_face_run(g, samples, scratch);
+}
+
+double z_of(const cs::CutGraph& g, std::uint32_t f) { return g.centroid[f][2]; }
+
+// The peanut with a stroke a third of the way round at z = 0.15 and its banks (stages 1, 2a).
+struct PeanutStroke {
+  SurfaceMesh m = test::to_mesh(peanut(24, 64));
+  cs::CutGraph g = cs::make_cut_graph(m);
+  std::vector<std::uint32_t> S = stroke_on(g, 0.15, 1.0 / 3);
+  cs::StrokeBanks banks;
+  PeanutStroke() { cs::grow_banks(g, S, banks); }
+};
+
+}  // namespace
+
+TEST(CutStages, TheStrokesFacesAreTheLongestRunAcrossAGap) {
+  const SurfaceMesh m = test::to_mesh(peanut(24, 64));
+  const cs::CutGraph g = cs::make_cut_graph(m);
+  std::vector<std::uint32_t> samples;
+  const auto pts = arc_at(0.15, 0.5, 200);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i == 60) samples.push_back(cs::none);          // off the surface: the run breaks here
+    if (i % 7 == 3 && i > 80) continue;                // sparse samples: jumps to bridge
+    samples.push_back(nearest_face(g, pts[i]));
+    if (i == 120) samples.push_back(samples[samples.size() - 2]);  // jitter back one face
+  }
+  cs::RunScratch scratch;
+  const auto run = cs::longest_face_run(g, samples, scratch);
+  ASSERT_GT(run.size(), 10u);
+  for (std::size_t i = 1; i < run.size(); ++i) EXPECT_TRUE(g.adjacent(run[i - 1], run[i])) << i;
+  std::vector<std::uint32_t> sorted = run;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "a face twice";
+  // The longer piece (after the gap: samples 60-200) is the one kept: it ends at the arc's end.
+  EXPECT_EQ(run.back(), nearest_face(g, pts.back()));
+  EXPECT_EQ(run.front(), nearest_face(g, pts[60]));
+}
+
+TEST(CutStages, TheBanksMeetRoundTheFarSide) {
+  const PeanutStroke p;
+  const auto& [m, g, S, banks] = p;
+  ASSERT_GE(S.size(), 10u);
+  // Beside the stroke, one bank above it and the other below.
+  const std::uint32_t above = nearest_face(g, arc_at(0.25, 1.0 / 6, 1)[1]);
+  const std::uint32_t below = nearest_face(g, {arc_at(0.05, 1.0 / 6, 1)[1][0] * 0.99, arc_at(0.05, 1.0 / 6, 1)[1][1] * 0.99, 0.05});
+  ASSERT_GE(banks.side[above], 0);
+  ASSERT_GE(banks.side[below], 0);
+  EXPECT_NE(banks.side[above], banks.side[below]);
+  for (auto f : S) EXPECT_EQ(banks.side[f], -1);
+  // They meet on the far side of the shape, near the stroke's height.
+  cs::Corridor c;
+  cs::meeting_corridor(g, banks, 2, c);
+  const std::uint32_t far = nearest_face(g, arc_at(0.15, 2.0 / 3, 1)[1]);
+  EXPECT_TRUE(c.in[far]);
+  // Beside the stroke's middle the stroke itself parts the banks: no meeting there.
+  for (std::size_t i = S.size() / 3; i < 2 * S.size() / 3; ++i)
+    for (auto n : g.neighbour[S[i]]) EXPECT_FALSE(c.in[n]) << "beside stroke face " << i;
+  // The work follows the reach: not every face was reached.
+  EXPECT_LT(banks.reached.size(), g.size());
+}
+
+TEST(CutStages, TheLoopGoesRoundAndItsBandSeparatesTheSides) {
+  const PeanutStroke p;
+  const auto& [m, g, S, banks] = p;
+  const auto terms = cs::loop_terms(g, S, 10.0, 1.0);
+  cs::LoopScratch scratch;
+  // The paper's loop: a closed path of faces, in order, that does not pass beside the
+  // stroke's middle.
+  const auto paper = cs::complete_loop(g, S, terms, banks, nullptr, scratch);
+  ASSERT_FALSE(paper.empty());
+  for (std::size_t i = 0; i < paper.size(); ++i)
+    EXPECT_TRUE(g.adjacent(paper[i], paper[(i + 1) % paper.size()])) << i;
+  for (std::size_t i = S.size(); i < paper.size(); ++i)
+    for (std::size_t j = 2; j + 2 < S.size(); ++j) EXPECT_FALSE(g.adjacent(paper[i], S[j]));
+  // Along the section by the stroke's plane: round the shape at the stroke's height.
+  cs::Corridor corridor;
+  cs::plane_corridor(g, m, arc_at(0.15, 1.0 / 3, 20), S, banks, corridor);
+  ASSERT_TRUE(corridor.exists);
+  const auto loop = cs::complete_loop(g, S, terms, banks, &corridor, scratch);
+  ASSERT_FALSE(loop.empty());
+  // It stays at the stroke's height and winds once round the axis (its faces' centroids zig
+  // and zag along the strip of triangles: longer than the circle).
+  double turn = 0;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    const auto& a = g.centroid[loop[i]];
+    const auto& b = g.centroid[loop[(i + 1) % loop.size()]];
+    EXPECT_LT(std::abs(a[2] - 0.15), 0.12) << i;
+    double d = std::atan2(b[1], b[0]) - std::atan2(a[1], a[0]);
+    while (d > pi) d -= 2 * pi;
+    while (d < -pi) d += 2 * pi;
+    turn += d;
+  }
+  EXPECT_NEAR(std::abs(turn), 2 * pi, 1e-6);
+  const double circle = 2 * pi * std::sqrt(1 - 0.45 * 0.45);
+  EXPECT_LT(cs::loop_length(g, loop), 1.6 * circle);
+  EXPECT_LE(cs::loop_length(g, loop), cs::loop_length(g, paper) + 1e-9);
+  for (std::size_t i = 0; i < loop.size(); ++i) EXPECT_TRUE(g.adjacent(loop[i], loop[(i + 1) % loop.size()])) << i;
+  cs::FuzzyBand band;
+  EXPECT_EQ(cs::make_band(g, loop, 4, banks, band), "");
+  EXPECT_EQ(band.pieces, 2u);
+  EXPECT_EQ(band.width, 4);
+  const std::uint32_t top = nearest_face(g, {0, 0, 1.6}), bottom = nearest_face(g, {0, 0, -1.6});
+  EXPECT_NE(band.side_of(top), band.side_of(bottom));
+  // Only the smaller side (the cap above the loop) is listed face by face.
+  std::size_t listed = 0;
+  for (std::uint32_t f = 0; f < g.size(); ++f)
+    if (!band.in_band(f) && band.piece[f] != cs::none && band.root(band.piece[f]) != band.rest) ++listed;
+  EXPECT_GT(listed, 0u);
+  EXPECT_LT(listed, g.size() / 2);
+  EXPECT_NE(band.rest, cs::none);
+}
+
+TEST(CutStages, ALoopRoundAHandleDoesNotSeparate) {
+  const SurfaceMesh m = test::to_mesh(test::torus_soup(1.0, 0.3, {0, 0, 0}, 48, 24));
+  const cs::CutGraph g = cs::make_cut_graph(m);
+  // A stroke over half of the tube's cross-section at angle 0 (the xz plane): the loop
+  // completes the meridian, a loop that leaves the torus in one piece.
+  std::vector<std::uint32_t> samples;
+  for (int i = 0; i <= 100; ++i) {
+    const double v = pi * i / 100;
+    samples.push_back(nearest_face(g, {1.0 + 0.3 * std::cos(v), 0.0, 0.3 * std::sin(v)}));
+  }
+  cs::RunScratch rs;
+  const auto S = cs::longest_face_run(g, samples, rs);
+  cs::StrokeBanks banks;
+  cs::grow_banks(g, S, banks);
+  cs::LoopScratch ls;
+  const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
+  ASSERT_FALSE(loop.empty());
+  cs::FuzzyBand band;
+  const std::string why = cs::make_band(g, loop, 4, banks, band);
+  EXPECT_NE(why.find("does not cut the surface in two"), std::string::npos) << why;
+  EXPECT_EQ(band.pieces, 1u);
+}
+
+TEST(CutStages, TheBandsCutFollowsTheCreaseAndSmoothingKeepsItClean) {
+  const PeanutStroke p;
+  const auto& [m, g, S, banks] = p;
+  cs::LoopScratch ls;
+  const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
+  cs::FuzzyBand band;
+  ASSERT_EQ(cs::make_band(g, loop, 6, banks, band), "");
+  graft::internal::StampedArray<std::uint32_t> node;
+  const cs::BandCut creased = cs::cut_band(g, band, 1.0, 0.05, node);
+  EXPECT_TRUE(creased.crease_kept);
+  EXPECT_NEAR(creased.length, 2 * pi * 0.8, 0.05);
+  // Without the crease weight the cut is the band's shortest, which here is the crease too
+  // (the narrowest ring of a waist), no longer than the crease cut.
+  const cs::BandCut shortest = cs::cut_band(g, band, 0.0, 0.05, node);
+  EXPECT_LE(shortest.length, creased.length + 1e-9);
+  // Smoothing: a band face pushed across the cut comes back, and the cut is as before.
+  cs::Sides sides;
+  cs::label_band(g, band, creased.side, sides);
+  const double before = cs::cut_length(g, sides);
+  EXPECT_NEAR(before, creased.length, 1e-9);
+  std::uint32_t moved = cs::none;
+  for (auto f : band.faces) {
+    int other = 0;
+    for (auto o : g.neighbour[f]) other += sides(o) != sides(f);
+    if (other == 1) {
+      moved = f;
+      break;
+    }
+  }
+  ASSERT_NE(moved, cs::none);
+  sides.label.set(moved, static_cast<signed char>(1 - sides.label[moved]));
+  EXPECT_GT(cs::cut_length(g, sides), before);
+  cs::smooth_cut(g, m, 3, sides);
+  EXPECT_NEAR(cs::cut_length(g, sides), before, 1e-9);
+  for (auto f : band.faces) EXPECT_EQ(sides(f), z_of(g, f) > 0 ? sides(nearest_face(g, {0, 0, 1.6})) : sides(nearest_face(g, {0, 0, -1.6})));
+}
+
+TEST(CutStages, TheSplitGivesTwoManifoldPartsWithOneNewBorderEach) {
+  const SurfaceMesh m = test::to_mesh(peanut(24, 64));
+  const cs::CutGraph g = cs::make_cut_graph(m);
+  std::vector<int> side(g.size());
+  for (std::uint32_t f = 0; f < g.size(); ++f) side[f] = z_of(g, f) > 0.7 ? 1 : 0;
+  SurfaceMesh parts[2];
+  std::size_t loops[2] = {9, 9};
+  cs::split_parts(m, side, parts, loops);
+  EXPECT_EQ(parts[0].number_of_faces() + parts[1].number_of_faces(), m.number_of_faces());
+  EXPECT_LT(parts[1].number_of_faces(), parts[0].number_of_faces());
+  for (int s = 0; s < 2; ++s) {
+    const MeshReport rep = inspect_mesh(parts[s]);
+    EXPECT_TRUE(rep.manifold());
+    EXPECT_EQ(rep.components, 1u);
+    EXPECT_EQ(loops[s], 1u);
+    EXPECT_EQ(rep.border_loops, 1u);
+  }
+}
+
+TEST(GraphCut, FindsTheMinimumCutOfASmallGraph) {
+  // A chain source - 0 - 1 - 2 - 3 - sink with one weak link (1-2), and a side branch 0 - 3.
+  graft::internal::GraphCut cut(4);
+  const auto e01 = cut.add_edge(0, 1), e12 = cut.add_edge(1, 2), e23 = cut.add_edge(2, 3), e03 = cut.add_edge(0, 3);
+  cut.set_capacity(e01, 5), cut.set_capacity(e12, 1), cut.set_capacity(e23, 5), cut.set_capacity(e03, 0.5);
+  cut.set_terminals(0, 10, 0), cut.set_terminals(3, 0, 10);
+  cut.set_terminals(1, 0, 0), cut.set_terminals(2, 0, 0);
+  EXPECT_DOUBLE_EQ(cut.solve(), 1.5);
+  EXPECT_TRUE(cut.source_side(0));
+  EXPECT_TRUE(cut.source_side(1));
+  EXPECT_FALSE(cut.source_side(2));
+  EXPECT_FALSE(cut.source_side(3));
+  // Capacities set again and cut again on the same graph.
+  cut.set_capacity(e12, 20), cut.set_capacity(e01, 2);
+  EXPECT_DOUBLE_EQ(cut.solve(), 2.5);
+  EXPECT_TRUE(cut.source_side(0));
+  EXPECT_FALSE(cut.source_side(1));
+}
+
+TEST(StrokeCut, CutsFromTwoThreadsAtOnceAgreeWithOneAfterTheOther) {
+  const SurfaceMesh m = cow();
+  const StrokeCutter cutter(m);
+  const auto stroke = leg_stroke(m, leg[1]);
+  const StrokeCutResult alone = cutter.cut(stroke);
+  ASSERT_EQ(alone.status, StrokeCutStatus::cut);
+  StrokeCutResult r[2];
+  std::thread t0([&] { for (int i = 0; i < 3; ++i) r[0] = cutter.cut(stroke); });
+  std::thread t1([&] { for (int i = 0; i < 3; ++i) r[1] = cutter.cut(stroke); });
+  t0.join(), t1.join();
+  for (const auto& x : r) {
+    EXPECT_EQ(x.side, alone.side);
+    EXPECT_EQ(x.loop_faces, alone.loop_faces);
+    EXPECT_EQ(x.cut_length, alone.cut_length);
+  }
+  // Without the parts: the same sides; split() then builds the same parts.
+  StrokeCutOptions preview;
+  preview.make_parts = false;
+  StrokeCutResult p = cutter.cut(stroke, preview);
+  ASSERT_EQ(p.status, StrokeCutStatus::cut);
+  EXPECT_EQ(p.side, alone.side);
+  EXPECT_EQ(p.parts[0].number_of_faces() + p.parts[1].number_of_faces(), 0u);
+  cutter.split(p);
+  for (int s = 0; s < 2; ++s) {
+    EXPECT_EQ(p.parts[s].number_of_faces(), alone.parts[s].number_of_faces());
+    EXPECT_EQ(p.boundary_loops[s], alone.boundary_loops[s]);
+  }
+  StrokeCutResult empty;
+  test::expect_error([&] { cutter.split(empty); }, ErrorCategory::invalid_argument, {"side"});
+}

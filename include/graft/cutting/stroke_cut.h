@@ -40,6 +40,9 @@ struct StrokeCutOptions {
   double crease_detour = 0.05;
   /// Passes of the smoothing that moves a band face to the side of two of its three neighbours.
   int smoothing_passes = 3;
+  /// Build the two parts as meshes (O(F)). Without them the result has the side of every face,
+  /// the loop and the cut's length (for a preview); StrokeCutter::split() builds them later.
+  bool make_parts = true;
   ProgressCallback progress;  ///< stages "stroke", "loop", "band", "cut", "split"
 };
 
@@ -57,7 +60,7 @@ const char* to_string(StrokeCutStatus s);
 struct StrokeCutResult {
   StrokeCutStatus status = StrokeCutStatus::stroke_off_surface;
   std::string message;                    ///< what happened, for a status other than `cut`
-  SurfaceMesh parts[2];                   ///< the two parts (part 0 holds the stroke's left side)
+  SurfaceMesh parts[2];                   ///< the two parts (part 0 holds the stroke's left side); see make_parts
   std::vector<int> side;                  ///< per input face (by index in faces(mesh)): 0 or 1
   std::vector<std::size_t> stroke_faces;  ///< the longest run of consecutive stroke faces
   std::vector<std::size_t> loop_faces;    ///< the completed loop of faces
@@ -113,10 +116,19 @@ class StrokeCutter {
 
   /// Cuts along `stroke` (points on or near the surface, in drawing order). Throws
   /// Error(invalid_argument) for bad options or a non-finite point; an unusable stroke comes
-  /// back as a status. Time: O(F log F) in the worst case for the loop (Dijkstra over the
-  /// faces, stopped when it closes), O(width F) for the band's sides, O(band) for the cut;
-  /// the parts in O(F). Measured: benchmarks/bench_cutting.cpp.
+  /// back as a status. Safe to call from several threads at once (each call takes its own
+  /// scratch memory from the cutter's pool). Time: the stages touch only what they reach: the
+  /// banks (within 6 stroke lengths), the loop's Dijkstra (stopped when it closes; O(F log F)
+  /// at worst), the band, and the smaller side (the pieces outside the band are flooded in
+  /// turn until one is left); then O(F) to write `side` and, with make_parts, O(F) for the
+  /// parts. The stages are in cutting/internal/ (CutStages tests). Measured:
+  /// benchmarks/bench_cutting.cpp.
   StrokeCutResult cut(const std::vector<std::array<double, 3>>& stroke, const StrokeCutOptions& options = {}) const;
+
+  /// Builds `result.parts` and `result.boundary_loops` from `result.side` (a result of this
+  /// cutter's cut(), made without make_parts). Throws Error(invalid_argument) when `side` does
+  /// not have a side for every face. O(F).
+  void split(StrokeCutResult& result) const;
 
   /// The point where the ray from `origin` along `direction` first meets the surface, or
   /// false. For projecting a screen stroke (see project_screen_stroke()).
