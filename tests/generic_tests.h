@@ -14,6 +14,7 @@
 #include <graft/core/mesh_report.h>
 #include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
+#include <graft/cutting/stroke_cut.h>
 #include <graft/geodesics/mesh_graph.h>
 #include <graft/io/read_mesh.h>
 #include <graft/io/write_mesh.h>
@@ -543,6 +544,42 @@ TYPED_TEST_P(Generic, SnapPutsTheTurnedHalfBackOnTheCow) {
   EXPECT_LT(test::hausdorff_distance(m, s.cow), 0.005 * s.diag);
 }
 
+// Cutting the cow's leg off with one stroke across it: the parts come back in the input's type,
+// closed but for one new border each, manifold, and `side` follows the input's face order.
+TYPED_TEST_P(Generic, StrokeCutGivesThePartsInTheInputsType) {
+  using namespace graft;
+  const TypeParam cow = generic_test::sample_mesh<TypeParam>("cow.off");
+  const StrokeCutter cutter(cow);
+  // Across the front of the front-left leg (the cow's leg near (0.1, -0.2, 0.075)).
+  const std::vector<std::array<double, 3>> stroke{{0.126, -0.2, 0.061}, {0.126, -0.2, 0.075}, {0.126, -0.2, 0.089}};
+  StrokeCutOptions preview;
+  preview.make_parts = false;
+  const StrokeCutResult r = cutter.cut(stroke, preview);
+  ASSERT_EQ(r.status, StrokeCutStatus::cut) << r.message;
+  ASSERT_EQ(r.side.size(), num_faces(cow));
+  TypeParam part[2];
+  cutter.split(r, part[0], part[1]);
+  std::size_t count[2] = {0, 0};
+  for (int s : r.side) ++count[s];
+  std::size_t i = 0;
+  double lowest_top = 1e300;  // the smaller part is the leg: below the body
+  const int leg = count[0] < count[1] ? 0 : 1;
+  for (auto f : faces(cow)) {
+    if (r.side[i++] != leg) continue;
+    for (auto v : CGAL::vertices_around_face(halfedge(f, cow), cow))
+      lowest_top = std::min(lowest_top, -get(CGAL::vertex_point, cow, v).y());
+  }
+  EXPECT_GT(lowest_top, 0.1);  // every vertex of the leg's faces below y = -0.1
+  for (int s = 0; s < 2; ++s) {
+    EXPECT_EQ(num_faces(part[s]), count[s]);
+    EXPECT_TRUE(CGAL::is_valid_polygon_mesh(part[s]));
+    const MeshReport rep = inspect_mesh(generic_test::as_surface_mesh(part[s]));
+    EXPECT_TRUE(rep.manifold());
+    EXPECT_EQ(rep.components, 1u);
+    EXPECT_EQ(rep.border_loops, 1u);
+  }
+}
+
 // Restoring the dented cow from the database, against the cow: the dent is gone, the vertices
 // outside the box are where they were, one closed piece.
 TYPED_TEST_P(Generic, RestoreTakesTheDentOut) {
@@ -622,5 +659,6 @@ TYPED_TEST_P(Generic, DeformerBendsACapsuleAsTheMotionSays) {
 REGISTER_TYPED_TEST_SUITE_P(Generic, ReadInspectMatchTheFiles, SelectTransformWriteMatchReferences, TransformInPlace,
                             BoxFaceListAndSegmentSelections, RasterizeMatchesBruteForce, MeshGraphOfACube, RenderACube,
                             AlignAndIcpRecoverAKnownMotion, ComposeTwoSpheresAgainstTheSpheres,
-                            SnapPutsTheTurnedHalfBackOnTheCow, RestoreTakesTheDentOut, FillHoleClosesTheCapsule,
+                            SnapPutsTheTurnedHalfBackOnTheCow, StrokeCutGivesThePartsInTheInputsType,
+                            RestoreTakesTheDentOut, FillHoleClosesTheCapsule,
                             DeformerBendsACapsuleAsTheMotionSays);

@@ -8,8 +8,12 @@
 #include <graft/core/progress.h>
 #include <graft/core/types.h>
 
+#include <CGAL/boost/graph/copy_face_graph.h>
+#include <CGAL/boost/graph/helpers.h>
+
 #include <array>
 #include <memory>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -110,6 +114,10 @@ struct StrokeCutResult {
 class StrokeCutter {
  public:
   explicit StrokeCutter(const SurfaceMesh& mesh);
+  /// Any other CGAL FaceGraph (e.g. Polyhedron_3): copied into a SurfaceMesh with its faces
+  /// in the order of faces(mesh), so that `side` follows that order.
+  template <class FaceGraph, std::enable_if_t<!std::is_same_v<FaceGraph, SurfaceMesh>, int> = 0>
+  explicit StrokeCutter(const FaceGraph& mesh) : StrokeCutter(copy_of(mesh)) {}
   ~StrokeCutter();
   StrokeCutter(StrokeCutter&&) noexcept;
   StrokeCutter& operator=(StrokeCutter&&) noexcept;
@@ -129,6 +137,22 @@ class StrokeCutter {
   /// cutter's cut(), made without make_parts). Throws Error(invalid_argument) when `side` does
   /// not have a side for every face. O(F).
   void split(StrokeCutResult& result) const;
+  /// The two parts of a cut as meshes of the input's type (or any FaceGraph): `part0` holds
+  /// side 0. From `result.side` (built by split() first when the result has no parts). O(F).
+  template <class FaceGraph>
+  void split(const StrokeCutResult& result, FaceGraph& part0, FaceGraph& part1) const {
+    StrokeCutResult r;
+    const StrokeCutResult* with_parts = &result;
+    if (result.parts[0].is_empty() && result.parts[1].is_empty()) {
+      r.side = result.side;
+      split(r);
+      with_parts = &r;
+    }
+    clear(part0);
+    clear(part1);
+    CGAL::copy_face_graph(with_parts->parts[0], part0);
+    CGAL::copy_face_graph(with_parts->parts[1], part1);
+  }
 
   /// The point where the ray from `origin` along `direction` first meets the surface, or
   /// false. For projecting a screen stroke (see project_screen_stroke()).
@@ -138,6 +162,12 @@ class StrokeCutter {
   const SurfaceMesh& mesh() const;
 
  private:
+  template <class FaceGraph>
+  static SurfaceMesh copy_of(const FaceGraph& mesh) {
+    SurfaceMesh m;
+    CGAL::copy_face_graph(mesh, m);
+    return m;
+  }
   struct Data;
   std::unique_ptr<Data> d_;
 };

@@ -59,11 +59,12 @@ struct LoopScratch {
 /// (centroid -> edge midpoint -> centroid) / h + ID + ND of the face stepped on (h: the mean
 /// edge; ID: the sum over S of h / distance, estimated from the probes; ND in [0, 1], 1 facing
 /// the stroke's way), so that the loop goes round the far side; with a corridor, the shortest
-/// path inside it (the way round is given). Never through S's middle faces or beside S's middle
+/// path inside it (the way round is given). Only over faces the banks reached and S's own;
+/// never through S's middle faces or beside S's middle
 /// (it must go round, not back beside the stroke), nor from S's last face straight to the face
 /// before it. Empty when S's ends cannot be joined.
-/// Complexity: O(V log V) for the V faces cheaper to reach than the loop's end (stopped when it
-/// closes); memory touched O(V).
+/// Complexity: O(V log V) for the V faces, among the banks', cheaper to reach than the loop's
+/// end (stopped when it closes); memory touched O(V).
 inline std::vector<std::uint32_t> complete_loop(const CutGraph& g, const std::vector<std::uint32_t>& S,
                                                 const LoopTerms& t, const StrokeBanks& banks,
                                                 const Corridor* corridor, LoopScratch& s) {
@@ -79,10 +80,14 @@ inline std::vector<std::uint32_t> complete_loop(const CutGraph& g, const std::ve
         if (n != none) s.mark.set(n, 1);
   }
   s.mark.set(S.front(), 0), s.mark.set(S.back(), 0);
+  // Only where the banks reached (as far round as the stroke's sides are told apart): a loop
+  // beyond that would go round more than the part the stroke crosses, and the search stays
+  // bounded by the banks' reach, not the mesh.
   auto blocked = [&](std::uint32_t f) {
     const signed char m = s.mark[f];
     if (m >= 0) return m == 1;
-    return corridor && !banks.on_stroke[f] && !corridor->in[f];
+    if (banks.on_stroke[f]) return false;
+    return banks.side[f] < 0 || (corridor && !corridor->in[f]);
   };
   const double h = g.mean_edge;
   const double id_scale = static_cast<double>(t.stroke_faces) / static_cast<double>(t.probe.size());

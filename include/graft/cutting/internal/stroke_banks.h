@@ -48,8 +48,12 @@ inline void grow_banks(const CutGraph& g, const std::vector<std::uint32_t>& S, S
   using Item = std::pair<double, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
   for (std::size_t i = 0; i < S.size(); ++i) {
-    const std::uint32_t s0 = S[i > 0 ? i - 1 : 0], s1 = S[i + 1 < S.size() ? i + 1 : i];
-    const V3 left = cross3(g.normal[S[i]], sub3(g.centroid[s1], g.centroid[s0]));
+    // The drawing direction from the run's faces on either side. (Taken over more faces, or
+    // from the stroke's nearest segment, it misjudges fewer faces of a run that zig-zags on a
+    // fine mesh, but coarse runs that turn back are then judged worse: the elk's part 0 in the
+    // cut family.)
+    const V3 dir = sub3(g.centroid[S[i + 1 < S.size() ? i + 1 : i]], g.centroid[S[i > 0 ? i - 1 : 0]]);
+    const V3 left = cross3(g.normal[S[i]], dir);
     for (auto n : g.neighbour[S[i]]) {
       if (n == none || b.on_stroke[n] || b.side[n] >= 0) continue;
       b.side.set(n, dot3(sub3(g.centroid[n], g.centroid[S[i]]), left) > 0 ? 0 : 1);
@@ -136,13 +140,10 @@ inline void plane_corridor(const CutGraph& g, const SurfaceMesh& m, const std::v
     }
     if (below && above) crossed.push_back(f);
   };
-  // In face order, as a scan of all faces would: the corridor is the same set either way, and
-  // the ring added round it does not depend on the order.
-  std::vector<std::uint32_t> candidates(b.reached.begin(), b.reached.end());
-  candidates.insert(candidates.end(), S.begin(), S.end());
-  std::sort(candidates.begin(), candidates.end());
-  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-  for (auto f : candidates) test(f);
+  // The banks' faces and the stroke's (two disjoint lists: the stroke is the banks' wall). The
+  // corridor is a set: the order they are tested in does not matter.
+  for (auto f : b.reached) test(f);
+  for (auto f : S) test(f);
   for (auto f : crossed) c.in.set(f, 1);
   for (auto f : crossed)
     for (auto nb : g.neighbour[f])
