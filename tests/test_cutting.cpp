@@ -8,6 +8,7 @@
 #include <graft/io/read_mesh.h>
 
 #include <CGAL/Polygon_mesh_slicer.h>
+#include <CGAL/subdivision_method_3.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <cmath>
@@ -105,6 +106,20 @@ std::vector<std::array<double, 3>> leg_stroke(const SurfaceMesh& m, double y) {
   return stroke;
 }
 
+// Brute force: the shortest closed section of `m` around the cow's front-left leg, over heights
+// and tilts.
+double shortest_leg_loop(const SurfaceMesh& m) {
+  double shortest = 1e300;
+  for (double y = -0.27; y <= -0.12; y += 0.01)
+    for (double a = -0.4; a <= 0.41; a += 0.2)
+      for (double b = -0.4; b <= 0.41; b += 0.2) {
+        const Kernel::Vector_3 n(std::sin(a), std::cos(a) * std::cos(b), std::sin(b));
+        const auto l = section_around(m, Kernel::Plane_3(Point_3(leg[0], y, leg[2]), n), {leg[0], y, leg[2]});
+        if (!l.empty()) shortest = std::min(shortest, length(l));
+      }
+  return shortest;
+}
+
 void expect_clean_parts(const StrokeCutResult& r, std::size_t input_faces) {
   ASSERT_EQ(r.status, StrokeCutStatus::cut) << to_string(r.status) << ": " << r.message << " (stroke "
                                             << r.stroke_faces.size() << " faces, loop " << r.loop_faces.size() << ")";
@@ -199,15 +214,7 @@ TEST(StrokeCut, CutsTheCowsLegNearItsShortestLoop) {
   // The leg is the smaller part, and it lies below the body.
   const int small = r.parts[0].number_of_faces() < r.parts[1].number_of_faces() ? 0 : 1;
   for (auto v : r.parts[small].vertices()) EXPECT_LT(r.parts[small].point(v).y(), -0.1);
-  // Brute force: the shortest closed section around the leg, over heights and tilts.
-  double shortest = 1e300;
-  for (double y = -0.27; y <= -0.12; y += 0.01)
-    for (double a = -0.4; a <= 0.41; a += 0.2)
-      for (double b = -0.4; b <= 0.41; b += 0.2) {
-        const Kernel::Vector_3 n(std::sin(a), std::cos(a) * std::cos(b), std::sin(b));
-        const auto l = section_around(m, Kernel::Plane_3(Point_3(leg[0], y, leg[2]), n), {leg[0], y, leg[2]});
-        if (!l.empty()) shortest = std::min(shortest, length(l));
-      }
+  const double shortest = shortest_leg_loop(m);
   ASSERT_LT(shortest, 1.0);
   EXPECT_LE(r.cut_length, 1.3 * shortest) << "shortest loop " << shortest;
   // The same stroke again: the same cut.
@@ -368,6 +375,30 @@ TEST(StrokeCut, BadStrokesGiveAStatus) {
                      {"triangle"});
 }
 
+// A straight stroke of three points across the front of the cow's leg, on the cow as it is and
+// after one, two and three Loop subdivisions (5,804 to 371,456 faces): a clean cut every time,
+// round the leg near its shortest loop, about as long at every tessellation. (A straight
+// stroke's plane is the one through its line and the surface's normal; a run of faces that
+// wound round vertices once hemmed its own ends in after three subdivisions.)
+TEST(StrokeCut, AStraightStrokeCutsTheLegAlikeAtEveryTessellation) {
+  const std::vector<std::array<double, 3>> stroke{{0.126, -0.2, 0.061}, {0.126, -0.2, 0.075}, {0.126, -0.2, 0.089}};
+  SurfaceMesh m = cow();
+  const double shortest = shortest_leg_loop(m);
+  std::vector<double> lengths;
+  for (int level = 0; level <= 3; ++level) {
+    if (level > 0) CGAL::Subdivision_method_3::Loop_subdivision(m, CGAL::parameters::number_of_iterations(1));
+    const StrokeCutResult r = StrokeCutter(m).cut(stroke);
+    SCOPED_TRACE("after " + std::to_string(level) + " subdivisions");
+    expect_clean_parts(r, m.number_of_faces());
+    const int small = r.parts[0].number_of_faces() < r.parts[1].number_of_faces() ? 0 : 1;
+    for (auto v : r.parts[small].vertices()) EXPECT_LT(r.parts[small].point(v).y(), -0.1);
+    EXPECT_LE(r.cut_length, 1.3 * shortest) << "shortest loop " << shortest;
+    lengths.push_back(r.cut_length);
+  }
+  const auto [lo, hi] = std::minmax_element(lengths.begin(), lengths.end());
+  EXPECT_LT(*hi, 1.15 * *lo);
+}
+
 // ---- The stages, one by one (cutting/internal/), on the creased shape of two spheres. ----
 
 #include <graft/core/internal/graph_cut.h>
@@ -448,6 +479,36 @@ TEST(CutStages, TheStrokesFacesAreTheLongestRunAcrossAGap) {
   // The longer piece (after the gap: samples 60-200) is the one kept: it ends at the arc's end.
   EXPECT_EQ(run.back(), nearest_face(g, pts.back()));
   EXPECT_EQ(run.front(), nearest_face(g, pts[60]));
+}
+
+TEST(CutStages, ARunThatWindsRoundAVertexIsMadeTaut) {
+  const SurfaceMesh m = test::to_mesh(peanut(24, 64));
+  const cs::CutGraph g = cs::make_cut_graph(m);
+  // A run along a ring of faces that winds all the way round one vertex of it on the way.
+  const auto S = stroke_on(g, 0.15, 0.25);
+  ASSERT_GE(S.size(), 12u);
+  const std::size_t at = S.size() / 2;
+  const SurfaceMesh::Face_index f(S[at]);
+  const auto v = m.target(m.halfedge(f));
+  std::vector<std::uint32_t> fan;  // the faces round v, starting at S[at]
+  auto h = m.halfedge(f);
+  do {
+    fan.push_back(static_cast<std::uint32_t>(m.face(h).idx()));
+    h = m.opposite(m.next(h));
+  } while (h != m.halfedge(f));
+  ASSERT_EQ(m.target(h), v);
+  std::vector<std::uint32_t> wound(S.begin(), S.begin() + static_cast<std::ptrdiff_t>(at));
+  for (auto x : fan) wound.push_back(x);
+  wound.insert(wound.end(), S.begin() + static_cast<std::ptrdiff_t>(at) + 1, S.end());
+  const auto t = cs::taut(g, wound);
+  // A path of faces still, from the same first to the same last face, with no face beside a
+  // face two or more after it (within the eight looked at), and shorter than the winding one.
+  EXPECT_EQ(t.front(), wound.front());
+  EXPECT_EQ(t.back(), wound.back());
+  EXPECT_LT(t.size(), wound.size());
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_TRUE(g.adjacent(t[i - 1], t[i])) << i;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (std::size_t j = i + 2; j < std::min(t.size(), i + 10); ++j) EXPECT_FALSE(g.adjacent(t[i], t[j])) << i << " " << j;
 }
 
 TEST(CutStages, TheBanksMeetRoundTheFarSide) {

@@ -61,8 +61,8 @@ struct LoopScratch {
 /// the stroke's way), so that the loop goes round the far side; with a corridor, the shortest
 /// path inside it (the way round is given). Only over faces the banks reached and S's own;
 /// never through S's middle faces or beside S's middle
-/// (it must go round, not back beside the stroke), nor from S's last face straight to the face
-/// before it. Empty when S's ends cannot be joined.
+/// (it must go round, not back beside the stroke; the end faces' own neighbours stay open),
+/// nor from S's last face straight to the face before it. Empty when S's ends cannot be joined.
 /// Complexity: O(V log V) for the V faces, among the banks', cheaper to reach than the loop's
 /// end (stopped when it closes); memory touched O(V).
 inline std::vector<std::uint32_t> complete_loop(const CutGraph& g, const std::vector<std::uint32_t>& S,
@@ -80,6 +80,11 @@ inline std::vector<std::uint32_t> complete_loop(const CutGraph& g, const std::ve
         if (n != none) s.mark.set(n, 1);
   }
   s.mark.set(S.front(), 0), s.mark.set(S.back(), 0);
+  // The ways out of S's ends stay open: on a fine mesh a run winds round vertices, and its end
+  // faces' other neighbours are often beside its middle too.
+  for (const std::uint32_t end : {S.front(), S.back()})
+    for (auto n : g.neighbour[end])
+      if (n != none && !banks.on_stroke[n]) s.mark.set(n, 0);
   // Only where the banks reached (as far round as the stroke's sides are told apart): a loop
   // beyond that would go round more than the part the stroke crosses, and the search stays
   // bounded by the banks' reach, not the mesh.

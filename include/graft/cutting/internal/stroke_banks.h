@@ -109,14 +109,15 @@ inline void meeting_corridor(const CutGraph& g, const StrokeBanks& b, int rings,
 
 /// The faces the plane of the stroke crosses, and one ring more, among the faces the banks
 /// reached and the stroke's own (as far round as a loop is looked for). A stroke drawn on a
-/// screen across a limb lies in a plane through the eye. Only for a stroke of three or more
-/// points that is not straight (clearly two-dimensional, clearly flat): otherwise no corridor
-/// (`exists` false). Complexity: O(points + banks' faces).
+/// screen across a limb lies in a plane through the eye. A straight stroke (two points, or
+/// more in a line) has the plane through its line and the mean normal of its faces (the part
+/// seen face on). A stroke that is not flat has none (`exists` false).
+/// Complexity: O(points + banks' faces).
 inline void plane_corridor(const CutGraph& g, const SurfaceMesh& m, const std::vector<std::array<double, 3>>& stroke,
                            const std::vector<std::uint32_t>& S, const StrokeBanks& b, Corridor& c) {
   c.in.prepare(g.size(), 0);
   c.exists = false;
-  if (stroke.size() < 3) return;
+  if (stroke.size() < 2) return;
   V3 o{0, 0, 0};
   for (const auto& p : stroke)
     for (int k = 0; k < 3; ++k) o[k] += p[k] / static_cast<double>(stroke.size());
@@ -127,8 +128,20 @@ inline void plane_corridor(const CutGraph& g, const SurfaceMesh& m, const std::v
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   const auto ev = es.eigenvalues();  // ascending
-  if (!(ev[2] > 0 && ev[1] > 0.01 * ev[2] && ev[0] < 0.01 * ev[1])) return;
-  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (!(ev[2] > 0)) return;
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (!(ev[1] > 0.01 * ev[2])) {
+    // A straight stroke: the plane through its line and the surface's normal along it (the
+    // plane of a stroke drawn straight across the part, seen face on).
+    const Eigen::Vector3d line = es.eigenvectors().col(2);
+    Eigen::Vector3d up(0, 0, 0);
+    for (auto f : S) up += Eigen::Vector3d(g.normal[f][0], g.normal[f][1], g.normal[f][2]);
+    n = line.cross(up);
+    if (!(n.norm() > 1e-6 * up.norm()) || !(up.norm() > 0)) return;
+    n.normalize();
+  } else if (!(ev[0] < 0.01 * ev[1])) {
+    return;  // not flat
+  }
   c.exists = true;
   std::vector<std::uint32_t> crossed;
   auto test = [&](std::uint32_t f) {

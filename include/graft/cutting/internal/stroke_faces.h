@@ -14,6 +14,25 @@ namespace graft {
 namespace internal {
 namespace cutting {
 
+/// The run without its detours: where a face of the run is beside a later one (up to 8 faces
+/// on), the faces between are left out, so that the run does not wind round a vertex it could
+/// pass (on a fine mesh the stroke's samples wander through vertex fans; a run that curls
+/// round itself hems its own ends in, and the loop cannot leave them).
+inline std::vector<std::uint32_t> taut(const CutGraph& g, const std::vector<std::uint32_t>& run) {
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i < run.size();) {
+    out.push_back(run[i]);
+    std::size_t next = i + 1;
+    for (std::size_t j = std::min(run.size() - 1, i + 9); j > i + 1; --j)
+      if (g.adjacent(run[i], run[j])) {
+        next = j;
+        break;
+      }
+    i = next;
+  }
+  return out;
+}
+
 /// Scratch memory of longest_face_run (reused between strokes).
 struct RunScratch {
   StampedArray<char> in_run, seen;
@@ -24,7 +43,7 @@ struct RunScratch {
 /// a step back onto one of the run's last four faces (jitter) trims the run back to it, a step
 /// back onto an older one starts a new run; a jump to a face that is not adjacent is bridged by
 /// the fewest faces between them (breadth first, at most 8 between, not through the run) or
-/// starts a new run. Deterministic: the first of equally long runs.
+/// starts a new run. Deterministic: the first of equally long runs, made taut (taut()).
 /// Complexity: O(samples) plus O(3^9) per jump at most; memory touched follows the stroke.
 inline std::vector<std::uint32_t> longest_face_run(const CutGraph& g, const std::vector<std::uint32_t>& samples,
                                                    RunScratch& scratch) {
@@ -90,7 +109,7 @@ inline std::vector<std::uint32_t> longest_face_run(const CutGraph& g, const std:
     }
   }
   close_run();
-  return best;
+  return taut(g, best);
 }
 
 }  // namespace cutting
