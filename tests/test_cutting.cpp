@@ -571,7 +571,7 @@ TEST(CutStages, TheLoopGoesRoundAndItsBandSeparatesTheSides) {
   EXPECT_LE(cs::loop_length(g, loop), cs::loop_length(g, paper) + 1e-9);
   for (std::size_t i = 0; i < loop.size(); ++i) EXPECT_TRUE(g.adjacent(loop[i], loop[(i + 1) % loop.size()])) << i;
   cs::FuzzyBand band;
-  EXPECT_EQ(cs::make_band(g, loop, 4, banks, band), "");
+  EXPECT_EQ(cs::make_band(g, loop, 4, banks, band, S.size()), "");
   EXPECT_EQ(band.pieces, 2u);
   EXPECT_EQ(band.width, 4);
   const std::uint32_t top = nearest_face(g, {0, 0, 1.6}), bottom = nearest_face(g, {0, 0, -1.6});
@@ -603,7 +603,7 @@ TEST(CutStages, ALoopRoundAHandleDoesNotSeparate) {
   const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
   ASSERT_FALSE(loop.empty());
   cs::FuzzyBand band;
-  const std::string why = cs::make_band(g, loop, 4, banks, band);
+  const std::string why = cs::make_band(g, loop, 4, banks, band, S.size());
   EXPECT_NE(why.find("does not cut the surface in two"), std::string::npos) << why;
   EXPECT_EQ(band.pieces, 1u);
 }
@@ -614,7 +614,7 @@ TEST(CutStages, TheBandsCutFollowsTheCreaseAndSmoothingKeepsItClean) {
   cs::LoopScratch ls;
   const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
   cs::FuzzyBand band;
-  ASSERT_EQ(cs::make_band(g, loop, 6, banks, band), "");
+  ASSERT_EQ(cs::make_band(g, loop, 6, banks, band, S.size()), "");
   graft::internal::StampedArray<std::uint32_t> node;
   const cs::BandCut creased = cs::cut_band(g, band, 1.0, 0.05, node);
   EXPECT_TRUE(creased.crease_kept);

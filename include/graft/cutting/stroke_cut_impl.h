@@ -237,8 +237,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     return loop;
   };
   // The band and sides of a loop: true when they separate the stroke's sides.
-  auto band_of = [&](const std::vector<std::uint32_t>& loop) {
-    const std::string why = make_band(g, loop, opt.width, ws.banks, ws.band);
+  auto band_of = [&](const std::vector<std::uint32_t>& loop, int way) {
+    const std::string why = make_band(g, loop, opt.width, ws.banks, ws.band, S.size(), way == 2);
     if (!why.empty()) failure = {StrokeCutStatus::not_separating, why};
     return why.empty();
   };
@@ -248,7 +248,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     auto loop = find_loop(w);
     if (cancelled) break;
     if (!loop.empty()) res.loop_faces.assign(loop.begin(), loop.end());
-    if (!loop.empty() && band_of(loop)) way = w, chosen = std::move(loop);
+    if (!loop.empty() && band_of(loop, w)) way = w, chosen = std::move(loop);
   }
   if (!cancelled) {
     plane_corridor(g, d.mesh, stroke, S, ws.banks, ws.corridor);
@@ -256,10 +256,10 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
       const double used = way >= 0 ? loop_length(g, chosen) : std::numeric_limits<double>::infinity();
       auto loop = find_loop(2);
       if (!cancelled && !loop.empty() && loop_length(g, loop) <= used) {
-        if (band_of(loop)) {
+        if (band_of(loop, 2)) {
           way = 2, chosen = std::move(loop);
         } else if (way >= 0) {
-          band_of(chosen);  // back to the band of the loop chosen
+          band_of(chosen, way);  // back to the band of the loop chosen
         } else {
           res.loop_faces.assign(loop.begin(), loop.end());
         }

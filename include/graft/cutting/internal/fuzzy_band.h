@@ -51,13 +51,15 @@ struct FuzzyBand {
 /// (down to one ring) until it leaves two. Each piece goes to the side of the bank most of its
 /// faces joined, a face's say fading with its distance from the stroke (exp(-(d / L)^2), L the
 /// stroke's length or two mean edges): near the stroke a bank says which side a face is on,
-/// far round it says little. Returns "" when both sides have a piece and the votes agree (at
+/// far round it says little; with `quiet_ends`, faces grown from the first or last 15% of the
+/// stroke's `stroke_faces` faces (round its ends) have no say. Returns "" when both sides have a piece and the votes agree (at
 /// least 60% of the weight on the side chosen), else why not (then the loop does not separate
 /// the stroke's sides: it lies on a handle, or came back beside the stroke instead of going
 /// round). Complexity: O(band + the pieces but the largest, times the number of pieces)
 /// per width tried.
 inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>& loop, int width,
-                             const StrokeBanks& banks, FuzzyBand& b) {
+                             const StrokeBanks& banks, FuzzyBand& b, std::size_t stroke_faces,
+                             bool quiet_ends = false) {
   const std::size_t nf = g.size();
   std::size_t pieces = 0;
   for (int w = width; w >= 1; --w) {
@@ -146,8 +148,15 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
   // The votes, from the faces the banks reached outside the band.
   const double vote_scale = std::max(banks.stroke_length, 2 * g.mean_edge);
   std::vector<double> vote(b.parent.size(), 0.0), labelled(b.parent.size(), 0.0);
+  // With `quiet_ends`, faces that grew from the stroke's end faces do not vote: round the
+  // stroke's ends the banks meet wherever their fronts happen to, not where a loop along the
+  // stroke's plane passes. (A loop that came back beside the stroke is told by those faces:
+  // for the other ways they vote.)
+  const std::size_t ends = quiet_ends ? stroke_faces * 15 / 100 : 0;
   for (auto f : banks.reached) {
     if (b.in_band(f)) continue;
+    const std::uint32_t o = banks.origin[f];
+    if (o < ends || o + ends >= stroke_faces) continue;
     const double x = banks.distance[f] / vote_scale, wgt = std::exp(-x * x);
     const std::uint32_t p = b.piece[f];
     const std::uint32_t r = p == none ? b.rest : b.root(p);

@@ -27,6 +27,7 @@ namespace cutting {
 struct StrokeBanks {
   StampedArray<signed char> side;
   StampedArray<double> distance;
+  StampedArray<std::uint32_t> origin;  ///< per face: the index in S of the stroke face it grew from
   StampedArray<char> on_stroke;
   std::vector<std::uint32_t> reached;
   double stroke_length = 0;  ///< along S's centroids
@@ -43,6 +44,7 @@ inline void grow_banks(const CutGraph& g, const std::vector<std::uint32_t>& S, S
   b.side.prepare(nf, -1);
   b.distance.prepare(nf, std::numeric_limits<double>::infinity());
   b.on_stroke.prepare(nf, 0);
+  b.origin.prepare(nf, none);
   b.reached.clear();
   for (auto f : S) b.on_stroke.set(f, 1);
   using Item = std::pair<double, std::uint32_t>;
@@ -58,6 +60,7 @@ inline void grow_banks(const CutGraph& g, const std::vector<std::uint32_t>& S, S
       if (n == none || b.on_stroke[n] || b.side[n] >= 0) continue;
       b.side.set(n, dot3(sub3(g.centroid[n], g.centroid[S[i]]), left) > 0 ? 0 : 1);
       b.distance.set(n, 0);
+      b.origin.set(n, static_cast<std::uint32_t>(i));
       b.reached.push_back(n);
       q.push({0.0, n});
     }
@@ -76,7 +79,7 @@ inline void grow_banks(const CutGraph& g, const std::vector<std::uint32_t>& S, S
       const double dn = b.distance[n];
       if (nc < dn || (nc == dn && b.side[f] < b.side[n])) {
         if (!b.side.written(n)) b.reached.push_back(n);
-        b.distance.set(n, nc), b.side.set(n, b.side[f]), q.push({nc, n});
+        b.distance.set(n, nc), b.side.set(n, b.side[f]), b.origin.set(n, b.origin[f]), q.push({nc, n});
       }
     }
   }
