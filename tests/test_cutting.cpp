@@ -120,6 +120,15 @@ double shortest_leg_loop(const SurfaceMesh& m) {
   return shortest;
 }
 
+// Five points across the cow's ear.
+std::vector<std::array<double, 3>> ear_stroke() {
+  return {{0.33672908914852251, 0.24437442108732751, 0.063965619520426537},
+          {0.33517713197294391, 0.25463702155927292, 0.065370252494568556},
+          {0.32935390808142101, 0.26121411873477685, 0.069093882024471004},
+          {0.32032426117610663, 0.26064811160710394, 0.074346363754210609},
+          {0.31308692603781435, 0.25497017132250394, 0.078303187187964765}};
+}
+
 void expect_clean_parts(const StrokeCutResult& r, std::size_t input_faces) {
   ASSERT_EQ(r.status, StrokeCutStatus::cut) << to_string(r.status) << ": " << r.message << " (stroke "
                                             << r.stroke_faces.size() << " faces, loop " << r.loop_faces.size() << ")";
@@ -290,24 +299,15 @@ TEST(StrokeCut, TheSidesAreToldNearTheStroke) {
 }
 
 // Five points across the cow's ear. The band is several rings wide on this coarse mesh; the cut
-// along its creases would be a third longer than the shortest cut in the band (a detour round
-// the ear's folds), so the shortest is made: about the section's length.
+// along its creases can be longer than the shortest cut in the band (a detour round the ear's
+// folds), and then the shortest is made: about the section's length.
 TEST(StrokeCut, ACreaseIsNotFollowedRoundADetour) {
   const SurfaceMesh m = cow();
-  const std::vector<std::array<double, 3>> stroke{{0.33672908914852251, 0.24437442108732751, 0.063965619520426537},
-                                                  {0.33517713197294391, 0.25463702155927292, 0.065370252494568556},
-                                                  {0.32935390808142101, 0.26121411873477685, 0.069093882024471004},
-                                                  {0.32032426117610663, 0.26064811160710394, 0.074346363754210609},
-                                                  {0.31308692603781435, 0.25497017132250394, 0.078303187187964765}};
+  const std::vector<std::array<double, 3>> stroke = ear_stroke();
   double section = 0;
   const StrokeCutResult r = cut_beside_section(m, stroke, section);
   EXPECT_LT(r.cut_length, 1.15 * section) << "section " << section;
-  // With no room for a detour, the crease cut is taken as it is: longer here.
-  StrokeCutOptions creases;
-  creases.crease_detour = 10;
-  const StrokeCutResult c = StrokeCutter(m).cut(stroke, creases);
-  ASSERT_EQ(c.status, StrokeCutStatus::cut);
-  EXPECT_GT(c.cut_length, 1.2 * r.cut_length);
+  // The band's cut on its own: CutStages.ACreaseIsFollowedOnlyWithinItsDetour.
 }
 
 TEST(StrokeCut, AScreenStrokeProjectedThroughACamera) {
@@ -662,6 +662,32 @@ TEST(CutStages, TheSplitGivesTwoManifoldPartsWithOneNewBorderEach) {
     EXPECT_EQ(loops[s], 1u);
     EXPECT_EQ(rep.border_loops, 1u);
   }
+}
+
+// The same ear, the paper's loop round it: its band's cut along the creases is more than a
+// fifth longer than the band's shortest cut. With crease_detour 5% the shortest is made, with
+// room for any detour the crease cut is kept.
+TEST(CutStages, ACreaseIsFollowedOnlyWithinItsDetour) {
+  const SurfaceMesh m = cow();
+  const std::vector<std::array<double, 3>> stroke = ear_stroke();
+  const StrokeCutResult r = StrokeCutter(m).cut(stroke);
+  ASSERT_EQ(r.status, StrokeCutStatus::cut);
+  const cs::CutGraph g = cs::make_cut_graph(m);
+  const std::vector<std::uint32_t> S(r.stroke_faces.begin(), r.stroke_faces.end());
+  cs::StrokeBanks banks;
+  cs::grow_banks(g, S, banks);
+  cs::LoopScratch ls;
+  const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
+  cs::FuzzyBand band;
+  ASSERT_EQ(cs::make_band(g, loop, 4, banks, band, S.size()), "");
+  graft::internal::StampedArray<std::uint32_t> node;
+  const cs::BandCut kept = cs::cut_band(g, band, 1.0, 10.0, node);
+  const cs::BandCut refused = cs::cut_band(g, band, 1.0, 0.05, node);
+  EXPECT_TRUE(kept.crease_kept);
+  EXPECT_FALSE(refused.crease_kept);
+  EXPECT_GT(kept.length, 1.2 * refused.length);
+  EXPECT_DOUBLE_EQ(refused.length, refused.shortest);
+  EXPECT_DOUBLE_EQ(kept.shortest, refused.shortest);
 }
 
 TEST(GraphCut, FindsTheMinimumCutOfASmallGraph) {

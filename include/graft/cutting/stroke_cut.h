@@ -77,35 +77,33 @@ struct StrokeCutResult {
   struct Timings {
     double stroke_ms = 0;
     double loop_ms = 0;  ///< loop completion and the band with its sides (tried together)
-    double cut_ms = 0, smooth_ms = 0, split_ms = 0, total_ms = 0;
+    /// The band's min cut (made within loop_ms instead when two loops' cuts were compared).
+    double cut_ms = 0;
+    double smooth_ms = 0, split_ms = 0, total_ms = 0;
   } timings;
 };
 
 /// Cuts one triangle mesh along strokes, keeping what does not depend on the stroke: face
 /// adjacency, centroids, normals, edge lengths and the AABB tree for projecting stroke points.
 ///
-/// Method (SnapPaste §7): the stroke points' nearest faces, in stroke order (the segments
-/// between points sampled at half the mean edge length, small gaps bridged by the fewest faces),
-/// and their longest run of edge-adjacent faces S; Dijkstra over the face graph from S's last
-/// face back to its first, not through S or beside its middle, with the step cost
-/// length + ID + ND (see StrokeCutOptions); that loop widened by `width` rings into the fuzzy
-/// band (narrowed when it would swallow a side, as on a short limb); the rest of the mesh
-/// falls into the two sides of the loop, tied to source and sink; Boost's Boykov-Kolmogorov
-/// min cut of the band's face graph, capacities favouring short edges on concave creases (that
-/// cut is kept when it is at most `crease_detour` longer than the band's shortest cut, which is
-/// made otherwise); smoothing; the split.
-/// The two sides are checked against the stroke's banks (the faces beside it, left and
-/// right, grown over the surface with the stroke as a wall; a face's say fades with its
-/// distance from the stroke, over the stroke's length, since banks that grew round the stroke's
-/// ends meet anywhere far off): a loop that came back beside the stroke instead of going round
-/// leaves one side with both banks' faces. Then the loop is
-/// sought again as the shortest path within two rings of the line where the banks' regions
-/// meet (thin limbs, where the ID term alone cannot tell round from back). On finely
-/// tessellated limbs that line can bulge along the limb, and the cut with it. A stroke of three
-/// or more points that is not straight also has a plane (a stroke drawn on a screen lies in a
-/// plane through the eye): the loop along the section of the surface by that plane replaces the
-/// other when it is shorter by a fifth (the paper's loop can go round a larger part than the
-/// one crossed).
+/// Method (SnapPaste §7), a row of stages (cutting/internal/, each with its CutStages test):
+/// 1. the stroke's faces: the stroke sampled at half the mean edge, each sample on its nearest
+///    face, and the longest run S of edge-adjacent faces, made taut (no winding round a vertex);
+/// 2. the banks: the faces beside S, left and right of its drawing direction, grown over the
+///    surface (S a wall) as far as six stroke lengths; then the loop from S's last face back to
+///    its first, among the banks' faces: the paper's Dijkstra (length + ID + ND, see
+///    StrokeCutOptions), or the shortest path along the line where the banks meet, or along the
+///    section by the stroke's plane (a stroke drawn on a screen lies in a plane through the eye;
+///    a straight stroke's plane holds its line and the surface's normal);
+/// 3. the fuzzy band: the loop widened by `width` rings (narrowed when it would swallow a side);
+///    the pieces outside it, each given to the side of the bank most of it joined (a face's say
+///    fading with its distance from the stroke); a loop whose pieces the banks do not tell
+///    apart (one that came back beside the stroke, or lies on a handle) is not used;
+/// 4. Boost's Boykov-Kolmogorov min cut of the band's face graph, capacities favouring short
+///    edges on concave creases (kept when at most `crease_detour` longer than the band's
+///    shortest cut, which is made otherwise); 5. smoothing; 6. the split.
+/// The policy: the paper's loop; if its band fails, the banks' line; then the plane's loop
+/// when it is no longer than the loop chosen, or at most 1.5 times as long with a shorter cut.
 /// A vertex that both parts would touch in two separate fans is resolved by moving the
 /// smaller fan, so that both parts are manifold.
 ///

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 namespace graft {
 
@@ -220,7 +221,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   // 2-3. The loop and the band with its sides. The retry policy: the paper's loop anywhere;
   // if its band does not separate the stroke's sides, the shortest loop along the banks'
   // meeting line; then the loop along the stroke's plane, taken (with its band) when it is no
-  // longer than the loop chosen.
+  // longer than the loop chosen, or when it is at most 1.5 times as long and its band's cut
+  // is the shorter.
   grow_banks(g, S, ws.banks);
   const LoopTerms terms = loop_terms(g, S, opt.inverse_distance_weight, opt.normal_weight);
   ws.loop.clear_terms(g.size());
@@ -244,6 +246,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   };
   std::vector<std::uint32_t> chosen;
   int way = -1;
+  std::optional<BandCut> kept;  // the chosen band's cut, when already made
   for (int w = 0; w < 2 && way < 0 && !cancelled; ++w) {
     auto loop = find_loop(w);
     if (cancelled) break;
@@ -255,13 +258,28 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     if (ws.corridor.exists) {
       const double used = way >= 0 ? loop_length(g, chosen) : std::numeric_limits<double>::infinity();
       auto loop = find_loop(2);
-      if (!cancelled && !loop.empty() && loop_length(g, loop) <= used) {
+      const double plane = loop.empty() ? 0 : loop_length(g, loop);
+      if (!cancelled && !loop.empty() && plane <= used) {
         if (band_of(loop, 2)) {
           way = 2, chosen = std::move(loop);
         } else if (way >= 0) {
           band_of(chosen, way);  // back to the band of the loop chosen
         } else {
           res.loop_faces.assign(loop.begin(), loop.end());
+        }
+      } else if (!cancelled && !loop.empty() && plane <= 1.5 * used) {
+        // A loop along the plane a little longer than the one chosen (two zig-zag paths of
+        // faces, their lengths a rough guide): the one whose cut is shorter.
+        BandCut first = cut_band(g, ws.band, opt.crease_weight, opt.crease_detour, ws.band_node);
+        if (band_of(loop, 2)) {
+          BandCut second = cut_band(g, ws.band, opt.crease_weight, opt.crease_detour, ws.band_node);
+          if (second.length < first.length) {
+            way = 2, chosen = std::move(loop), kept = std::move(second);
+          } else {
+            band_of(chosen, way), kept = std::move(first);
+          }
+        } else {
+          band_of(chosen, way), kept = std::move(first);
         }
       }
     }
@@ -275,7 +293,8 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
   res.band_faces = ws.band.faces.size();
 
   // 4. The band's min cut.
-  const BandCut band_cut = cut_band(g, ws.band, opt.crease_weight, opt.crease_detour, ws.band_node);
+  const BandCut band_cut =
+      kept ? std::move(*kept) : cut_band(g, ws.band, opt.crease_weight, opt.crease_detour, ws.band_node);
   label_band(g, ws.band, band_cut.side, ws.sides);
   const auto t4 = Clock::now();
   res.timings.cut_ms = ms(t2, t4);
