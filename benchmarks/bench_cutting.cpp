@@ -5,7 +5,8 @@
 // StrokeCut/1M: three points across the camel's front leg on camel.off after three Loop
 // subdivisions (1,250,304 faces), the cutter built beforehand; StrokeCut_preview/*: the same
 // without building the parts (make_parts false: the sides of every face, the loop, the cut's
-// length); StrokeCutterBuild/1M: building that cutter.
+// length); StrokeCutterBuild/1M: building that cutter. The first cut after the build sizes the
+// cutter's scratch memory: ms_first_cut, apart from the timed cuts.
 #include <graft/cutting/stroke_cut.h>
 #include <graft/io/read_mesh.h>
 
@@ -13,6 +14,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 
 namespace {
@@ -62,9 +64,14 @@ void cut_on(benchmark::State& state, const graft::SurfaceMesh& m, const std::vec
   const graft::StrokeCutter cutter(m);
   graft::StrokeCutOptions opt;
   opt.make_parts = parts;
-  graft::StrokeCutResult r;
+  // The first cut after building the cutter sizes its scratch memory for the mesh (a stamped
+  // array per stage): timed apart, the loop times the cuts after it.
+  const auto t0 = std::chrono::steady_clock::now();
+  graft::StrokeCutResult r = cutter.cut(stroke, opt);
+  const double first = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   for (auto _ : state) r = cutter.cut(stroke, opt);
   report(state, m, r);
+  state.counters["ms_first_cut"] = first;
 }
 
 void StrokeCut(benchmark::State& state) { cut_on(state, refined_cow(), leg_stroke, true); }
