@@ -123,7 +123,8 @@ class StrokeCutter {
   /// Cuts along `stroke` (points on or near the surface, in drawing order). Throws
   /// Error(invalid_argument) for bad options or a non-finite point; an unusable stroke comes
   /// back as a status. Safe to call from several threads at once (each call takes its own
-  /// scratch memory from the cutter's pool). Time: the stages touch only what they reach: the
+  /// scratch memory from the cutter's pool: about 110 bytes per face for each call that ran
+  /// at the same time as another, kept until the cutter goes; the first call sizes it). Time: the stages touch only what they reach: the
   /// banks (within 6 stroke lengths), the loop's Dijkstra (stopped when it closes; O(F log F)
   /// at worst), the band, and the smaller side (the pieces outside the band are flooded in
   /// turn until one is left); then O(F) to write `side` and, with make_parts, O(F) for the
