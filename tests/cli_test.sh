@@ -94,6 +94,15 @@ fails_cleanly obj_zero_index "numbered from 1; 0 is not a point in OBJ" info "$t
 # (until 2026-12-25 the 45-byte file below took 19 s and 15.6 GB before "cannot parse").
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n' >"$tmp/corner_bomb.off"
 fails_cleanly corner_bomb "a face announces 2000000000 corners" info "$tmp/corner_bomb.off"
+# The same in PLY, whose lists CGAL sizes by their counts: a list of 2^31 - 1 ints in a binary
+# file of 219 bytes took 30 s and 8.4 GB (2026-12-25); an element count beyond the file, too.
+ply_head='ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n'
+{ printf "$ply_head"; head -c 36 /dev/zero; printf '\xff\xff\xff\x7f'; head -c 12 /dev/zero; } >"$tmp/list_bomb.ply"
+fails_cleanly ply_list_bomb "a face element's list of 2147483647 values runs past the end of the file" info "$tmp/list_bomb.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n' >"$tmp/list_bomb_ascii.ply"
+fails_cleanly ply_list_bomb_ascii "list of 2000000000 values runs past the end" info "$tmp/list_bomb_ascii.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n' >"$tmp/huge.ply"
+fails_cleanly ply_huge_count "announces 2000000000 vertex elements" info "$tmp/huge.ply"
 printf '1 2 3\n' >"$tmp/cloud.xyz"
 fails_cleanly unknown_format "unknown mesh format" info "$tmp/cloud.xyz"
 fails_cleanly no_args "graft --help" info

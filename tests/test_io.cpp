@@ -295,7 +295,14 @@ TEST(Read, BadFilesGetErrorsNamingTheFileAndTheProblem) {
   write_text(dir / "truncated.off", camel.substr(0, camel.size() / 2));
   bad(dir / "truncated.off", ErrorCategory::io, {"cannot parse"});
   write_text(dir / "truncated.ply", binary_ply(tet_pts, tet_tris, 7));
-  bad(dir / "truncated.ply", ErrorCategory::io, {"cannot parse"});
+  bad(dir / "truncated.ply", ErrorCategory::io, {"face element's list of 3 values runs past the end of the file"});
+  // A list count the file cannot hold is refused before CGAL allocates for it (2^31 - 1 ints:
+  // 30 s and 8.4 GB until 2026-12-25).
+  std::string bomb = binary_ply(tet_pts, tet_tris);
+  const std::size_t first_face = bomb.find("end_header\n") + 11 + 12 * tet_pts.size();
+  bomb[first_face] = static_cast<char>(255);  // a uchar count: 255 corners, more than are left
+  write_text(dir / "list_bomb.ply", bomb);
+  bad(dir / "list_bomb.ply", ErrorCategory::io, {"list of 255 values runs past the end"});
   std::string stl(80, ' ');
   const std::uint32_t n = 10;
   stl.append(reinterpret_cast<const char*>(&n), 4);

@@ -115,6 +115,146 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
   is.seekg(0);
 }
 
+/// Checks a PLY file's element counts and list lengths against the file before CGAL's reader
+/// allocates for them: CGAL sizes a list by the count in front of it, so a corrupt count
+/// ("property list int int", 2^31 in a small file) would allocate gigabytes and read on for
+/// seconds. Each element must fit in the bytes left (binary: its fixed-size properties; ASCII:
+/// two bytes a value), and so must each list. Walks the file once (binary: record by record;
+/// ASCII: value by value); leaves `is` at the start. A header it does not understand is left to
+/// CGAL. Throws Error(io).
+inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::string& name) {
+  struct Property {
+    int bytes = 0, count_bytes = 0;  // count_bytes > 0: a list, its count's size
+    bool count_signed = false;
+  };
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    std::vector<Property> properties;
+  };
+  auto bytes_of = [](const std::string& t) {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  };
+  auto leave = [&] {
+    is.clear();
+    is.seekg(0);
+  };
+  std::string line, format;
+  std::vector<Element> elements;
+  if (!std::getline(is, line) || line.rfind("ply", 0) != 0) return leave();
+  while (std::getline(is, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "end_header") break;
+    if (key == "format") {
+      ls >> format;
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      ls >> e.name >> count;
+      char* end = nullptr;
+      e.count = std::strtoull(count.c_str(), &end, 10);
+      if (count.empty() || !std::isdigit(static_cast<unsigned char>(count[0])) || !end || *end) return leave();
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) return leave();
+      std::string type;
+      ls >> type;
+      Property p;
+      if (type == "list") {
+        std::string ct, it;
+        ls >> ct >> it;
+        p.count_bytes = bytes_of(ct), p.bytes = bytes_of(it);
+        p.count_signed = ct == "char" || ct == "short" || ct == "int" || ct == "int8" || ct == "int16" || ct == "int32";
+        if (!p.count_bytes || !p.bytes) return leave();
+      } else {
+        p.bytes = bytes_of(type);
+        if (!p.bytes) return leave();
+      }
+      elements.back().properties.push_back(p);
+    }
+  }
+  if (!is) return leave();
+  const bool ascii = format == "ascii", little = format == "binary_little_endian";
+  if (!ascii && !little && format != "binary_big_endian") return leave();
+  const std::uintmax_t start = static_cast<std::uintmax_t>(is.tellg());
+  if (start > size) return leave();
+  auto refuse = [&](const std::string& what) {
+    throw Error(ErrorCategory::io, name + ": " + what + ", more than a file of " + std::to_string(size) + " bytes can hold",
+                "the file is truncated or corrupt");
+  };
+  // The counts alone: each value takes at least one byte (binary) or two (ASCII).
+  std::uintmax_t least = 0;
+  for (const auto& e : elements) {
+    const std::uintmax_t per = e.properties.size() * (ascii ? 2u : 1u);
+    if (per && e.count > (size - start) / per) refuse("its header announces " + std::to_string(e.count) + " " + e.name + " elements");
+    least += e.count * per;
+    if (least > size - start) refuse("its header's elements");
+  }
+  const bool lists = std::any_of(elements.begin(), elements.end(), [](const Element& e) {
+    return std::any_of(e.properties.begin(), e.properties.end(), [](const Property& p) { return p.count_bytes > 0; });
+  });
+  if (!lists) return leave();
+  // Each list's count against what is left of the file.
+  std::vector<char> data(static_cast<std::size_t>(size - start));
+  is.read(data.data(), static_cast<std::streamsize>(data.size()));
+  const std::size_t n = static_cast<std::size_t>(is.gcount());
+  std::size_t at = 0;
+  auto list_refused = [&](unsigned long long c, const Element& e) {
+    throw Error(ErrorCategory::io,
+                name + ": a " + e.name + " element's list of " + std::to_string(c) +
+                    " values runs past the end of the file (" + std::to_string(size) + " bytes)",
+                "the file is truncated or corrupt");
+  };
+  if (ascii) {
+    auto skip_value = [&] {
+      while (at < n && std::isspace(static_cast<unsigned char>(data[at]))) ++at;
+      const std::size_t from = at;
+      while (at < n && !std::isspace(static_cast<unsigned char>(data[at]))) ++at;
+      return from;
+    };
+    for (const auto& e : elements)
+      for (unsigned long long r = 0; r < e.count && at < n; ++r)
+        for (const auto& p : e.properties) {
+          const std::size_t from = skip_value();
+          if (!p.count_bytes) continue;
+          const unsigned long long c = std::strtoull(std::string(data.data() + from, at - from).c_str(), nullptr, 10);
+          if (c > (n - at) / 2 + 1) list_refused(c, e);
+          for (unsigned long long k = 0; k < c && at < n; ++k) skip_value();
+        }
+  } else {
+    auto read_count = [&](int bytes) {
+      unsigned long long c = 0;
+      for (int k = 0; k < bytes; ++k) {
+        const unsigned long long b = static_cast<unsigned char>(data[at + static_cast<std::size_t>(little ? k : bytes - 1 - k)]);
+        c |= b << (8 * k);
+      }
+      at += static_cast<std::size_t>(bytes);
+      return c;
+    };
+    for (const auto& e : elements)
+      for (unsigned long long r = 0; r < e.count; ++r)
+        for (const auto& p : e.properties) {
+          if (!p.count_bytes) {
+            at += static_cast<std::size_t>(p.bytes);
+            continue;
+          }
+          if (at + static_cast<std::size_t>(p.count_bytes) > n) return leave();  // truncated: CGAL says so
+          const unsigned long long c = read_count(p.count_bytes);
+          if (p.count_signed && (c >> (8 * p.count_bytes - 1)) & 1u) return leave();  // negative: CGAL refuses it
+          if (c > (n - at) / static_cast<unsigned>(p.bytes)) list_refused(c, e);
+          at += static_cast<std::size_t>(c) * static_cast<std::size_t>(p.bytes);
+        }
+  }
+  leave();
+}
+
 /// Per-face colours of an ASCII OFF file whose header is plain "OFF": CGAL reads face colours
 /// only after a "COFF" header, but many tools write them after the indices of "OFF" faces
 /// ("3 a b c r g b", integers 0-255 or reals 0-1, an optional alpha ignored). Returns one
@@ -242,6 +382,7 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
                         "the file is corrupt");
     } else if (format == "ply") {
       std::vector<CGAL::IO::Color> vertex_colors;
+      check_ply_counts(is, size, name);
       ok = CGAL::IO::read_PLY(is, s.points, s.polygons, colors, vertex_colors, false);
     } else if (format == "stl") {
       // A binary STL is an 80-byte header, a 32-bit triangle count and 50 bytes per triangle.
