@@ -103,6 +103,12 @@ printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty floa
 fails_cleanly ply_list_bomb_ascii "list of 2000000000 values runs past the end" info "$tmp/list_bomb_ascii.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n' >"$tmp/huge.ply"
 fails_cleanly ply_huge_count "announces 2000000000 vertex elements" info "$tmp/huge.ply"
+# An element without properties (CGAL loops over every record) and a negative list count.
+printf 'ply\nformat ascii 1.0\nelement vertex 4000000000\nend_header\n' >"$tmp/empty_element.ply"
+fails_cleanly ply_empty_element "announces 4000000000 vertex elements" info "$tmp/empty_element.ply"
+neg_head='ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list char int vertex_indices\nend_header\n'
+{ printf "$neg_head"; head -c 36 /dev/zero; printf '\xff'; head -c 12 /dev/zero; } >"$tmp/negative_list.ply"
+fails_cleanly ply_negative_list "negative count" info "$tmp/negative_list.ply"
 printf '1 2 3\n' >"$tmp/cloud.xyz"
 fails_cleanly unknown_format "unknown mesh format" info "$tmp/cloud.xyz"
 fails_cleanly no_args "graft --help" info

@@ -738,4 +738,8 @@ TEST(StrokeCut, CutsFromTwoThreadsAtOnceAgreeWithOneAfterTheOther) {
   }
   StrokeCutResult empty;
   test::expect_error([&] { cutter.split(empty); }, ErrorCategory::invalid_argument, {"side"});
+  StrokeCutResult painted;
+  painted.side = alone.side;
+  painted.side[7] = 2;
+  test::expect_error([&] { cutter.split(painted); }, ErrorCategory::invalid_argument, {"0 or 1", "it is 2"});
 }

@@ -47,13 +47,13 @@ struct StrokeCutOptions {
   /// Build the two parts as meshes (O(F)). Without them the result has the side of every face,
   /// the loop and the cut's length (for a preview); StrokeCutter::split() builds them later.
   bool make_parts = true;
-  ProgressCallback progress;  ///< stages "stroke", "loop", "band", "cut", "split"
+  ProgressCallback progress;  ///< stages "stroke", "loop", "cut", "split"
 };
 
 enum class StrokeCutStatus {
   cut,                 ///< two parts
   stroke_off_surface,  ///< no stroke point lies within max_distance of the surface
-  stroke_too_short,    ///< the stroke covers fewer than two faces in a row
+  stroke_too_short,    ///< the stroke covers fewer than three faces in a row
   no_loop,             ///< the stroke's ends cannot be joined around the surface
   not_separating,      ///< the loop does not cut the surface in two (it lies on a handle or a single open patch)
   cancelled
@@ -133,8 +133,8 @@ class StrokeCutter {
   StrokeCutResult cut(const std::vector<std::array<double, 3>>& stroke, const StrokeCutOptions& options = {}) const;
 
   /// Builds `result.parts` and `result.boundary_loops` from `result.side` (a result of this
-  /// cutter's cut(), made without make_parts). Throws Error(invalid_argument) when `side` does
-  /// not have a side for every face. O(F).
+  /// cutter's cut(), made without make_parts, or sides of one's own). Throws
+  /// Error(invalid_argument) when `side` does not have a side, 0 or 1, for every face. O(F).
   void split(StrokeCutResult& result) const;
   /// The two parts of a cut as meshes of the input's type (or any FaceGraph): `part0` holds
   /// side 0. From `result.side` (built by split() first when the result has no parts). O(F).

@@ -173,8 +173,11 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     Data* d;
     std::unique_ptr<Workspace>& w;
     ~GiveBack() {
-      std::lock_guard<std::mutex> lock(d->pool_mutex);
-      d->pool.push_back(std::move(w));
+      try {
+        std::lock_guard<std::mutex> lock(d->pool_mutex);
+        d->pool.push_back(std::move(w));
+      } catch (...) {  // no room to keep it: the next cut makes another
+      }
     }
   } give_back{d_.get(), held};
   Workspace& ws = *held;
@@ -185,7 +188,7 @@ StrokeCutResult StrokeCutter::cut(const std::vector<std::array<double, 3>>& stro
     res.status = s;
     res.message = std::move(msg);
     res.timings.total_ms = ms(t0, Clock::now());
-    return res;
+    return std::move(res);
   };
 
   // 1. The stroke's faces: samples every half mean edge along the stroke, each on its nearest

@@ -118,13 +118,13 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
 /// Checks a PLY file's element counts and list lengths against the file before CGAL's reader
 /// allocates for them: CGAL sizes a list by the count in front of it, so a corrupt count
 /// ("property list int int", 2^31 in a small file) would allocate gigabytes and read on for
-/// seconds. Each element must fit in the bytes left (binary: its fixed-size properties; ASCII:
-/// two bytes a value), and so must each list. Walks the file once (binary: record by record;
+/// seconds. Each element's records must fit in the bytes left (binary: a record's scalars and
+/// list counts; ASCII: two bytes a value), and so must each list (negative counts refused). Walks the file once (binary: record by record;
 /// ASCII: value by value); leaves `is` at the start. A header it does not understand is left to
 /// CGAL. Throws Error(io).
 inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::string& name) {
   struct Property {
-    int bytes = 0, count_bytes = 0;  // count_bytes > 0: a list, its count's size
+    int bytes = 0, count_bytes = 0;  // count_bytes > 0: a list, its count's size; 0 bytes: unknown type
     bool count_signed = false;
   };
   struct Element {
@@ -170,12 +170,13 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
       if (type == "list") {
         std::string ct, it;
         ls >> ct >> it;
-        p.count_bytes = bytes_of(ct), p.bytes = bytes_of(it);
+        // A count is an integer type (a float count is CGAL's to read, not walked here).
+        const bool integer = ct != "float" && ct != "double" && ct != "float32" && ct != "float64";
+        p.count_bytes = integer ? bytes_of(ct) : 0, p.bytes = bytes_of(it);
         p.count_signed = ct == "char" || ct == "short" || ct == "int" || ct == "int8" || ct == "int16" || ct == "int32";
-        if (!p.count_bytes || !p.bytes) return leave();
+        if (!p.count_bytes) p.bytes = 0;  // not walkable
       } else {
         p.bytes = bytes_of(type);
-        if (!p.bytes) return leave();
       }
       elements.back().properties.push_back(p);
     }
@@ -189,18 +190,28 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
     throw Error(ErrorCategory::io, name + ": " + what + ", more than a file of " + std::to_string(size) + " bytes can hold",
                 "the file is truncated or corrupt");
   };
-  // The counts alone: each value takes at least one byte (binary) or two (ASCII).
+  // The counts alone. A record takes at least its scalars' bytes and its lists' counts (binary)
+  // or two bytes a value, the file's last value one (ASCII); and no file holds more records of
+  // an element than it has bytes, whatever its properties (CGAL loops over every record, even
+  // an empty one).
+  const std::uintmax_t body = size - start;
   std::uintmax_t least = 0;
+  bool walkable = true;
   for (const auto& e : elements) {
-    const std::uintmax_t per = e.properties.size() * (ascii ? 2u : 1u);
-    if (per && e.count > (size - start) / per) refuse("its header announces " + std::to_string(e.count) + " " + e.name + " elements");
+    std::uintmax_t per = 0;
+    for (const auto& p : e.properties) {
+      per += ascii ? 2u : static_cast<unsigned>(p.count_bytes ? p.count_bytes : p.bytes);
+      walkable = walkable && p.bytes > 0;
+    }
+    if (e.count > body || (per && e.count > (body + 1) / per))
+      refuse("its header announces " + std::to_string(e.count) + " " + e.name + " elements");
     least += e.count * per;
-    if (least > size - start) refuse("its header's elements");
+    if (least > body + 1) refuse("its header's elements");
   }
   const bool lists = std::any_of(elements.begin(), elements.end(), [](const Element& e) {
     return std::any_of(e.properties.begin(), e.properties.end(), [](const Property& p) { return p.count_bytes > 0; });
   });
-  if (!lists) return leave();
+  if (!lists || !walkable) return leave();
   // Each list's count against what is left of the file.
   std::vector<char> data(static_cast<std::size_t>(size - start));
   is.read(data.data(), static_cast<std::streamsize>(data.size()));
@@ -247,7 +258,9 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
           }
           if (at + static_cast<std::size_t>(p.count_bytes) > n) return leave();  // truncated: CGAL says so
           const unsigned long long c = read_count(p.count_bytes);
-          if (p.count_signed && (c >> (8 * p.count_bytes - 1)) & 1u) return leave();  // negative: CGAL refuses it
+          if (p.count_signed && (c >> (8 * p.count_bytes - 1)) & 1u)
+            throw Error(ErrorCategory::io, name + ": a " + e.name + " element's list has a negative count",
+                        "the file is corrupt");
           if (c > (n - at) / static_cast<unsigned>(p.bytes)) list_refused(c, e);
           at += static_cast<std::size_t>(c) * static_cast<std::size_t>(p.bytes);
         }
@@ -415,6 +428,10 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
       throw Error(ErrorCategory::io, name + ": unknown mesh format '." + format + "'",
                   "use a file ending in .off, .obj, .ply or .stl");
     }
+  } catch (const std::length_error&) {
+    // A count CGAL takes for a size no container can have.
+    throw Error(ErrorCategory::io, name + ": it announces more elements than memory can hold",
+                "the file is corrupt or truncated");
   } catch (const std::bad_alloc&) {
     // CGAL's readers reserve what the header announces: a corrupt count ends here.
     throw Error(ErrorCategory::io, name + ": its header announces more elements than memory can hold",

@@ -17,8 +17,10 @@ class StampedArray {
  public:
   /// Size n, every slot reading `fill`. O(n) (the only O(n) step).
   void resize(std::size_t n, T fill = T{}) {
-    value_.assign(n, fill);
-    stamp_.assign(n, 0);
+    // Both built before either is kept: a failed allocation leaves the array as it was.
+    std::vector<T> value(n, fill);
+    std::vector<std::uint32_t> stamp(n, 0);
+    value_.swap(value), stamp_.swap(stamp);
     now_ = 1;
     fill_ = fill;
   }

@@ -20,7 +20,8 @@ namespace cutting {
 /// The band and the sides. Only the pieces that end are listed face by face; the one piece
 /// left growing when all others ended (the larger side, usually most of the mesh) is `rest`:
 /// every face not in the band nor in a listed piece belongs to it. So the work follows the
-/// band and the smaller side, not the mesh.
+/// band and the smaller side, not the mesh. Other components of the mesh, which the band does
+/// not touch, go with the rest (side 0 when every piece ended and there is no rest).
 struct FuzzyBand {
   std::vector<std::uint32_t> faces;  ///< the band, loop first, ring by ring
   StampedArray<int> ring;            ///< per face: its ring (0: the loop), -1 outside the band
@@ -113,8 +114,10 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
             }
             const std::uint32_t q = find(p);
             if (q == r) continue;
-            // Two pieces meet: the lower id keeps growing with both fronts.
-            const std::uint32_t keep = std::min(q, r), gone = std::max(q, r);
+            // Two pieces meet: the one with more front left keeps growing with both fronts (the
+            // smaller front is the one copied; ties to the lower id).
+            const std::size_t lq = front[q].queue.size() - front[q].head, lr = front[r].queue.size() - front[r].head;
+            const std::uint32_t keep = lq > lr || (lq == lr && q < r) ? q : r, gone = keep == q ? r : q;
             b.parent[gone] = keep;
             auto& kf = front[keep];
             auto& gf = front[gone];

@@ -9,6 +9,7 @@
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <array>
+#include <string>
 #include <vector>
 
 namespace graft {
@@ -18,13 +19,18 @@ namespace cutting {
 /// Part s holds the faces of side s (by face index of `m`, a mesh without removed elements),
 /// its unused points left out; `loops[s]` counts its border loops. The larger part is `m`
 /// without the other side's faces, the smaller built face by face.
-/// Throws Error(internal) if a part would be non-manifold (the smoothing resolves pinches).
+/// Throws Error(invalid_argument) for a side other than 0 or 1, Error(internal) if a part would
+/// be non-manifold (the smoothing resolves pinches).
 /// Complexity: O(F).
 inline void split_parts(const SurfaceMesh& m, const std::vector<int>& side, SurfaceMesh (&parts)[2],
                         std::size_t (&loops)[2]) {
   const std::size_t nf = side.size();
   std::size_t count[2] = {0, 0};
-  for (auto l : side) ++count[l];
+  for (auto l : side) {
+    if (l != 0 && l != 1)
+      throw Error(ErrorCategory::invalid_argument, "stroke cut: a face's side must be 0 or 1 (it is " + std::to_string(l) + ")");
+    ++count[l];
+  }
   const int big = count[0] >= count[1] ? 0 : 1;
   for (int s = 0; s < 2; ++s) {
     SurfaceMesh& part = parts[s];
