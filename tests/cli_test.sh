@@ -109,6 +109,12 @@ fails_cleanly ply_empty_element "announces 4000000000 vertex elements" info "$tm
 neg_head='ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list char int vertex_indices\nend_header\n'
 { printf "$neg_head"; head -c 36 /dev/zero; printf '\xff'; head -c 12 /dev/zero; } >"$tmp/negative_list.ply"
 fails_cleanly ply_negative_list "negative count" info "$tmp/negative_list.ply"
+# A face's corner written 2.5 (CGAL read it as 2 and went on: a wrong mesh, exit 0).
+printf 'OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1.5 2\n3 0 2 3\n' >"$tmp/fraction.off"
+fails_cleanly off_fraction "line 7: a face's corner '1.5' is not a point's number" info "$tmp/fraction.off"
+# ... while colours written as reals after the corners are read.
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 0.5 0.25 1.0\n' >"$tmp/real_colour.off"
+if run off_real_colour 0 info "$tmp/real_colour.off"; then has off_real_colour out "faces: 1"; fi
 printf '1 2 3\n' >"$tmp/cloud.xyz"
 fails_cleanly unknown_format "unknown mesh format" info "$tmp/cloud.xyz"
 fails_cleanly no_args "graft --help" info

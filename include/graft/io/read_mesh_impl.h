@@ -28,6 +28,8 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <string_view>
+#include <cstring>
 #include <string>
 #include <type_traits>
 #include <unordered_map>
@@ -76,8 +78,8 @@ struct Soup {
 
 /// Checks an OFF header's vertex and face counts against the file size before CGAL's reader
 /// reserves memory for them: a corrupt count must not allocate gigabytes. Leaves `is` at the
-/// start. Headers it does not understand are left to CGAL.
-inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::string& name) {
+/// start. Headers it does not understand are left to CGAL. True for a binary OFF.
+inline bool check_off_counts(std::istream& is, std::uintmax_t size, const std::string& name) {
   std::string word;
   is >> word;
   const bool off_keyword = word.find("OFF") != std::string::npos;
@@ -87,7 +89,7 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
   if (next == "BINARY") {  // binary OFF: CGAL checks it as it reads
     is.clear();
     is.seekg(0);
-    return;
+    return true;
   }
   is.clear();
   is.seekg(after);
@@ -113,6 +115,87 @@ inline void check_off_counts(std::istream& is, std::uintmax_t size, const std::s
   }
   is.clear();
   is.seekg(0);
+  return false;
+}
+
+/// CGAL's OFF reader takes a face's corner written "2.5" as a 2 (and goes on): checks, after a
+/// successful read of an ASCII OFF file, that each face line's count and corners are whole
+/// numbers (what follows them, a colour, may be anything). Lines are read as OFF has them: the
+/// keyword (its counts on the same line or the next), one vertex a line, one face a line,
+/// '#' comments and blank lines skipped; a file laid out otherwise is left as CGAL read it.
+/// Leaves `is` at the start. Throws Error(io) naming the line.
+inline void check_off_corners(std::istream& is, const std::string& name) {
+  is.clear();
+  is.seekg(0, std::ios::end);
+  const auto bytes = is.tellg();
+  is.seekg(0);
+  if (bytes <= 0) return;
+  std::string text(static_cast<std::size_t>(bytes), '\0');
+  is.read(text.data(), bytes);
+  text.resize(static_cast<std::size_t>(is.gcount()));
+  is.clear();
+  is.seekg(0);
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  std::size_t number = 0;
+  const char* line_end = p;
+  // The next line with data: [p, line_end) without its comment; false at the end.
+  auto next_data = [&]() {
+    for (p = line_end; p < end;) {
+      ++number;
+      const char* e = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+      line_end = e ? e + 1 : end;
+      const char* stop = static_cast<const char*>(std::memchr(p, '#', static_cast<std::size_t>(line_end - p)));
+      if (!stop) stop = line_end;
+      for (const char* q = p; q < stop; ++q)
+        if (!std::isspace(static_cast<unsigned char>(*q))) {
+          p = q;
+          line_end = stop == line_end ? line_end : stop;
+          return true;
+        }
+      p = line_end;
+    }
+    return false;
+  };
+  auto token = [&](std::string_view& t) {  // the next token of the line, or false
+    while (p < line_end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+    const char* from = p;
+    while (p < line_end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
+    t = std::string_view(from, static_cast<std::size_t>(p - from));
+    return !t.empty();
+  };
+  auto whole = [](std::string_view t) {
+    return !t.empty() && std::all_of(t.begin(), t.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+  };
+  std::string_view t;
+  if (!next_data() || !token(t) || t.find("OFF") == std::string_view::npos) return;
+  std::vector<std::string_view> counts;
+  while (counts.size() < 3) {
+    while (counts.size() < 3 && token(t)) counts.push_back(t);
+    if (counts.size() < 3 && !next_data()) return;
+  }
+  if (token(t) || !whole(counts[0]) || !whole(counts[1])) return;
+  const unsigned long long nv = std::strtoull(std::string(counts[0]).c_str(), nullptr, 10),
+                           nf = std::strtoull(std::string(counts[1]).c_str(), nullptr, 10);
+  for (unsigned long long v = 0; v < nv; ++v)
+    if (!next_data()) return;
+  // Most files: the faces are digits and spaces only, nothing to look at more closely.
+  if (std::all_of(line_end, end, [](char c) {
+        return (c >= '0' && c <= '9') || c == ' ' || c == '\n' || c == '\r' || c == '\t';
+      }))
+    return;
+  for (unsigned long long f = 0; f < nf; ++f) {
+    if (!next_data() || !token(t) || !whole(t) || t.size() > 9) return;  // not laid out a face a line
+    const unsigned long n = std::strtoul(std::string(t).c_str(), nullptr, 10);
+    for (unsigned long k = 0; k < n; ++k) {
+      if (!token(t)) return;
+      if (!whole(t))
+        throw Error(ErrorCategory::io,
+                    name + ": line " + std::to_string(number) + ": a face's corner '" + std::string(t) +
+                        "' is not a point's number (a whole number from 0)",
+                    "the file is corrupt");
+    }
+  }
 }
 
 /// Checks a PLY file's element counts and list lengths against the file before CGAL's reader
@@ -370,7 +453,7 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
   bool ok = false;
   try {
     if (format == "off") {
-      check_off_counts(is, size, name);
+      const bool binary_off = check_off_counts(is, size, name);
       // The polygons sized by the file (BoundedPolygon), then moved into the soup.
       std::vector<BoundedPolygon> polygons;
       BoundedPolygon::limit = size / 2;
@@ -382,6 +465,11 @@ inline Soup read_soup(const std::filesystem::path& path, const std::string& form
                               CGAL::parameters::face_color_output_iterator(std::back_inserter(colors)).verbose(false));
       s.polygons.reserve(polygons.size());
       for (auto& p : polygons) s.polygons.push_back(std::move(static_cast<std::vector<std::size_t>&>(p)));
+      if (ok && !binary_off) {
+        is.clear();
+        is.seekg(0);
+        check_off_corners(is, name);
+      }
     } else if (format == "obj") {
       ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
       // In the file's own numbering (from 1; CGAL takes 0 and negatives as counted from the
