@@ -96,18 +96,22 @@ printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n' >"$tmp/corner_bomb.
 fails_cleanly corner_bomb "a face announces 2000000000 corners" info "$tmp/corner_bomb.off"
 # The same in PLY, whose lists CGAL sizes by their counts: a list of 2^31 - 1 ints in a binary
 # file of 219 bytes took 30 s and 8.4 GB (2026-12-25); an element count beyond the file, too.
-ply_head='ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n'
-{ printf "$ply_head"; head -c 36 /dev/zero; printf '\xff\xff\xff\x7f'; head -c 12 /dev/zero; } >"$tmp/list_bomb.ply"
+# A PLY header: FORMAT, vertex count, and (if given) one face whose list has that count type.
+ply_header() {
+  printf 'ply\nformat %s 1.0\nelement vertex %s\nproperty float x\nproperty float y\nproperty float z\n' "$1" "$2"
+  if [ -n "${3:-}" ]; then printf 'element face 1\nproperty list %s int vertex_indices\n' "$3"; fi
+  printf 'end_header\n'
+}
+{ ply_header binary_little_endian 3 int; head -c 36 /dev/zero; printf '\xff\xff\xff\x7f'; head -c 12 /dev/zero; } >"$tmp/list_bomb.ply"
 fails_cleanly ply_list_bomb "a face element's list of 2147483647 values runs past the end of the file" info "$tmp/list_bomb.ply"
-printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n' >"$tmp/list_bomb_ascii.ply"
+{ ply_header ascii 3 uchar; printf '0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n'; } >"$tmp/list_bomb_ascii.ply"
 fails_cleanly ply_list_bomb_ascii "list of 2000000000 values runs past the end" info "$tmp/list_bomb_ascii.ply"
-printf 'ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n' >"$tmp/huge.ply"
+{ ply_header ascii 2000000000; printf '0 0 0\n'; } >"$tmp/huge.ply"
 fails_cleanly ply_huge_count "announces 2000000000 vertex elements" info "$tmp/huge.ply"
 # An element without properties (CGAL loops over every record) and a negative list count.
 printf 'ply\nformat ascii 1.0\nelement vertex 4000000000\nend_header\n' >"$tmp/empty_element.ply"
 fails_cleanly ply_empty_element "announces 4000000000 vertex elements" info "$tmp/empty_element.ply"
-neg_head='ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list char int vertex_indices\nend_header\n'
-{ printf "$neg_head"; head -c 36 /dev/zero; printf '\xff'; head -c 12 /dev/zero; } >"$tmp/negative_list.ply"
+{ ply_header binary_little_endian 3 char; head -c 36 /dev/zero; printf '\xff'; head -c 12 /dev/zero; } >"$tmp/negative_list.ply"
 fails_cleanly ply_negative_list "negative count" info "$tmp/negative_list.ply"
 # A face's corner written 2.5 (CGAL read it as 2 and went on: a wrong mesh, exit 0).
 printf 'OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1.5 2\n3 0 2 3\n' >"$tmp/fraction.off"

@@ -456,6 +456,22 @@ struct PeanutStroke {
   PeanutStroke() { cs::grow_banks(g, S, banks); }
 };
 
+// The paper's loop for S (stage 2b) and the band `width` rings round it (stage 3); `why` is
+// make_band's answer ("" when the band separates the stroke's sides).
+struct LoopBand {
+  std::vector<std::uint32_t> loop;
+  cs::FuzzyBand band;
+  std::string why;
+};
+LoopBand paper_loop_band(const cs::CutGraph& g, const std::vector<std::uint32_t>& S, const cs::StrokeBanks& banks,
+                         int width) {
+  LoopBand r;
+  cs::LoopScratch ls;
+  r.loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
+  if (!r.loop.empty()) r.why = cs::make_band(g, r.loop, width, banks, r.band, S.size());
+  return r;
+}
+
 }  // namespace
 
 TEST(CutStages, TheStrokesFacesAreTheLongestRunAcrossAGap) {
@@ -599,22 +615,18 @@ TEST(CutStages, ALoopRoundAHandleDoesNotSeparate) {
   const auto S = cs::longest_face_run(g, samples, rs);
   cs::StrokeBanks banks;
   cs::grow_banks(g, S, banks);
-  cs::LoopScratch ls;
-  const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
-  ASSERT_FALSE(loop.empty());
-  cs::FuzzyBand band;
-  const std::string why = cs::make_band(g, loop, 4, banks, band, S.size());
-  EXPECT_NE(why.find("does not cut the surface in two"), std::string::npos) << why;
-  EXPECT_EQ(band.pieces, 1u);
+  const LoopBand lb = paper_loop_band(g, S, banks, 4);
+  ASSERT_FALSE(lb.loop.empty());
+  EXPECT_NE(lb.why.find("does not cut the surface in two"), std::string::npos) << lb.why;
+  EXPECT_EQ(lb.band.pieces, 1u);
 }
 
 TEST(CutStages, TheBandsCutFollowsTheCreaseAndSmoothingKeepsItClean) {
   const PeanutStroke p;
   const auto& [m, g, S, banks] = p;
-  cs::LoopScratch ls;
-  const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
-  cs::FuzzyBand band;
-  ASSERT_EQ(cs::make_band(g, loop, 6, banks, band, S.size()), "");
+  const LoopBand lb = paper_loop_band(g, S, banks, 6);
+  ASSERT_EQ(lb.why, "");
+  const cs::FuzzyBand& band = lb.band;
   graft::internal::StampedArray<std::uint32_t> node;
   const cs::BandCut creased = cs::cut_band(g, band, 1.0, 0.05, node);
   EXPECT_TRUE(creased.crease_kept);
@@ -676,13 +688,11 @@ TEST(CutStages, ACreaseIsFollowedOnlyWithinItsDetour) {
   const std::vector<std::uint32_t> S(r.stroke_faces.begin(), r.stroke_faces.end());
   cs::StrokeBanks banks;
   cs::grow_banks(g, S, banks);
-  cs::LoopScratch ls;
-  const auto loop = cs::complete_loop(g, S, cs::loop_terms(g, S, 10.0, 1.0), banks, nullptr, ls);
-  cs::FuzzyBand band;
-  ASSERT_EQ(cs::make_band(g, loop, 4, banks, band, S.size()), "");
+  const LoopBand lb = paper_loop_band(g, S, banks, 4);
+  ASSERT_EQ(lb.why, "");
   graft::internal::StampedArray<std::uint32_t> node;
-  const cs::BandCut kept = cs::cut_band(g, band, 1.0, 10.0, node);
-  const cs::BandCut refused = cs::cut_band(g, band, 1.0, 0.05, node);
+  const cs::BandCut kept = cs::cut_band(g, lb.band, 1.0, 10.0, node);
+  const cs::BandCut refused = cs::cut_band(g, lb.band, 1.0, 0.05, node);
   EXPECT_TRUE(kept.crease_kept);
   EXPECT_FALSE(refused.crease_kept);
   EXPECT_GT(kept.length, 1.2 * refused.length);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <graft/core/internal/stamped_array.h>
+#include <graft/core/internal/union_find.h>
 #include <graft/cutting/internal/cut_graph.h>
 #include <graft/cutting/internal/stroke_banks.h>
 
@@ -26,7 +27,7 @@ struct FuzzyBand {
   std::vector<std::uint32_t> faces;  ///< the band, loop first, ring by ring
   StampedArray<int> ring;            ///< per face: its ring (0: the loop), -1 outside the band
   StampedArray<std::uint32_t> piece;  ///< per listed face outside the band: its piece (a union-find id)
-  std::vector<std::uint32_t> parent;  ///< union-find over piece ids
+  UnionFind sets{0};                  ///< over piece ids; after make_band each id points at its root
   std::vector<int> piece_side;        ///< per root id: 0 or 1
   std::uint32_t rest = none;          ///< the root of the piece not listed face by face, if any
   int rest_side = 0;
@@ -34,14 +35,14 @@ struct FuzzyBand {
   int width = 0;                      ///< the width used
 
   std::uint32_t root(std::uint32_t x) const {
-    while (parent[x] != x) x = parent[x];
+    while (sets.parent[x] != x) x = sets.parent[x];
     return x;
   }
   bool in_band(std::uint32_t f) const { return ring[f] >= 0; }
   /// The side of a face outside the band.
   int side_of(std::uint32_t f) const {
     const std::uint32_t p = piece[f];
-    return p == none ? rest_side : piece_side[root(p)];
+    return p == none ? rest_side : piece_side[p];  // piece_side holds every id's root's side
   }
 };
 
@@ -68,7 +69,7 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
     b.ring.prepare(nf, -1);
     b.piece.prepare(nf, none);
     b.faces.clear();
-    b.parent.clear();
+    b.sets.parent.clear();
     b.rest = none;
     for (auto f : loop) b.ring.set(f, 0), b.faces.push_back(f);
     for (std::size_t i = 0; i < b.faces.size(); ++i) {
@@ -84,15 +85,12 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
       bool done() const { return head == queue.size(); }
     };
     std::vector<Front> front;
-    auto find = [&](std::uint32_t x) {
-      while (b.parent[x] != x) x = b.parent[x] = b.parent[b.parent[x]];
-      return x;
-    };
+    auto find = [&](std::uint32_t x) { return b.sets.find(x); };
     for (auto f : b.faces)
       for (auto n : g.neighbour[f])
         if (n != none && b.ring[n] < 0 && b.piece[n] == none) {
-          const auto id = static_cast<std::uint32_t>(b.parent.size());
-          b.parent.push_back(id);
+          const auto id = static_cast<std::uint32_t>(b.sets.parent.size());
+          b.sets.parent.push_back(id);
           b.piece.set(n, id);
           front.push_back({{n}, 0});
         }
@@ -118,7 +116,7 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
             // smaller front is the one copied; ties to the lower id).
             const std::size_t lq = front[q].queue.size() - front[q].head, lr = front[r].queue.size() - front[r].head;
             const std::uint32_t keep = lq > lr || (lq == lr && q < r) ? q : r, gone = keep == q ? r : q;
-            b.parent[gone] = keep;
+            b.sets.parent[gone] = keep;
             auto& kf = front[keep];
             auto& gf = front[gone];
             kf.queue.insert(kf.queue.end(), gf.queue.begin() + static_cast<std::ptrdiff_t>(gf.head), gf.queue.end());
@@ -138,9 +136,9 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
     }
     // Compress the union-find so that root() is one step, and count the roots.
     pieces = 0;
-    for (std::uint32_t i = 0; i < b.parent.size(); ++i) {
-      b.parent[i] = find(i);
-      pieces += b.parent[i] == i;
+    for (std::uint32_t i = 0; i < b.sets.parent.size(); ++i) {
+      b.sets.parent[i] = find(i);
+      pieces += b.sets.parent[i] == i;
     }
     if (live.size() == 1) b.rest = live.front();
     if (pieces >= 2) break;
@@ -150,7 +148,8 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
     return "the completed loop (" + std::to_string(loop.size()) + " faces) does not cut the surface in two";
   // The votes, from the faces the banks reached outside the band.
   const double vote_scale = std::max(banks.stroke_length, 2 * g.mean_edge);
-  std::vector<double> vote(b.parent.size(), 0.0), labelled(b.parent.size(), 0.0);
+  const std::vector<std::uint32_t>& parent = b.sets.parent;
+  std::vector<double> vote(parent.size(), 0.0), labelled(parent.size(), 0.0);
   // With `quiet_ends`, faces that grew from the stroke's end faces do not vote: round the
   // stroke's ends the banks meet wherever their fronts happen to, not where a loop along the
   // stroke's plane passes. (A loop that came back beside the stroke is told by those faces:
@@ -166,16 +165,16 @@ inline std::string make_band(const CutGraph& g, const std::vector<std::uint32_t>
     if (r == none) continue;  // a face of another component, reached round no band
     vote[r] += banks.side[f] == 0 ? wgt : -wgt, labelled[r] += wgt;
   }
-  b.piece_side.assign(b.parent.size(), 0);
+  b.piece_side.assign(parent.size(), 0);
   bool sides[2] = {false, false};
   double agree = 0, total = 0;
-  for (std::uint32_t i = 0; i < b.parent.size(); ++i) {
-    if (b.parent[i] != i) continue;
+  for (std::uint32_t i = 0; i < parent.size(); ++i) {
+    if (parent[i] != i) continue;
     b.piece_side[i] = vote[i] >= 0 ? 0 : 1, sides[b.piece_side[i]] = true;
     agree += std::abs(vote[i]), total += labelled[i];
   }
   b.rest_side = b.rest != none ? b.piece_side[b.rest] : 0;
-  for (std::uint32_t i = 0; i < b.parent.size(); ++i) b.piece_side[i] = b.piece_side[b.parent[i]];
+  for (std::uint32_t i = 0; i < parent.size(); ++i) b.piece_side[i] = b.piece_side[parent[i]];
   if (!sides[0] || !sides[1] || agree < 0.6 * total)
     return "the completed loop does not separate the two sides of the stroke";
   return "";
