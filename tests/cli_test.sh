@@ -502,6 +502,21 @@ if run scene_flawed 4 run "$tmp/scene_flawed.json" --json "$tmp/scene_flawed_rep
   if [ -s "$tmp/scene_turned.off" ]; then ok; else ko "run: the flawed step's result was not saved"; fi
   if grep -q '"flawed": true' "$tmp/scene_flawed_report.json"; then ok; else ko "run: JSON flawed missing"; fi
 fi
+# A scene that saves a file and loads it again in the same run: the outputs are committed
+# together at the end, so the load reads what the save staged.
+cat >"$tmp/scene_reload.json" <<'JSON'
+{"steps": [
+{"op": "load", "file": "body.off", "as": "body"},
+{"op": "move", "mesh": "body", "transform": "translate:1,0,0", "as": "moved"},
+{"op": "save", "mesh": "moved", "file": "scene_moved.off"},
+{"op": "load", "file": "scene_moved.off", "as": "again"},
+{"op": "save", "mesh": "again", "file": "scene_again.off"}
+]}
+JSON
+if run scene_reload 0 run "$tmp/scene_reload.json"; then
+  if cmp -s "$tmp/scene_moved.off" "$tmp/scene_again.off"; then ok; else ko "run: a file saved and loaded again differs"; fi
+  if ls -a "$tmp" | grep -q 'graft-tmp'; then ko "run: a temporary file was left"; else ok; fi
+fi
 printf '{"steps": [' >"$tmp/bad_scene.json"
 fails_cleanly run_bad_json "not valid JSON" run "$tmp/bad_scene.json"
 # A misspelt field stops the scene at its step, before the step runs (until 2026-12-25 it was

@@ -6,7 +6,10 @@
 #include <graft/io/read_mesh.h>
 #include <graft/io/write_mesh.h>
 
+#include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -398,4 +401,104 @@ TEST(Write, IsAtomicAndNeverOverwritesInputs) {
   EXPECT_TRUE(fs::exists(dir / "sub"));
   io::write_file_atomically(target, [](std::ostream& os) { os << "new"; });
   EXPECT_EQ(test::read_text(target), "new");
+}
+
+namespace {
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+}  // namespace
+
+// A batch renames its outputs only on commit; destroyed without one it leaves nothing and no
+// existing file changed; a path staged twice keeps the later content; staged() finds the temporary.
+TEST(Write, ABatchCommitsItsOutputsTogetherOrNotAtAll) {
+  const fs::path dir = test::scratch_dir();
+  write_text(dir / "kept.txt", "old");
+  {
+    io::OutputBatch batch;
+    io::write_file_atomically(dir / "kept.txt", [](std::ostream& os) { os << "new"; });
+    io::write_file_atomically(dir / "other.txt", [](std::ostream& os) { os << "other"; });
+    EXPECT_EQ(batch.size(), 2u);
+    EXPECT_EQ(test::read_text(dir / "kept.txt"), "old");
+    EXPECT_FALSE(fs::exists(dir / "other.txt"));
+    ASSERT_TRUE(batch.staged(dir / "other.txt"));
+    EXPECT_EQ(test::read_text(*batch.staged(dir / "other.txt")), "other");
+    EXPECT_FALSE(batch.staged(dir / "none.txt"));
+  }  // no commit: a command that failed
+  EXPECT_EQ(names_in(dir), std::vector<std::string>{"kept.txt"});
+  EXPECT_EQ(test::read_text(dir / "kept.txt"), "old");
+
+  {
+    io::OutputBatch batch;
+    io::write_file_atomically(dir / "a.txt", [](std::ostream& os) { os << "first"; });
+    io::write_file_atomically(dir / "b.txt", [](std::ostream& os) { os << "b"; });
+    io::write_file_atomically(dir / "." / "a.txt", [](std::ostream& os) { os << "second"; });
+    EXPECT_EQ(batch.size(), 2u);
+    {
+      io::OutputBatch inner;  // the innermost batch takes the writes; the outer one is back after it
+      io::write_file_atomically(dir / "c.txt", [](std::ostream& os) { os << "c"; });
+      EXPECT_EQ(io::OutputBatch::current(), &inner);
+    }
+    EXPECT_EQ(io::OutputBatch::current(), &batch);
+    batch.commit();
+    EXPECT_EQ(batch.size(), 0u);
+  }
+  EXPECT_EQ(io::OutputBatch::current(), nullptr);
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"a.txt", "b.txt", "kept.txt"}));
+  EXPECT_EQ(test::read_text(dir / "a.txt"), "second");
+}
+
+// SIGINT, SIGTERM and SIGHUP with the handlers installed: the process ends by the signal as it
+// would have, and neither a staged output nor the temporary of a write in progress is left.
+TEST(WriteDeathTest, ASignalRemovesTheTemporaries) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    const fs::path dir = test::scratch_dir() / ("signal" + std::to_string(sig));
+    fs::create_directories(dir);
+    write_text(dir / "kept.txt", "old");
+    EXPECT_EXIT(
+        {
+          io::remove_temporaries_on_signals();
+          io::OutputBatch batch;
+          io::write_file_atomically(dir / "staged.txt", [](std::ostream& os) { os << "staged"; });
+          io::write_file_atomically(dir / "kept.txt", [&](std::ostream& os) {
+            os << std::string(1 << 20, 'x') << std::flush;
+            std::raise(sig);  // in the middle of a write
+          });
+          std::exit(0);
+        },
+        testing::KilledBySignal(sig), "");
+    EXPECT_EQ(names_in(dir), std::vector<std::string>{"kept.txt"}) << "signal " << sig;
+    EXPECT_EQ(test::read_text(dir / "kept.txt"), "old");
+  }
+}
+
+// The stream and memory readers give the mesh the file reader gives, and name their source.
+TEST(Read, FromAStreamOrMemoryAsFromTheFile) {
+  const fs::path dir = test::scratch_dir();
+  const SurfaceMesh cube = test::to_mesh(test::cube_soup());
+  for (const std::string ext : {"off", "obj", "ply"}) {
+    const fs::path p = dir / ("cube." + ext);
+    write_mesh(p, cube);
+    SurfaceMesh from_file, from_stream, from_memory;
+    read_mesh(p, from_file);
+    std::ifstream in(p, std::ios::binary);
+    std::string format = "." + ext;  // as an extension, in capitals: the same format
+    std::transform(format.begin(), format.end(), format.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
+    read_mesh(in, format, from_stream);
+    const std::string bytes = test::read_text(p);
+    read_mesh_from_memory(bytes, ext, from_memory);
+    EXPECT_EQ(points_of(from_stream), points_of(from_file)) << ext;
+    EXPECT_EQ(faces_of(from_stream), faces_of(from_file)) << ext;
+    EXPECT_EQ(points_of(from_memory), points_of(from_file)) << ext;
+    EXPECT_EQ(faces_of(from_memory), faces_of(from_file)) << ext;
+  }
+  SurfaceMesh m;
+  expect_error([&] { read_mesh_from_memory("OFF\n3 1 0\n0 0 0\n1 0 0\n", "off", m, {}, "the upload"); },
+               ErrorCategory::io, {"the upload"});
+  expect_error([&] { read_mesh_from_memory("", "off", m); }, ErrorCategory::io, {"the input", "empty"});
+  expect_error([&] { read_mesh_from_memory("OFF\n", "xyz", m); }, ErrorCategory::io, {"unknown mesh format"});
 }

@@ -8,6 +8,7 @@
 #include <graft/core/selection.h>
 #include <graft/core/transform_mesh.h>
 #include <graft/cutting/stroke_cut.h>
+#include <graft/io/atomic_file.h>
 #include <graft/io/read_mesh.h>
 #include <graft/io/write_mesh.h>
 #include <graft/registration/align.h>
@@ -169,7 +170,13 @@ struct Runner {
     if (step.op == "load") {
       const fs::path p = path(f, "file");
       SurfaceMesh m;
-      read_mesh(p, m);
+      if (const io::OutputBatch* batch = io::OutputBatch::current(); batch && batch->staged(p)) {
+        // Saved by an earlier step of a command whose outputs are not committed yet.
+        std::ifstream in(*batch->staged(p), std::ios::binary);
+        read_mesh(in, p.extension().string(), m, {}, "'" + p.string() + "'");
+      } else {
+        read_mesh(p, m);
+      }
       read.push_back(p);
       store(f.text_or("as", p.stem().string()), std::move(m));
     } else if (step.op == "move") {

@@ -2,10 +2,12 @@
 // The `graft` command. Each subcommand's help ends with its exit statuses (see exit_statuses in
 // cli.h): 0 success; 1 bad input, with one line on stderr saying what was wrong; 3 an expected
 // outcome without a result (no overlap, no match: the status says which); 4 a result that was
-// written but breaks the guarantee (compose, deform, snap, fill-hole, restore, run).
+// written but breaks the guarantee (compose, deform, snap, fill-hole, restore, run). A run that
+// ends with exit 1 writes nothing.
 #include "cli.h"
 
 #include <graft/core/config.h>
+#include <graft/io/atomic_file.h>
 
 #include <iostream>
 #include <new>
@@ -28,8 +30,13 @@ int main(int argc, char** argv) {
   graft::cli::add_restore(app, status);
   graft::cli::add_deform(app, status);
   graft::cli::add_run(app, status);
+  // Whole or nothing: every output of the command is staged and renamed into place only when
+  // it ends without an error (exit 0, 3 or 4); a signal removes the staged temporaries.
+  graft::io::remove_temporaries_on_signals();
+  graft::io::OutputBatch outputs;
   try {
     app.parse(argc, argv);
+    outputs.commit();
   } catch (const CLI::Success& e) {  // --help, --help-all, --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {

@@ -12,7 +12,9 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <iosfwd>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace graft {
@@ -74,8 +76,26 @@ struct ReadReport {
 template <class FaceGraph>
 ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const ReadOptions& options = {});
 
+/// Reads a mesh in `format` ("off", "obj", "ply" or "stl"; any case, a leading dot allowed)
+/// from `in`, as read_mesh(path, ...) reads a file of that extension: the same checks, repairs,
+/// guarantees and errors, the messages calling the source `name`. `in` must be seekable (the
+/// readers look at some parts twice) and is read from its start to its end.
+template <class FaceGraph>
+ReadReport read_mesh(std::istream& in, const std::string& format, FaceGraph& mesh, const ReadOptions& options = {},
+                     const std::string& name = "the input");
+
+/// Reads a mesh from `bytes` (a whole file's contents, e.g. received over a network or
+/// embedded) as read_mesh(std::istream&, ...) does, without copying them.
+template <class FaceGraph>
+ReadReport read_mesh_from_memory(std::string_view bytes, const std::string& format, FaceGraph& mesh,
+                                 const ReadOptions& options = {}, const std::string& name = "the input");
+
 #if GRAFT_EXTERN_TEMPLATES
 extern template ReadReport read_mesh<SurfaceMesh>(const std::filesystem::path&, SurfaceMesh&, const ReadOptions&);
+extern template ReadReport read_mesh<SurfaceMesh>(std::istream&, const std::string&, SurfaceMesh&, const ReadOptions&,
+                                                  const std::string&);
+extern template ReadReport read_mesh_from_memory<SurfaceMesh>(std::string_view, const std::string&, SurfaceMesh&,
+                                                              const ReadOptions&, const std::string&);
 #endif
 
 }  // namespace graft

@@ -435,19 +435,10 @@ inline std::vector<Rgb> plain_off_face_colors(std::istream& is, std::size_t face
   return out;
 }
 
-/// Reads the soup of `path`, throwing Error(io) for unreadable or unparsable files.
-inline Soup read_soup(const std::filesystem::path& path, const std::string& format) {
-  namespace fs = std::filesystem;
-  const std::string name = "'" + path.string() + "'";
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(ErrorCategory::io, name + ": no such file", "check the path");
-  if (fs::is_directory(path, ec))
-    throw Error(ErrorCategory::io, name + " is a folder, not a mesh file", "give the path of a mesh file");
-  const auto size = fs::file_size(path, ec);
-  std::ifstream is(path, std::ios::in | std::ios::binary);
-  if (!is) throw Error(ErrorCategory::io, name + ": cannot open the file", "check its permissions");
-  if (ec || size == 0) throw Error(ErrorCategory::io, name + ": the file is empty", "give a mesh file with faces");
-
+/// Reads the soup of the `size` bytes of `is` (seekable, at its start) in `format`, throwing
+/// Error(io) for unparsable contents; `name` is how messages call the source.
+inline Soup read_soup(std::istream& is, std::uintmax_t size, const std::string& format, const std::string& name) {
+  if (size == 0) throw Error(ErrorCategory::io, name + ": the file is empty", "give a mesh file with faces");
   Soup s;
   std::vector<CGAL::IO::Color> colors;
   bool ok = false;
@@ -866,14 +857,54 @@ struct Color_tracking_visitor {
 
 }  // namespace internal
 
+namespace internal {
+
+/// The stream's size in bytes (it is left at its start), or 0 when it cannot seek.
+inline std::uintmax_t stream_size(std::istream& is) {
+  is.clear();
+  is.seekg(0, std::ios::end);
+  const std::streamoff end = is.tellg();
+  is.seekg(0);
+  return is && end > 0 ? static_cast<std::uintmax_t>(end) : 0;
+}
+
+/// Lower-case format name without a dot: "OFF", ".off" and "off" are "off".
+inline std::string format_name(std::string format) {
+  if (!format.empty() && format[0] == '.') format.erase(0, 1);
+  for (char& c : format) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return format;
+}
+
+/// A read-only, seekable stream buffer over bytes someone else owns.
+class MemoryBuffer : public std::streambuf {
+ public:
+  MemoryBuffer(const char* data, std::size_t size) {
+    char* p = const_cast<char*>(data);  // never written through: no put area
+    setg(p, p, p + size);
+  }
+
+ protected:
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override {
+    if (!(which & std::ios_base::in)) return pos_type(off_type(-1));
+    const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : egptr() - eback();
+    const off_type to = base + off;
+    if (to < 0 || to > egptr() - eback()) return pos_type(off_type(-1));
+    setg(eback(), eback() + to, egptr());
+    return pos_type(to);
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+    return seekoff(off_type(pos), std::ios_base::beg, which);
+  }
+};
+
 template <class FaceGraph>
-ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const ReadOptions& options) {
+ReadReport read_mesh_stream(std::istream& is, std::uintmax_t size, const std::string& format, const std::string& name,
+                            FaceGraph& mesh, const ReadOptions& options) {
   namespace PMP = CGAL::Polygon_mesh_processing;
-  const std::string name = "'" + path.string() + "'";
   clear(mesh);
   ReadReport report;
-  report.format = internal::lower_extension(path);
-  internal::Soup s = internal::read_soup(path, report.format);
+  report.format = format;
+  internal::Soup s = internal::read_soup(is, size, report.format, name);
   report.file_points = s.points.size();
   report.file_polygons = s.polygons.size();
   internal::check_soup(s, name);
@@ -944,6 +975,38 @@ ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const R
       throw Error(ErrorCategory::internal, name + ": copying the mesh lost faces", "please report this file");
   }
   return report;
+}
+
+}  // namespace internal
+
+template <class FaceGraph>
+ReadReport read_mesh(const std::filesystem::path& path, FaceGraph& mesh, const ReadOptions& options) {
+  namespace fs = std::filesystem;
+  clear(mesh);
+  const std::string name = "'" + path.string() + "'";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(ErrorCategory::io, name + ": no such file", "check the path");
+  if (fs::is_directory(path, ec))
+    throw Error(ErrorCategory::io, name + " is a folder, not a mesh file", "give the path of a mesh file");
+  const auto size = fs::file_size(path, ec);
+  std::ifstream is(path, std::ios::in | std::ios::binary);
+  if (!is) throw Error(ErrorCategory::io, name + ": cannot open the file", "check its permissions");
+  return internal::read_mesh_stream(is, ec ? 0 : size, internal::lower_extension(path), name, mesh, options);
+}
+
+template <class FaceGraph>
+ReadReport read_mesh(std::istream& in, const std::string& format, FaceGraph& mesh, const ReadOptions& options,
+                     const std::string& name) {
+  clear(mesh);
+  return internal::read_mesh_stream(in, internal::stream_size(in), internal::format_name(format), name, mesh, options);
+}
+
+template <class FaceGraph>
+ReadReport read_mesh_from_memory(std::string_view bytes, const std::string& format, FaceGraph& mesh,
+                                 const ReadOptions& options, const std::string& name) {
+  internal::MemoryBuffer buffer(bytes.data(), bytes.size());
+  std::istream is(&buffer);
+  return internal::read_mesh_stream(is, bytes.size(), internal::format_name(format), name, mesh, options);
 }
 
 }  // namespace graft
