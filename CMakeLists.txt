@@ -71,6 +71,7 @@ add_library(graft_instances STATIC
   src/applications/repair.cpp
   src/applications/rim_patch.cpp
   src/applications/scene.cpp
+  src/applications/scene_check.cpp
   src/render.cpp)
 add_library(graft::instances ALIAS graft_instances)
 set_target_properties(graft_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)

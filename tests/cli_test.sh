@@ -470,17 +470,24 @@ cat >"$tmp/scene.json" <<'JSON'
 {"op": "deform", "mesh": "body", "keep_fixed": "box:-5,-2,-2,-1.5,2,2", "keep_moved": "box:1.5,-2,-2,5,2,2",
  "move": "rotate:0,0,1,45", "as": "bent"},
 {"op": "save", "mesh": "bent", "file": "scene_bent.off"},
-{"op": "save", "mesh": "nothing", "file": "never.off"}
+{"op": "load", "file": "nowhere.off", "as": "nothing"}
 ]}
 JSON
+# A step that fails as it runs (a file that is not there) stops the scene; what earlier steps
+# saved stays.
 if run scene_fails 3 run "$tmp/scene.json" --json "$tmp/scene_report.json"; then
   has scene_fails out "step 3 save bent: ok"
-  has scene_fails err "step 4 (save): no mesh named 'nothing'"
-  if [ -s "$tmp/scene_bent.off" ] && [ ! -e "$tmp/never.off" ]; then ok; else ko "run: earlier output lost or later written"; fi
+  has scene_fails err "step 4 (load): '$tmp/nowhere.off': no such file"
+  if [ -s "$tmp/scene_bent.off" ]; then ok; else ko "run: earlier output lost"; fi
   if grep -q '"ok": false' "$tmp/scene_report.json"; then ok; else ko "run: JSON ok missing"; fi
 fi
-# The same scene without its failing step runs through.
+# A scene that names a mesh no step makes is refused whole, before its first step runs.
 rm -f "$tmp/scene_bent.off"
+sed 's/{"op": "load", "file": "nowhere.off", "as": "nothing"}/{"op": "save", "mesh": "nothing", "file": "never.off"}/' \
+  "$tmp/scene.json" >"$tmp/scene_unknown_mesh.json"
+fails_cleanly scene_unknown_mesh "step 4 (save): no mesh named 'nothing'" run "$tmp/scene_unknown_mesh.json"
+if [ -e "$tmp/scene_bent.off" ] || [ -e "$tmp/never.off" ]; then ko "run: a refused scene wrote a file"; else ok; fi
+# The same scene without its failing step runs through.
 grep -v '"nothing"' "$tmp/scene.json" | sed 's/"scene_bent.off"}, *$/"scene_bent.off"}/' >"$tmp/scene_ok.json"
 if run scene_ok 0 run "$tmp/scene_ok.json"; then
   has scene_ok out "step 3 save bent: ok"
@@ -519,8 +526,8 @@ if run scene_reload 0 run "$tmp/scene_reload.json"; then
 fi
 printf '{"steps": [' >"$tmp/bad_scene.json"
 fails_cleanly run_bad_json "not valid JSON" run "$tmp/bad_scene.json"
-# A misspelt field stops the scene at its step, before the step runs (until 2026-12-25 it was
-# ignored and the default used).
+# A misspelt field refuses the scene before any step runs (until 2026-12-25 it was ignored and
+# the default used; later the steps before it ran first).
 cat >"$tmp/typo_scene.json" <<JSON
 {"steps": [
   {"op": "load", "file": "$data/camel.off", "as": "c"},
@@ -528,10 +535,8 @@ cat >"$tmp/typo_scene.json" <<JSON
   {"op": "save", "mesh": "x", "file": "$tmp/typo_out.off"}
 ]}
 JSON
-if run scene_typo 3 run "$tmp/typo_scene.json"; then
-  has scene_typo err 'unknown field "resolutoin"'
-  if [ -e "$tmp/typo_out.off" ]; then ko "run: a scene with a misspelt field wrote its output"; else ok; fi
-fi
+fails_cleanly scene_typo 'step 2 (compose): unknown field "resolutoin"' run "$tmp/typo_scene.json"
+if [ -e "$tmp/typo_out.off" ]; then ko "run: a scene with a misspelt field wrote its output"; else ok; fi
 # fill-hole and restore: a database of the bull, the hand and a copy of the cow moved by 2 mm
 # (none of its points where the input's are).
 mkdir -p "$tmp/db" && cp "$data/bull.off" "$data/hand.off" "$tmp/db/"

@@ -760,14 +760,13 @@ TEST(Scene, AFailingStepStopsTheSceneAndKeepsWhatWasWritten) {
   test::write_text(dir / "bad.json", R"({"steps": [
     {"op": "load", "file": "arm.off", "as": "arm"},
     {"op": "save", "mesh": "arm", "file": "copy.off"},
-    {"op": "compose", "a": "arm", "b": "nobody", "keep_a": "box:-9,-9,-9,0,9,9", "keep_b": "box:0,-9,-9,9,9,9",
-     "as": "x"},
+    {"op": "load", "file": "nobody.off", "as": "nobody"},
     {"op": "save", "mesh": "arm", "file": "never.off"}]})");
   const SceneReport r = run_scene(dir / "bad.json");
   EXPECT_FALSE(r.ok);
   ASSERT_EQ(r.steps.size(), 3u);
-  EXPECT_NE(r.message.find("step 3 (compose)"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("nobody"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("step 3 (load)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("nobody.off"), std::string::npos) << r.message;
   EXPECT_TRUE(std::filesystem::exists(dir / "copy.off"));
   EXPECT_FALSE(std::filesystem::exists(dir / "never.off"));
   // Two parts that do not meet: compose's status stops the scene.
@@ -779,9 +778,7 @@ TEST(Scene, AFailingStepStopsTheSceneAndKeepsWhatWasWritten) {
   const SceneReport apart = run_scene(dir / "apart.json");
   EXPECT_FALSE(apart.ok);
   EXPECT_EQ(apart.steps.back().status, "no_overlap");
-  // Not JSON, no steps, a save over an input, an unknown op.
-  test::expect_error([&] { run_scene_text("{", dir); }, ErrorCategory::invalid_argument, {"not valid JSON"});
-  test::expect_error([&] { run_scene_text("{}", dir); }, ErrorCategory::invalid_argument, {"\"steps\""});
+  // A save over an input fails as it runs.
   const SceneReport over = run_scene_text(
       R"({"steps": [{"op": "load", "file": "arm.off"}, {"op": "save", "mesh": "arm", "file": "arm.off"}]})", dir);
   EXPECT_FALSE(over.ok);
@@ -802,8 +799,54 @@ TEST(Scene, AFailingStepStopsTheSceneAndKeepsWhatWasWritten) {
   EXPECT_TRUE(faces.steps[1].ok) << faces.steps[1].message;
   EXPECT_FALSE(faces.steps[2].ok);
   EXPECT_EQ(test::read_text(dir / "left.txt"), list);
-  const SceneReport unknown = run_scene_text(R"({"steps": [{"op": "explode"}]})", dir);
-  EXPECT_NE(unknown.message.find("unknown op 'explode'"), std::string::npos) << unknown.message;
+}
+
+// The whole scene is checked before its first step runs: each fault below is refused with an
+// Error naming the step and the field, and the scene's first step (a save) writes nothing.
+TEST(Scene, IsCheckedWholeBeforeAnyStepRuns) {
+  const auto dir = test::scratch_dir();
+  write_mesh(dir / "arm.off", scenes::capsule(0.5, 1.5));
+  const std::string head = R"({"steps": [{"op": "load", "file": "arm.off", "as": "arm"},
+    {"op": "save", "mesh": "arm", "file": "written.off"}, )";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> faults{
+      {R"({"op": "compose", "a": "arm", "b": "nobody", "keep_a": "box:-9,-9,-9,0,9,9", "keep_b": "box:0,-9,-9,9,9,9", "as": "x"})",
+       {"step 3 (compose)", "no mesh named 'nobody'"}},
+      {R"({"op": "explode"})", {"step 3 (explode)", "unknown op", "load, move"}},
+      {R"({"file": "x.off"})", {"step 3 (?)", "needs \"op\""}},
+      {R"(17)", {"step 3", "not an object"}},
+      {R"({"op": "move", "mesh": "arm", "transfrom": "scale:2"})", {"step 3 (move)", "unknown field \"transfrom\""}},
+      {R"({"op": "move", "mesh": "arm"})", {"step 3 (move)", "needs \"transform\""}},
+      {R"({"op": "move", "mesh": "arm", "transform": "scale:0"})", {"step 3 (move)", "\"transform\"", "scale"}},
+      {R"({"op": "deform", "mesh": "arm", "keep_fixed": "box:1,2", "keep_moved": "box:0,0,0,1,1,1", "move": "scale:2", "as": "d"})",
+       {"step 3 (deform)", "\"keep_fixed\"", "box:x0,y0,z0,x1,y1,z1"}},
+      {R"({"op": "deform", "mesh": "arm", "keep_fixed": [], "keep_moved": "box:0,0,0,1,1,1", "move": "scale:2", "as": "d"})",
+       {"step 3 (deform)", "empty list of selections"}},
+      {R"({"op": "compose", "a": "arm", "b": "arm", "keep_a": "faces:", "keep_b": "box:0,0,0,1,1,1", "as": "x"})",
+       {"step 3 (compose)", "'faces:' needs a file name"}},
+      {R"({"op": "compose", "a": "arm", "b": "arm", "keep_a": "box:0,0,0,1,1,1", "keep_b": "box:0,0,0,1,1,1", "resolution": 5000, "as": "x"})",
+       {"step 3 (compose)", "\"resolution\" must be a whole number in 0..4096"}},
+      {R"({"op": "snap", "a": "arm", "b": "arm", "iterations": 2.5, "as": "s"})", {"step 3 (snap)", "\"iterations\""}},
+      {R"({"op": "cut", "mesh": "arm", "stroke": [[0, 0, 0], [1, 1]], "as": ["p", "q"]})",
+       {"step 3 (cut)", "\"stroke\" points must be [x, y, z]"}},
+      {R"({"op": "cut", "mesh": "arm", "stroke": [[0, 0, 0]], "as": "p"})", {"step 3 (cut)", "[name of part 1, name of part 2]"}},
+      {R"({"op": "fill", "mesh": "arm", "database": "db", "box": [0, 0, 0], "as": "f"})", {"step 3 (fill)", "\"box\" must be 6 numbers"}},
+      {R"({"op": "align", "mesh": "arm", "to": "arm", "scale": "yes"})", {"step 3 (align)", "\"scale\" must be true or false"}},
+      {R"({"op": "save", "mesh": "arm", "file": ""})", {"step 3 (save)", "\"file\" is empty"}},
+  };
+  for (const auto& [step, words] : faults) {
+    test::expect_error([&] { run_scene_text(head + step + "]}", dir); }, ErrorCategory::invalid_argument, words);
+    test::expect_error([&] { check_scene_text(head + step + "]}"); }, ErrorCategory::invalid_argument, words);
+    EXPECT_FALSE(std::filesystem::exists(dir / "written.off")) << step;
+  }
+  test::expect_error([&] { run_scene_text("{", dir); }, ErrorCategory::invalid_argument, {"not valid JSON"});
+  test::expect_error([&] { run_scene_text("{}", dir); }, ErrorCategory::invalid_argument, {"\"steps\""});
+  // A well-formed scene passes the check without any file being there; the names a step makes
+  // (a load's stem, a cut's two parts, a move's mesh) are known to the steps after it.
+  EXPECT_NO_THROW(check_scene_text(R"({"steps": [{"op": "load", "file": "nowhere/leg.off"},
+    {"op": "cut", "mesh": "leg", "stroke": [[0, 0, 0], [1, 0, 0]], "as": ["upper", "lower"]},
+    {"op": "move", "mesh": "upper", "transform": "translate:1,0,0"},
+    {"op": "compose", "a": "upper", "b": "lower", "keep_a": ["box:0,0,0,1,1,1", "faces:f.txt"], "keep_b": "sphere:0,0,0,1", "as": "x"},
+    {"op": "save", "mesh": "x", "file": "x.off"}]})"));
 }
 
 }  // namespace

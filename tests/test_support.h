@@ -50,8 +50,8 @@ double hausdorff_distance(const SurfaceMesh& x, const SurfaceMesh& y);
 
 /// Runs `f` and checks that it throws graft::Error of `category` whose message contains
 /// every string of `parts`.
-template <class F>
-void expect_error(F&& f, ErrorCategory category, std::initializer_list<std::string> parts) {
+template <class F, class Parts = std::initializer_list<std::string>>
+void expect_error(F&& f, ErrorCategory category, const Parts& parts) {
   try {
     f();
     ADD_FAILURE() << "no graft::Error thrown";

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The scene runner (scene.h).
+#include "scene_fields.h"
+
 #include <graft/applications/repair.h>
 #include <graft/applications/scene.h>
 #include <graft/core/error.h>
@@ -26,52 +28,10 @@
 namespace graft {
 namespace {
 
-using Json = nlohmann::json;
+using scene_internal::Json;
 namespace fs = std::filesystem;
 
-// A step's fields, with messages that say which field is missing or wrong.
-struct Fields {
-  const Json& j;
-  std::string where;  // "step 3 (compose)"
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw Error(ErrorCategory::invalid_argument, where + ": " + what, "see graft run --help for the scene format");
-  }
-  bool has(const char* key) const { return j.contains(key); }
-  std::string text(const char* key) const {
-    if (!j.contains(key)) fail(std::string("needs \"") + key + "\"");
-    if (!j[key].is_string()) fail(std::string("\"") + key + "\" must be a string");
-    return j[key].get<std::string>();
-  }
-  std::string text_or(const char* key, const std::string& fallback) const { return has(key) ? text(key) : fallback; }
-  double number(const char* key, double fallback) const {
-    if (!has(key)) return fallback;
-    if (!j[key].is_number()) fail(std::string("\"") + key + "\" must be a number");
-    return j[key].get<double>();
-  }
-  long integer(const char* key, long fallback, long lo, long hi) const {
-    const double v = number(key, static_cast<double>(fallback));
-    if (!(v >= lo && v <= hi) || v != std::floor(v))
-      fail(std::string("\"") + key + "\" must be a whole number in " + std::to_string(lo) + ".." + std::to_string(hi));
-    return static_cast<long>(v);
-  }
-  bool flag(const char* key) const {
-    if (!has(key)) return false;
-    if (!j[key].is_boolean()) fail(std::string("\"") + key + "\" must be true or false");
-    return j[key].get<bool>();
-  }
-  std::array<double, 6> box(const char* key) const {
-    if (!has(key)) fail(std::string("needs \"") + key + "\" (6 numbers: x0, y0, z0, x1, y1, z1)");
-    const Json& b = j[key];
-    if (!b.is_array() || b.size() != 6) fail(std::string("\"") + key + "\" must be 6 numbers: x0, y0, z0, x1, y1, z1");
-    std::array<double, 6> r{};
-    for (std::size_t i = 0; i < 6; ++i) {
-      if (!b[i].is_number()) fail(std::string("\"") + key + "\" must be 6 numbers");
-      r[i] = b[i].get<double>();
-    }
-    return r;
-  }
-};
+using scene_internal::Fields;
 
 struct Runner {
   fs::path folder;
@@ -86,18 +46,8 @@ struct Runner {
   }
   // A selection, or a list of them (their union).
   std::vector<std::size_t> selection(const Fields& f, const char* key, const SurfaceMesh& m) {
-    if (!f.has(key)) f.fail(std::string("needs \"") + key + "\"");
-    std::vector<std::string> texts;
-    if (f.j[key].is_array()) {
-      for (const auto& t : f.j[key]) {
-        if (!t.is_string()) f.fail(std::string("\"") + key + "\" must be a selection or a list of selections");
-        texts.push_back(t.get<std::string>());
-      }
-    } else {
-      texts.push_back(f.text(key));
-    }
     std::vector<std::size_t> faces;
-    for (std::string text : texts) {
+    for (std::string text : f.selection_texts(key)) {
       // A face list file is read while parsing: make its path relative to the scene first.
       const std::size_t start = text.find_first_not_of(" \t");
       if (start != std::string::npos && text.compare(start, 6, "faces:") == 0) {
@@ -126,14 +76,10 @@ struct Runner {
     step.message = f.where + ": flawed (" + step.status + "): " + why;
   }
 
+  // Runs one step of a scene check_scene() has passed.
   void run(const Json& j, SceneStep& step) {
-    if (!j.is_object())
-      throw Error(ErrorCategory::invalid_argument, "step " + std::to_string(step.index) + ": not an object");
-    step.op = j.contains("op") && j["op"].is_string() ? j["op"].get<std::string>() : "";
-    // (a long op name is cut short in messages)
-    const std::string shown = step.op.size() > 40 ? step.op.substr(0, 40) + "..." : step.op;
-    const Fields f{j, "step " + std::to_string(step.index) + " (" + (shown.empty() ? "?" : shown) + ")"};
-    if (step.op.empty()) f.fail("needs \"op\"");
+    step.op = j["op"].get<std::string>();
+    const Fields f{j, scene_internal::step_label(step.index, step.op)};
     auto faces_detail = [&](const SurfaceMesh& m) {
       const MeshReport r = inspect_mesh(m);
       step.details.push_back("faces: " + std::to_string(r.faces));
@@ -145,28 +91,6 @@ struct Runner {
       meshes[name] = std::move(m);
     };
     step.status = "ok";
-    // Every field must be one the op reads: a misspelt one ("resolutoin") would otherwise be
-    // ignored and its default used without a word.
-    static const std::map<std::string, std::vector<std::string>> fields{
-        {"load", {"file", "as"}},
-        {"move", {"mesh", "transform", "as"}},
-        {"align", {"mesh", "to", "scale", "part_to", "part", "as"}},
-        {"compose", {"a", "b", "volume", "resolution", "keep_a", "keep_b", "as"}},
-        {"snap", {"a", "b", "elasticity", "iterations", "as"}},
-        {"cut", {"mesh", "stroke", "width", "as"}},
-        {"deform", {"mesh", "keep_fixed", "keep_moved", "move", "as"}},
-        {"fill", {"mesh", "database", "box", "as"}},
-        {"restore", {"mesh", "database", "box", "as"}},
-        {"save", {"mesh", "file"}}};
-    if (const auto known = fields.find(step.op); known != fields.end())
-      for (const auto& [key, value] : j.items()) {
-        (void)value;
-        if (key == "op" || std::find(known->second.begin(), known->second.end(), key) != known->second.end()) continue;
-        std::string list;
-        for (const auto& k : known->second) list += (list.empty() ? "" : ", ") + k;
-        f.fail("unknown field \"" + (key.size() > 40 ? key.substr(0, 40) + "..." : key) + "\" (" + step.op +
-               " takes: " + list + ")");
-      }
     if (step.op == "load") {
       const fs::path p = path(f, "file");
       SurfaceMesh m;
@@ -223,26 +147,17 @@ struct Runner {
       step.details.push_back("new_self_intersections: " + std::to_string(r.new_self_intersections));
       store(f.text("as"), std::move(merged));
     } else if (step.op == "cut") {
-      std::vector<std::array<double, 3>> stroke;
-      if (!j.contains("stroke") || !j["stroke"].is_array()) f.fail("needs \"stroke\": [[x, y, z], ...]");
-      for (const auto& p : j["stroke"]) {
-        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
-          f.fail("\"stroke\" points must be [x, y, z]");
-        stroke.push_back({p[0].get<double>(), p[1].get<double>(), p[2].get<double>()});
-      }
-      if (!j.contains("as") || !j["as"].is_array() || j["as"].size() != 2 || !j["as"][0].is_string() ||
-          !j["as"][1].is_string())
-        f.fail("needs \"as\": [name of part 1, name of part 2]");
+      const std::vector<std::array<double, 3>> stroke = f.stroke("stroke");
+      const auto [first_name, second_name] = f.name_pair("as");
       StrokeCutOptions opt;
       opt.width = static_cast<int>(f.integer("width", opt.width, 1, 1000));
       const StrokeCutter cutter(mesh(f, "mesh"));
       StrokeCutResult r = cutter.cut(stroke, opt);
       step.status = to_string(r.status);
       if (r.status != StrokeCutStatus::cut) f.fail(std::string("not cut (") + step.status + "): " + r.message);
-      store(j["as"][0].get<std::string>(), std::move(r.parts[0]));
-      const std::string first = step.name;
-      store(j["as"][1].get<std::string>(), std::move(r.parts[1]));
-      step.name = first + ", " + step.name;
+      store(first_name, std::move(r.parts[0]));
+      store(second_name, std::move(r.parts[1]));
+      step.name = first_name + ", " + second_name;
     } else if (step.op == "deform") {
       const SurfaceMesh& m = mesh(f, "mesh");
       const RigidDeformer d(m, selection(f, "keep_fixed", m), selection(f, "keep_moved", m));
@@ -275,9 +190,7 @@ struct Runner {
       step.name = f.text("mesh");
       step.wrote.push_back(p.string());
     } else {
-      std::string ops;
-      for (const auto& [op, keys] : fields) ops += (ops.empty() ? "" : ", ") + op;
-      f.fail("unknown op '" + shown + "' (" + ops + ")");
+      throw Error(ErrorCategory::internal, f.where + ": an op the scene checker knows and the runner does not");
     }
   }
 };
@@ -289,15 +202,7 @@ SceneReport run_scene_impl(const std::string& text, const std::filesystem::path&
                            const std::function<void(const SceneStep&)>& on_step,
                            const std::vector<std::filesystem::path>& protect) {
   const auto t0 = std::chrono::steady_clock::now();
-  Json scene;
-  try {
-    scene = Json::parse(text);
-  } catch (const Json::exception& e) {
-    throw Error(ErrorCategory::invalid_argument, std::string("the scene is not valid JSON: ") + e.what());
-  }
-  if (!scene.is_object() || !scene.contains("steps") || !scene["steps"].is_array())
-    throw Error(ErrorCategory::invalid_argument, "the scene has no \"steps\" array",
-                "write {\"steps\": [{\"op\": \"load\", ...}, ...]}");
+  const Json scene = scene_internal::parse_scene(text);  // the whole scene checked before any step runs
   Runner runner;
   runner.folder = folder;
   runner.read = protect;

@@ -248,13 +248,15 @@ void add_run(CLI::App& app, int& status) {
       "  deform  mesh, keep_fixed, keep_moved, move, as\n"
       "  fill | restore   mesh, box: [x0,y0,z0,x1,y1,z1], database: FOLDER, as\n"
       "  save    mesh, file\n"
-      "The first failing step stops the scene; files saved before it stay. A compose, deform, fill or restore\n"
+      "The whole scene is checked first (ops, fields, selections, transforms, mesh names): a bad one runs nothing.\n"
+      "The first step that fails as it runs stops the scene; files saved before it stay. A compose, deform, fill or restore\n"
       "step whose result breaks its guarantee (open seam, new crossings) keeps the result and the scene goes on.";
   exit_statuses(cmd,
                 {{0, "every step ran and every result is clean"},
                  {4, "every step ran, but a compose, deform, fill or restore result breaks its guarantee"},
-                 {3, "a step failed (bad fields, an unknown mesh, an unreadable file, no result): the scene stopped there"},
-                 {1, "the scene cannot be read, is not valid JSON or has no steps array"}},
+                 {3, "a step failed as it ran (an unreadable file, no result): the scene stopped there"},
+                 {1, "the scene cannot be read or fails the check (not JSON, no steps array, an unknown op or field, a "
+                     "bad field, a mesh no earlier step makes): nothing ran"}},
                 format);
   struct Args {
     std::string scene, json;

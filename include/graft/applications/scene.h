@@ -57,18 +57,25 @@ struct SceneReport {
 ///   {"op": "fill" | "restore", "mesh": N, "box": [6 numbers], "database": FOLDER, "as": R}
 ///   {"op": "save",    "mesh": N, "file": F}
 ///
-/// A field an op does not take (a misspelt "resolutoin") fails its step before it runs.
-/// A step that fails (bad fields, an unknown mesh name, a graft::Error, or an operation whose
+/// The whole scene is checked before any step runs (check_scene_text): a scene that is not
+/// JSON, an unknown op, a field an op does not take (a misspelt "resolutoin"), a missing or
+/// mistyped field, a selection or transform that does not parse, or a mesh name no earlier
+/// step makes throws Error(invalid_argument) naming the step and the field, and nothing runs.
+/// A step that fails as it runs (a file that cannot be read, a graft::Error, or an operation whose
 /// status is not success: no overlap, not snapped, ...) stops the scene: the report's last
 /// step says why, naming the step by number and op. Files written by earlier save steps stay
 /// (each is written atomically; a save never writes over a file the scene read: the scene
 /// file, loaded meshes, face lists, database folders' files). A fill or restore step writes
 /// its database's cache (DIR/.graft-database.cache) when it is missing or stale. `on_step`,
 /// when set, is called after each step (for printing progress).
-/// Throws Error(io) when the file cannot be read and Error(invalid_argument) when it is not
-/// JSON or has no "steps" array: then nothing is run. Deterministic, as each operation is.
+/// Throws Error(io) when the file cannot be read and Error(invalid_argument) when the check
+/// fails: then nothing is run. Deterministic, as each operation is.
 SceneReport run_scene(const std::filesystem::path& scene_file,
                       const std::function<void(const SceneStep&)>& on_step = {});
+
+/// Checks a scene given as text without running it or reading any file (run_scene's check,
+/// above); throws Error(invalid_argument) naming the first bad step and field. O(size of the text).
+void check_scene_text(const std::string& json);
 
 /// The same for a scene given as text, with paths relative to `folder`.
 SceneReport run_scene_text(const std::string& json, const std::filesystem::path& folder,
