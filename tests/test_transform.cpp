@@ -70,6 +70,20 @@ TEST(Transform, RejectsBadInputWithTheSyntax) {
   expect_error([] { parse_transform("matrix:1,0,0,0,0,1,0,0,0,0,0,0"); }, ErrorCategory::invalid_argument,
                {"singular"});
   expect_error([] { parse_transform("translate 1,2,3"); }, ErrorCategory::invalid_argument, {"missing ':'"});
+  // Each part valid, their product not a transform (found by fuzz_transform).
+  expect_error([] { parse_transform("translate:1e308,0,0;translate:1e308,0,0"); }, ErrorCategory::invalid_argument,
+               {"transform 'translate:1e308,0,0;translate:1e308,0,0'", "overflows"});
+  expect_error([] { parse_transform("scale:1e-90;scale:1e-90;scale:1e-90;scale:1e-90"); },
+               ErrorCategory::invalid_argument, {"collapses"});
+  // A long argument is not echoed whole.
+  const std::string long_text = "translate:1,2," + std::string(100000, '7') + "x";
+  try {
+    parse_transform(long_text);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_LT(std::string(e.what()).size(), 400u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("..."), std::string::npos) << e.what();
+  }
 }
 
 TEST(TransformMesh, MirrorKeepsAClosedMeshOutward) {

@@ -142,7 +142,7 @@ inline Selection parse_selection(std::string_view text) {
   const std::string_view t = internal::trim(text);
   const std::size_t colon = t.find(':');
   if (colon == std::string_view::npos)
-    throw Error(ErrorCategory::invalid_argument, "selection '" + std::string(t) + "': missing ':'", syntax);
+    throw Error(ErrorCategory::invalid_argument, "selection '" + internal::shown(t) + "': missing ':'", syntax);
   const std::string_view kind = t.substr(0, colon), args = t.substr(colon + 1);
   if (kind == "box") {
     const auto v = internal::parse_numbers(args, t, {6}, "box:x0,y0,z0,x1,y1,z1");
@@ -150,7 +150,7 @@ inline Selection parse_selection(std::string_view text) {
     for (int i = 0; i < 3; ++i) {
       if (v[i] > v[i + 3])
         throw Error(ErrorCategory::invalid_argument,
-                    "selection '" + std::string(t) + "': the box is inverted (its " + std::string(1, "xyz"[i]) +
+                    "selection '" + internal::shown(t) + "': the box is inverted (its " + std::string(1, "xyz"[i]) +
                         " range runs from " + std::to_string(v[i]) + " down to " + std::to_string(v[i + 3]) + ")",
                     "give the smaller corner first: box:x0,y0,z0,x1,y1,z1 with x0 <= x1, y0 <= y1, z0 <= z1");
       b.min[i] = v[i];
@@ -161,13 +161,13 @@ inline Selection parse_selection(std::string_view text) {
   if (kind == "sphere") {
     const auto v = internal::parse_numbers(args, t, {4}, "sphere:x,y,z,r");
     if (!(v[3] > 0))
-      throw Error(ErrorCategory::invalid_argument, "selection '" + std::string(t) + "': the radius must be positive");
+      throw Error(ErrorCategory::invalid_argument, "selection '" + internal::shown(t) + "': the radius must be positive");
     return SphereSelection{{v[0], v[1], v[2]}, v[3]};
   }
   if (kind == "faces") {
     const std::string file(internal::trim(args));
     if (file.empty())
-      throw Error(ErrorCategory::invalid_argument, "selection '" + std::string(t) + "': no file name", syntax);
+      throw Error(ErrorCategory::invalid_argument, "selection '" + internal::shown(t) + "': no file name", syntax);
     return read_face_list(file);
   }
   if (kind == "segment") {
@@ -175,7 +175,7 @@ inline Selection parse_selection(std::string_view text) {
     return SegmentSelection{{v[0], v[1], v[2]}};
   }
   throw Error(ErrorCategory::invalid_argument,
-              "selection '" + std::string(t) + "': unknown kind '" + std::string(kind) + "'", syntax);
+              "selection '" + internal::shown(t) + "': unknown kind '" + internal::shown(kind, 20) + "'", syntax);
 }
 
 #if GRAFT_EXTERN_TEMPLATES

@@ -84,7 +84,9 @@ class Transform {
     return t;
   }
 
-  /// The map that applies *this first, then `next`.
+  /// The map that applies *this first, then `next`. Throws Error(invalid_argument) when the
+  /// product is not a Transform (an entry beyond the largest double, or a 3x3 part that
+  /// rounding made singular: from_matrix's rule).
   Transform then(const Transform& next) const {
     const Matrix& a = next.m_;  // result = next * this
     const Matrix& b = m_;
@@ -96,9 +98,14 @@ class Transform {
         r[4 * i + j] = s;
       }
     }
-    Transform t;
-    t.m_ = r;
-    return t;
+    try {
+      return from_matrix(r);
+    } catch (const Error&) {
+      throw Error(ErrorCategory::invalid_argument,
+                  "composing these transforms overflows or collapses space (the product is not invertible in "
+                  "double precision)",
+                  "use smaller factors and moves");
+    }
   }
 
   /// The image of point p.
@@ -166,7 +173,7 @@ inline Transform parse_transform(std::string_view text) {
     if (part.empty()) continue;
     const std::size_t colon = part.find(':');
     if (colon == std::string_view::npos)
-      throw Error(ErrorCategory::invalid_argument, "transform '" + std::string(part) + "': missing ':'", syntax);
+      throw Error(ErrorCategory::invalid_argument, "transform '" + internal::shown(part) + "': missing ':'", syntax);
     const std::string_view kind = part.substr(0, colon), args = part.substr(colon + 1);
     Transform t;
     if (kind == "translate") {
@@ -194,9 +201,13 @@ inline Transform parse_transform(std::string_view text) {
       t = Transform::from_matrix(m);
     } else {
       throw Error(ErrorCategory::invalid_argument,
-                  "transform '" + std::string(part) + "': unknown kind '" + std::string(kind) + "'", syntax);
+                  "transform '" + internal::shown(part) + "': unknown kind '" + internal::shown(kind, 20) + "'", syntax);
     }
-    total = total.then(t);
+    try {
+      total = total.then(t);
+    } catch (const Error& e) {
+      throw Error(ErrorCategory::invalid_argument, "transform '" + internal::shown(text) + "': " + e.what());
+    }
     any = true;
   }
   if (!any) throw Error(ErrorCategory::invalid_argument, "empty transform", syntax);

@@ -22,6 +22,12 @@ inline std::string_view trim(std::string_view s) {
   return s;
 }
 
+/// `text` for a message: whole when short, else its first `max` characters and "...", so that
+/// a megabyte typed by mistake is not echoed back.
+inline std::string shown(std::string_view text, std::size_t max = 60) {
+  return text.size() <= max ? std::string(text) : std::string(text.substr(0, max)) + "...";
+}
+
 /// Parses "a,b,c" into finite doubles. `context` is the whole argument, quoted in errors.
 /// Throws Error(invalid_argument) on an empty field, a non-number, NaN or infinity.
 inline std::vector<double> parse_numbers(std::string_view list, std::string_view context) {
@@ -36,7 +42,7 @@ inline std::vector<double> parse_numbers(std::string_view list, std::string_view
     const double v = field.empty() ? 0.0 : std::strtod(field.c_str(), &end);
     if (field.empty() || end != field.c_str() + field.size() || errno == ERANGE || !std::isfinite(v))
       throw Error(ErrorCategory::invalid_argument,
-                  "'" + std::string(context) + "': '" + field + "' is not a finite number",
+                  "'" + shown(context) + "': '" + shown(field, 30) + "' is not a finite number",
                   "write numbers like 1.5 or -2e-3, separated by commas");
     out.push_back(v);
     if (comma == std::string_view::npos) break;
@@ -51,7 +57,7 @@ inline std::vector<double> parse_numbers(std::string_view list, std::string_view
   std::vector<double> v = parse_numbers(list, context);
   for (std::size_t n : allowed)
     if (v.size() == n) return v;
-  throw Error(ErrorCategory::invalid_argument, "'" + std::string(context) + "': expected " +
+  throw Error(ErrorCategory::invalid_argument, "'" + shown(context) + "': expected " +
                                                    std::string(expected_form) + ", got " + std::to_string(v.size()) +
                                                    " number" + (v.size() == 1 ? "" : "s"));
 }
