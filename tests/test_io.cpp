@@ -161,6 +161,86 @@ TEST(ReadWrite, FaceColoursSurviveWritingReadingAndTriangulation) {
   EXPECT_NEAR(*rep.volume, 1.0, 1e-12);
 }
 
+// The OFF variants and layouts the text reader takes: comments anywhere, CRLF lines, the
+// counts on the keyword's line or the next, no edge count, COFF/NOFF points with their extras,
+// 4OFF homogeneous points, nOFF of dimension 3; each gives the same tetrahedron.
+TEST(Read, OffVariantsGiveTheSameMesh) {
+  const fs::path dir = test::scratch_dir();
+  const std::string faces = "3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+  const std::vector<std::pair<std::string, std::string>> files{
+      {"plain", "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + faces},
+      {"comments", "# made by hand\nOFF # keyword\n\n4 4 6 # counts\n0 0 0\n# a comment line\n1 0 0 # x\n0 1 0\n0 0 1\n" +
+                       faces + "# the end\n"},
+      {"crlf", "OFF\r\n4 4 6\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n0 0 1\r\n3 0 2 1\r\n3 0 1 3\r\n3 1 2 3\r\n3 0 3 2\r\n"},
+      {"counts_on_keyword_line", "OFF 4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + faces},
+      {"no_edge_count", "OFF\n4 4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + faces},
+      {"coff_noff", "CNOFF\n4 4 0\n0 0 0 0 0 1 255 0 0 255\n1 0 0 0 0 1 0 255 0 255\n+0 1 0 0 0 1 0 0 255 255\n0 0 1e0 1 0 0 9 9 9 9\n" +
+                        faces},
+      {"homogeneous", "4OFF\n4 4 6\n0 0 0 2\n2 0 0 2\n0 0.5 0 0.5\n0 0 -1 -1\n" + faces},
+      {"dimension", "nOFF\n3\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + faces},
+  };
+  SurfaceMesh reference;
+  read_mesh_from_memory(files[0].second, "off", reference);
+  ASSERT_EQ(reference.number_of_faces(), 4u);
+  for (const auto& [what, text] : files) {
+    SurfaceMesh m;
+    read_mesh_from_memory(text, "off", m, {}, what);
+    EXPECT_EQ(points_of(m), points_of(reference)) << what;
+    EXPECT_EQ(faces_of(m), faces_of(reference)) << what;
+  }
+  // Faults, each named with its line.
+  const std::vector<std::pair<std::string, std::vector<std::string>>> bad{
+      {"OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n# " + std::string(60, '-') + "\n",
+       {"the header announces 4 points, the file ends after 3"}},
+      {"OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1\n", {"line 7", "a face announces 3 corners and lists fewer"}},
+      {"OFF\n4 1 0\n0 0 0\n1 x 0\n0 1 0\n0 0 1\n3 0 1 2\n", {"line 4", "'x' is not a number"}},
+      {"OFF\n4 1 0\n0 0 0\n1 0\n0 1 0\n0 0 1\n3 0 1 2\n", {"line 4", "a point needs three coordinates"}},
+      {"OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 -1 2\n", {"line 7", "a face's corner '-1' is not a point's number"}},
+      {"OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\nthree 0 1 2\n", {"line 7", "a face starts with its number of corners"}},
+      {"OFF\nfour 1 0\n", {"line 2", "counts of points and faces must be whole numbers"}},
+      {"OFF\n4\n", {"line 2", "expected the counts"}},
+      {"OFF\n-4 1 0\n", {"a count cannot be negative"}},
+      {"3OFF\n", {"unknown keyword '3OFF'"}},
+      {"nOFF 4\n", {"dimension '4': only 3 is read"}},
+      {"4OFF\n3 1 0\n0 0 0 1\n1 0 0 0\n0 1 0 1\n3 0 1 2\n", {"line 4", "a point at infinity"}},
+      {"0 0 0\n", {"does not start with an OFF keyword"}},
+      {"# nothing\n", {"nothing but comments"}},
+  };
+  for (const auto& [text, words] : bad) {
+    SurfaceMesh m;
+    std::vector<std::string> all = words;
+    all.push_back("the test");
+    expect_error([&] { read_mesh_from_memory(text, "off", m, {}, "the test"); },
+                 text.find("infinity") != std::string::npos || text.find("4OFF") == 0 ? ErrorCategory::invalid_mesh
+                                                                                         : ErrorCategory::io,
+                 all);
+  }
+}
+
+// A polygon whose outline crosses itself, or has no area, is refused before CGAL's
+// triangulation (which crashed on it: a twisted pentagon found by fuzz_read_obj); a PLY
+// property before any element is refused before CGAL's reader (which indexed an empty list).
+TEST(Read, PolygonsThatCannotBeSplitAndBrokenPlyHeadersAreRefused) {
+  SurfaceMesh m;
+  expect_error([&] {
+    read_mesh_from_memory("v 1 -1 1\nv -1 -1 -1\nv 1 1 1\nv 1 1 -1\nv -1 -1 1\nf 1 2 3 4 5\n", "obj", m);
+  }, ErrorCategory::invalid_mesh, {"polygon 1 (5 corners) cannot be split into triangles", "crosses itself"});
+  expect_error([&] {
+    read_mesh_from_memory("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nv 4 0 0\nf 1 2 3 4 5\n", "obj", m);
+  }, ErrorCategory::invalid_mesh, {"cannot be split", "no area"});
+  // A flat, simple pentagon is split.
+  const ReadReport r = read_mesh_from_memory("v 0 0 0\nv 2 0 0\nv 2 2 0\nv 1 3 0\nv 0 2 0\nf 1 2 3 4 5\n", "obj", m);
+  EXPECT_EQ(m.number_of_faces(), 3u);
+  EXPECT_EQ(r.triangulated_polygons, 1u);
+  expect_error([&] {
+    read_mesh_from_memory("ply\nformat ascii 1.0\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n", "ply", m);
+  }, ErrorCategory::io, {"property before any element"});
+  // A negative element count (CGAL's reader read on for ever: fuzz_read_ply's timeout).
+  expect_error([&] {
+    read_mesh_from_memory("ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nend_header\n0 0 0\n", "ply", m);
+  }, ErrorCategory::io, {"the element 'vertex' the count '-1', not a whole number from 0"});
+}
+
 TEST(Read, StlAsciiAndBinaryGiveTheSameClosedCube) {
   const fs::path dir = test::scratch_dir();
   const auto soup = test::cube_soup(false);

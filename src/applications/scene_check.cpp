@@ -150,8 +150,8 @@ void check_scene(const Json& scene) {
     }
     // Every field must be one the op reads: a misspelt one ("resolutoin") would otherwise be
     // ignored and its default used without a word.
-    for (const auto& [key, value] : j.items()) {
-      (void)value;
+    for (const auto& item : j.items()) {
+      const std::string& key = item.key();
       if (key == "op") continue;
       if (std::none_of(it->fields.begin(), it->fields.end(), [&](const Field& x) { return key == x.key; })) {
         std::string list;

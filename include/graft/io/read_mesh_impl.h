@@ -3,7 +3,9 @@
 #pragma once
 
 #include <graft/io/read_mesh.h>
+#include <graft/io/internal/off_text.h>
 #include <graft/core/internal/index_maps.h>
+#include <graft/core/internal/parse_numbers.h>
 #include <graft/core/types.h>
 
 #include <CGAL/IO/Color.h>
@@ -13,12 +15,16 @@
 #include <CGAL/IO/STL.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_2_algorithms.h>
+#include <CGAL/Polygon_mesh_processing/compute_normal.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/Projection_traits_3.h>
 #include <CGAL/boost/graph/helpers.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -76,128 +82,6 @@ struct Soup {
   std::vector<Rgb> colors;  // one per polygon, or empty
 };
 
-/// Checks an OFF header's vertex and face counts against the file size before CGAL's reader
-/// reserves memory for them: a corrupt count must not allocate gigabytes. Leaves `is` at the
-/// start. Headers it does not understand are left to CGAL. True for a binary OFF.
-inline bool check_off_counts(std::istream& is, std::uintmax_t size, const std::string& name) {
-  std::string word;
-  is >> word;
-  const bool off_keyword = word.find("OFF") != std::string::npos;
-  const std::streampos after = is.tellg();
-  std::string next;
-  is >> next;
-  if (next == "BINARY") {  // binary OFF: CGAL checks it as it reads
-    is.clear();
-    is.seekg(0);
-    return true;
-  }
-  is.clear();
-  is.seekg(after);
-  while (is >> std::ws && is.peek() == '#') is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-  std::string tv, tf;  // the counts as written: a sign is refused, not wrapped round
-  unsigned long long v = 0, f = 0;
-  auto count = [](const std::string& t, unsigned long long& c) {
-    char* end = nullptr;
-    c = std::strtoull(t.c_str(), &end, 10);
-    return !t.empty() && std::isdigit(static_cast<unsigned char>(t[0])) && end && *end == '\0';
-  };
-  if (off_keyword && (is >> tv >> tf) && (tv[0] == '-' || tf[0] == '-'))
-    throw Error(ErrorCategory::io,
-                name + ": its header announces " + tv + " vertices and " + tf + " faces: a count cannot be negative",
-                "the file is corrupt");
-  if (off_keyword && count(tv, v) && count(tf, f)) {
-    // At least "x y z\n" (6 bytes) per vertex and "3 a b c\n" (8 bytes) per face.
-    if (v > size / 6 || f > size / 8 || 6 * v + 8 * f > size)
-      throw Error(ErrorCategory::io,
-                  name + ": its header announces " + std::to_string(v) + " vertices and " + std::to_string(f) +
-                      " faces, more than a file of " + std::to_string(size) + " bytes can hold",
-                  "the file is truncated or corrupt");
-  }
-  is.clear();
-  is.seekg(0);
-  return false;
-}
-
-/// CGAL's OFF reader takes a face's corner written "2.5" as a 2 (and goes on): checks, after a
-/// successful read of an ASCII OFF file, that each face line's count and corners are whole
-/// numbers (what follows them, a colour, may be anything). Lines are read as OFF has them: the
-/// keyword (its counts on the same line or the next), one vertex a line, one face a line,
-/// '#' comments and blank lines skipped; a file laid out otherwise is left as CGAL read it.
-/// Leaves `is` at the start. Throws Error(io) naming the line.
-inline void check_off_corners(std::istream& is, const std::string& name) {
-  is.clear();
-  is.seekg(0, std::ios::end);
-  const auto bytes = is.tellg();
-  is.seekg(0);
-  if (bytes <= 0) return;
-  std::string text(static_cast<std::size_t>(bytes), '\0');
-  is.read(text.data(), bytes);
-  text.resize(static_cast<std::size_t>(is.gcount()));
-  is.clear();
-  is.seekg(0);
-  const char* p = text.data();
-  const char* const end = p + text.size();
-  std::size_t number = 0;
-  const char* line_end = p;
-  // The next line with data: [p, line_end) without its comment; false at the end.
-  auto next_data = [&]() {
-    for (p = line_end; p < end;) {
-      ++number;
-      const char* e = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
-      line_end = e ? e + 1 : end;
-      const char* stop = static_cast<const char*>(std::memchr(p, '#', static_cast<std::size_t>(line_end - p)));
-      if (!stop) stop = line_end;
-      for (const char* q = p; q < stop; ++q)
-        if (!std::isspace(static_cast<unsigned char>(*q))) {
-          p = q;
-          line_end = stop == line_end ? line_end : stop;
-          return true;
-        }
-      p = line_end;
-    }
-    return false;
-  };
-  auto token = [&](std::string_view& t) {  // the next token of the line, or false
-    while (p < line_end && std::isspace(static_cast<unsigned char>(*p))) ++p;
-    const char* from = p;
-    while (p < line_end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
-    t = std::string_view(from, static_cast<std::size_t>(p - from));
-    return !t.empty();
-  };
-  auto whole = [](std::string_view t) {
-    return !t.empty() && std::all_of(t.begin(), t.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
-  };
-  std::string_view t;
-  if (!next_data() || !token(t) || t.find("OFF") == std::string_view::npos) return;
-  std::vector<std::string_view> counts;
-  while (counts.size() < 3) {
-    while (counts.size() < 3 && token(t)) counts.push_back(t);
-    if (counts.size() < 3 && !next_data()) return;
-  }
-  if (token(t) || !whole(counts[0]) || !whole(counts[1])) return;
-  const unsigned long long nv = std::strtoull(std::string(counts[0]).c_str(), nullptr, 10),
-                           nf = std::strtoull(std::string(counts[1]).c_str(), nullptr, 10);
-  for (unsigned long long v = 0; v < nv; ++v)
-    if (!next_data()) return;
-  // Most files: the faces are digits and spaces only, nothing to look at more closely.
-  if (std::all_of(line_end, end, [](char c) {
-        return (c >= '0' && c <= '9') || c == ' ' || c == '\n' || c == '\r' || c == '\t';
-      }))
-    return;
-  for (unsigned long long f = 0; f < nf; ++f) {
-    if (!next_data() || !token(t) || !whole(t) || t.size() > 9) return;  // not laid out a face a line
-    const unsigned long n = std::strtoul(std::string(t).c_str(), nullptr, 10);
-    for (unsigned long k = 0; k < n; ++k) {
-      if (!token(t)) return;
-      if (!whole(t))
-        throw Error(ErrorCategory::io,
-                    name + ": line " + std::to_string(number) + ": a face's corner '" + std::string(t) +
-                        "' is not a point's number (a whole number from 0)",
-                    "the file is corrupt");
-    }
-  }
-}
-
 /// Checks a PLY file's element counts and list lengths against the file before CGAL's reader
 /// allocates for them: CGAL sizes a list by the count in front of it, so a corrupt count
 /// ("property list int int", 2^31 in a small file) would allocate gigabytes and read on for
@@ -242,11 +126,19 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
       std::string count;
       ls >> e.name >> count;
       char* end = nullptr;
+      errno = 0;
       e.count = std::strtoull(count.c_str(), &end, 10);
-      if (count.empty() || !std::isdigit(static_cast<unsigned char>(count[0])) || !end || *end) return leave();
+      if (count.empty() || !std::isdigit(static_cast<unsigned char>(count[0])) || !end || *end || errno == ERANGE)
+        // (CGAL's reader took "-1" for 2^64 - 1 records and read on for ever)
+        throw Error(ErrorCategory::io,
+                    name + ": its PLY header gives the element '" + internal::shown(e.name, 30) + "' the count '" +
+                        internal::shown(count, 30) + "', not a whole number from 0",
+                    "the file is corrupt");
       elements.push_back(e);
     } else if (key == "property") {
-      if (elements.empty()) return leave();
+      if (elements.empty())  // (CGAL's reader would add it to an element that is not there)
+        throw Error(ErrorCategory::io, name + ": its PLY header names a property before any element",
+                    "the file is corrupt: each 'property' line follows an 'element' line");
       std::string type;
       ls >> type;
       Property p;
@@ -351,90 +243,6 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
   leave();
 }
 
-/// Per-face colours of an ASCII OFF file whose header is plain "OFF": CGAL reads face colours
-/// only after a "COFF" header, but many tools write them after the indices of "OFF" faces
-/// ("3 a b c r g b", integers 0-255 or reals 0-1, an optional alpha ignored). Returns one
-/// colour per face when every face line has one, nothing otherwise. The file's last line is
-/// looked at first: without a colour there, the file is not read again.
-inline std::vector<Rgb> plain_off_face_colors(std::istream& is, std::size_t faces) {
-  // A line's data: the comment cut off; false when nothing is left.
-  auto holds_data = [](std::string& l) {
-    const auto hash = l.find('#');
-    if (hash != std::string::npos) l.resize(hash);
-    return l.find_first_not_of(" \t\r") != std::string::npos;
-  };
-  {
-    is.seekg(0, std::ios::end);
-    const std::streamoff size = is.tellg();
-    const std::streamoff tail = std::min<std::streamoff>(size, 4096);
-    std::string end(static_cast<std::size_t>(tail), '\0');
-    is.seekg(size - tail);
-    is.read(end.data(), tail);
-    std::istringstream lines(end);
-    std::string last, l;
-    while (std::getline(lines, l))
-      if (holds_data(l)) last = l;
-    std::istringstream face(last);
-    std::size_t n = 0, tokens = 0;
-    face >> n;
-    for (std::string t; face >> t;) ++tokens;
-    is.clear();
-    is.seekg(0);
-    if (tokens != n + 3 && tokens != n + 4) return {};
-  }
-  std::vector<Rgb> out;
-  std::string line;
-  // The next line that holds data.
-  auto next_line = [&](std::string& data) {
-    while (std::getline(is, line))
-      if (holds_data(line)) {
-        data = line;
-        return true;
-      }
-    return false;
-  };
-  std::string data;
-  if (!next_line(data)) return {};
-  std::istringstream head(data);
-  std::string word;
-  head >> word;
-  if (word != "OFF") return {};
-  unsigned long long nv = 0, nf = 0;
-  if (!(head >> nv >> nf)) {  // the counts on the next line
-    if (!next_line(data)) return {};
-    std::istringstream counts(data);
-    if (!(counts >> nv >> nf)) return {};
-  }
-  if (nf != faces || nf == 0) return {};
-  for (unsigned long long v = 0; v < nv; ++v)
-    if (!next_line(data)) return {};
-  out.reserve(faces);
-  for (unsigned long long f = 0; f < nf; ++f) {
-    if (!next_line(data)) return {};
-    std::istringstream face(data);
-    std::size_t n = 0;
-    if (!(face >> n)) return {};
-    for (std::size_t k = 0; k < n; ++k) {
-      std::size_t index;
-      if (!(face >> index)) return {};
-    }
-    std::vector<std::string> extra;
-    for (std::string t; face >> t;) extra.push_back(t);
-    if (extra.size() != 3 && extra.size() != 4) return {};
-    bool real = false;
-    for (const auto& t : extra) real = real || t.find_first_of(".eE") != std::string::npos;
-    std::array<std::uint8_t, 3> c{};
-    for (int k = 0; k < 3; ++k) {
-      char* end = nullptr;
-      const double x = std::strtod(extra[k].c_str(), &end);
-      if (end == extra[k].c_str() || *end != '\0' || !std::isfinite(x)) return {};
-      c[k] = static_cast<std::uint8_t>(std::clamp(std::lround(real ? 255 * x : x), 0L, 255L));
-    }
-    out.push_back(Rgb{c[0], c[1], c[2]});
-  }
-  return out;
-}
-
 /// Reads the soup of the `size` bytes of `is` (seekable, at its start) in `format`, throwing
 /// Error(io) for unparsable contents; `name` is how messages call the source.
 inline Soup read_soup(std::istream& is, std::uintmax_t size, const std::string& format, const std::string& name) {
@@ -444,8 +252,20 @@ inline Soup read_soup(std::istream& is, std::uintmax_t size, const std::string& 
   bool ok = false;
   try {
     if (format == "off") {
-      const bool binary_off = check_off_counts(is, size, name);
-      // The polygons sized by the file (BoundedPolygon), then moved into the soup.
+      std::string text(static_cast<std::size_t>(size), '\0');
+      is.read(text.data(), static_cast<std::streamsize>(text.size()));
+      text.resize(static_cast<std::size_t>(is.gcount()));
+      OffText off;
+      if (parse_off_text(text, name, off)) {
+        s.points = std::move(off.points);
+        s.polygons = std::move(off.polygons);
+        s.colors = std::move(off.colors);
+        return s;
+      }
+      // OFF BINARY: CGAL's reader, each polygon sized no larger than the file can hold
+      // (BoundedPolygon), then moved into the soup.
+      is.clear();
+      is.seekg(0);
       std::vector<BoundedPolygon> polygons;
       BoundedPolygon::limit = size / 2;
       BoundedPolygon::file = &name;
@@ -456,11 +276,6 @@ inline Soup read_soup(std::istream& is, std::uintmax_t size, const std::string& 
                               CGAL::parameters::face_color_output_iterator(std::back_inserter(colors)).verbose(false));
       s.polygons.reserve(polygons.size());
       for (auto& p : polygons) s.polygons.push_back(std::move(static_cast<std::vector<std::size_t>&>(p)));
-      if (ok && !binary_off) {
-        is.clear();
-        is.seekg(0);
-        check_off_corners(is, name);
-      }
     } else if (format == "obj") {
       ok = CGAL::IO::read_OBJ(is, s.points, s.polygons, CGAL::parameters::verbose(false));
       // In the file's own numbering (from 1; CGAL takes 0 and negatives as counted from the
@@ -545,10 +360,6 @@ inline Soup read_soup(std::istream& is, std::uintmax_t size, const std::string& 
   if (colors.size() == s.polygons.size() && !colors.empty()) {
     s.colors.reserve(colors.size());
     for (const auto& c : colors) s.colors.push_back(Rgb{c.red(), c.green(), c.blue()});
-  } else if (format == "off" && !s.polygons.empty()) {
-    is.clear();
-    is.seekg(0);
-    s.colors = plain_off_face_colors(is, s.polygons.size());
   }
   return s;
 }
@@ -655,42 +466,72 @@ inline void repair_soup(Soup& s, ReadReport& report) {
     }
   }
   // 2. Drop polygons with repeated corners or fewer than three, and repeated polygons (the
-  //    same corners in any order; the first one is kept).
-  std::vector<std::vector<std::size_t>> polys;
-  std::vector<std::size_t> source;  // index in s.polygons of each kept polygon
-  polys.reserve(s.polygons.size());
-  std::vector<std::size_t> key;
-  for (std::size_t f = 0; f < s.polygons.size(); ++f) {
-    std::vector<std::size_t> poly;
-    poly.reserve(s.polygons[f].size());
-    for (std::size_t v : s.polygons[f]) {
-      const std::size_t r = rep[v];
-      if (poly.empty() || poly.back() != r) poly.push_back(r);
-    }
-    while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
+  //    same corners in any order; the first one is kept). In place: no allocation per polygon.
+  std::vector<std::vector<std::size_t>>& polys = s.polygons;
+  std::vector<std::size_t> source;  // index in the file of each kept polygon
+  source.reserve(polys.size());
+  std::vector<std::size_t> key;  // a polygon's corners, sorted
+  auto sorted_corners = [&key](const std::vector<std::size_t>& poly) -> const std::vector<std::size_t>& {
     key.assign(poly.begin(), poly.end());
     std::sort(key.begin(), key.end());
-    if (poly.size() < 3 || std::adjacent_find(key.begin(), key.end()) != key.end()) {
+    return key;
+  };
+  std::size_t kept = 0;
+  for (std::size_t f = 0; f < polys.size(); ++f) {
+    std::vector<std::size_t>& poly = polys[f];
+    std::size_t n = 0;
+    for (std::size_t v : poly) {
+      const std::size_t r = rep[v];
+      if (n == 0 || poly[n - 1] != r) poly[n++] = r;
+    }
+    while (n > 1 && poly[0] == poly[n - 1]) --n;
+    poly.resize(n);
+    bool distinct = n >= 3;
+    if (distinct && n <= 8) {
+      for (std::size_t i = 0; distinct && i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j)
+          if (poly[i] == poly[j]) {
+            distinct = false;
+            break;
+          }
+    } else if (distinct) {
+      const auto& k = sorted_corners(poly);
+      distinct = std::adjacent_find(k.begin(), k.end()) == k.end();
+    }
+    if (!distinct) {
       ++report.removed_polygons;
       continue;
     }
-    polys.push_back(std::move(poly));
+    if (kept != f) polys[kept] = std::move(poly);
     source.push_back(f);
+    ++kept;
   }
+  polys.resize(kept);
   {
-    // Sort the polygons by their sorted corners; equal neighbours are repeats.
-    std::vector<std::vector<std::size_t>> keys(polys.size());
+    // Repeats: polygons ordered by a hash of their sorted corners (then by position); only
+    // those of one hash are compared corner by corner.
+    std::vector<std::pair<std::uint64_t, std::size_t>> order_p(polys.size());
     for (std::size_t i = 0; i < polys.size(); ++i) {
-      keys[i] = polys[i];
-      std::sort(keys[i].begin(), keys[i].end());
+      std::uint64_t h = 1469598103934665603ull;
+      for (std::size_t v : sorted_corners(polys[i])) h = (h ^ v) * 1099511628211ull;
+      order_p[i] = {h, i};
     }
-    std::vector<std::size_t> order_p(polys.size());
-    std::iota(order_p.begin(), order_p.end(), 0);
-    std::sort(order_p.begin(), order_p.end(),
-              [&](std::size_t a, std::size_t b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
+    std::sort(order_p.begin(), order_p.end());
     std::vector<char> repeated(polys.size(), 0);
-    for (std::size_t k = 1; k < order_p.size(); ++k)
-      if (keys[order_p[k]] == keys[order_p[k - 1]]) repeated[order_p[k]] = 1;
+    std::vector<std::size_t> other;
+    for (std::size_t k = 0; k < order_p.size();) {
+      std::size_t j = k + 1;
+      while (j < order_p.size() && order_p[j].first == order_p[k].first) ++j;
+      for (std::size_t x = k + 1; x < j; ++x) {  // a run of one hash, in the polygons' order
+        other = sorted_corners(polys[order_p[x].second]);
+        for (std::size_t y = k; y < x; ++y)
+          if (!repeated[order_p[y].second] && sorted_corners(polys[order_p[y].second]) == other) {
+            repeated[order_p[x].second] = 1;
+            break;
+          }
+      }
+      k = j;
+    }
     std::size_t w = 0;
     for (std::size_t i = 0; i < polys.size(); ++i) {
       if (repeated[i]) {
@@ -725,7 +566,6 @@ inline void repair_soup(Soup& s, ReadReport& report) {
   for (auto& poly : polys)
     for (std::size_t& v : poly) v = new_index[v];
   s.points = std::move(points);
-  s.polygons = std::move(polys);
   s.colors = std::move(colors);
 }
 
@@ -736,19 +576,27 @@ struct Soup_edge {
   bool forward;      // the polygon runs from a to b
 };
 
-/// Every polygon edge, sorted so that the uses of one undirected edge are adjacent.
+/// Every polygon edge, sorted by (a, b, f, k), so that the uses of one undirected edge are
+/// adjacent. Bucketed by `a` (a counting sort: each bucket then holds its edges in (f, k)
+/// order), each bucket put in order of `b` by a stable insertion sort: O(n + sum of bucket
+/// sizes squared), linear for meshes (a point's edges are few). Requires valid indices.
 inline std::vector<Soup_edge> sorted_edges(const Soup& s) {
-  std::vector<Soup_edge> edges;
+  std::vector<std::size_t> start(s.points.size() + 1, 0);
+  for (const auto& p : s.polygons)
+    for (std::size_t k = 0; k < p.size(); ++k) ++start[std::min(p[k], p[(k + 1) % p.size()]) + 1];
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+  std::vector<Soup_edge> edges(start.back());
+  std::vector<std::size_t> next(start.begin(), start.end() - 1);
   for (std::size_t f = 0; f < s.polygons.size(); ++f) {
     const auto& p = s.polygons[f];
     for (std::size_t k = 0; k < p.size(); ++k) {
       const std::size_t u = p[k], v = p[(k + 1) % p.size()];
-      edges.push_back({std::min(u, v), std::max(u, v), f, k, u < v});
+      edges[next[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), f, k, u < v};
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const Soup_edge& x, const Soup_edge& y) {
-    return x.a != y.a ? x.a < y.a : (x.b != y.b ? x.b < y.b : (x.f != y.f ? x.f < y.f : x.k < y.k));
-  });
+  for (std::size_t a = 0; a + 1 < start.size(); ++a)
+    for (std::size_t i = start[a] + 1; i < start[a + 1]; ++i)
+      for (std::size_t j = i; j > start[a] && edges[j - 1].b > edges[j].b; --j) std::swap(edges[j - 1], edges[j]);
   return edges;
 }
 
@@ -855,6 +703,35 @@ struct Color_tracking_visitor {
   void after_subface_creations() {}
 };
 
+/// CGAL's triangulate_faces splits a polygon of five or more corners by a constrained Delaunay
+/// triangulation of its outline projected on the plane of its normal; an outline that crosses
+/// or touches itself there made it crash (found by fuzz_read_obj: a twisted pentagon). Such a
+/// polygon, or one without a normal, is refused here first: Error(invalid_mesh). The
+/// outline's simplicity is decided by CGAL's own sweep (is_simple_2, exact predicates) in the
+/// same projection. O(n log n) per polygon of n corners.
+template <class Mesh>
+void check_polygons_can_be_split(const Mesh& mesh, const std::string& name) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  using Traits = CGAL::Projection_traits_3<Kernel>;
+  std::vector<Point_3> outline;
+  std::size_t index = 0;
+  for (auto f : faces(mesh)) {
+    ++index;
+    const std::size_t n = CGAL::halfedges_around_face(halfedge(f, mesh), mesh).size();
+    if (n < 5) continue;  // triangles stay, quads are cut along a diagonal: no projection
+    const Kernel::Vector_3 normal = PMP::compute_face_normal(f, mesh);
+    const bool flat = normal == Kernel::Vector_3(0, 0, 0);
+    outline.clear();
+    for (auto v : CGAL::vertices_around_face(halfedge(f, mesh), mesh)) outline.push_back(mesh.point(v));
+    if (flat || !CGAL::is_simple_2(outline.begin(), outline.end(), Traits(normal)))
+      throw Error(ErrorCategory::invalid_mesh,
+                  name + ": polygon " + std::to_string(index) + " (" + std::to_string(n) +
+                      " corners) cannot be split into triangles: " +
+                      (flat ? "it has no area" : "its outline crosses itself"),
+                  "repair or triangulate the file in a mesh editor");
+  }
+}
+
 }  // namespace internal
 
 namespace internal {
@@ -943,6 +820,7 @@ ReadReport read_mesh_stream(std::istream& is, std::uintmax_t size, const std::st
     for (auto f : faces(sm)) put(cmap, f, s.colors[i++]);
   }
   if (options.triangulate && !CGAL::is_triangle_mesh(sm)) {
+    internal::check_polygons_can_be_split(sm, name);
     internal::Color_tracking_visitor<SurfaceMesh, decltype(cmap)> visitor{cmap, &report.triangulated_polygons};
     if (!PMP::triangulate_faces(sm, CGAL::parameters::visitor(visitor)))
       throw Error(ErrorCategory::invalid_mesh, name + ": some polygons could not be split into triangles",
