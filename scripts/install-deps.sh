@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libboost-graph-dev libtbb-dev libgmp-dev libmpfr-dev
   libgtest-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libstb-dev
+  clang libclang-rt-14-dev          # the fuzz targets (libFuzzer, AddressSanitizer, UBSan)
 )
 
 missing=()

@@ -32,6 +32,13 @@ gtest_discover_tests(graft_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:graft_cli>
   ${GRAFT_SAMPLE_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_tmp)
 
+# The bad-input catalogue: broken files and options against every subcommand, each run under
+# run_limited (exit status or signal, peak memory, a time limit).
+add_executable(graft_run_limited support/run_limited.cpp)
+add_test(NAME bad_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.sh $<TARGET_FILE:graft_cli>
+  $<TARGET_FILE:graft_run_limited> ${GRAFT_SAMPLE_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bad_inputs_tmp)
+set_tests_properties(bad_inputs PROPERTIES TIMEOUT 900)
+
 # A tiny consumer project built against the installed package (find_package(graft)).
 add_test(NAME consumer_package COMMAND ${CMAKE_COMMAND}
   -DGRAFT_BUILD_DIR=${PROJECT_BINARY_DIR}

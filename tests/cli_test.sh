@@ -155,8 +155,8 @@ if [ -e "$tmp/x.jpg" ]; then ko "render_not_png: $tmp/x.jpg was written"; else o
 printf 'OFF\n-3 1 0\n' >"$tmp/negative.off"
 fails_cleanly negative_count "cannot be negative" info "$tmp/negative.off"
 printf 'OFF\n3 1 0\n0 0 0\n1e308 0 0\n0 1 0\n3 0 1 2\n' >"$tmp/far.off"
-fails_cleanly far_coordinates "beyond 1e150" info "$tmp/far.off"
-fails_cleanly move_beyond "beyond 1e150" transform "$data/camel.off" -t translate:1e308,0,0 -o "$tmp/m1.off"
+fails_cleanly far_coordinates "beyond 1e18" info "$tmp/far.off"
+fails_cleanly move_beyond "beyond 1e18" transform "$data/camel.off" -t translate:1e308,0,0 -o "$tmp/m1.off"
 fails_cleanly move_rounded_away "loses the model's shape in rounding" transform "$data/camel.off" -t translate:1e17,0,0 -o "$tmp/m2.off"
 if [ -e "$tmp/m1.off" ] || [ -e "$tmp/m2.off" ]; then ko "a refused move wrote its output"; else ok; fi
 if [ "$(cksum <"$tmp/head_copy.off")" = "$before" ]; then ok; else ko "the input file was changed"; fi

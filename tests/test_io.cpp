@@ -239,6 +239,19 @@ TEST(Read, PolygonsThatCannotBeSplitAndBrokenPlyHeadersAreRefused) {
   expect_error([&] {
     read_mesh_from_memory("ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nend_header\n0 0 0\n", "ply", m);
   }, ErrorCategory::io, {"the element 'vertex' the count '-1', not a whole number from 0"});
+  // A header without end_header (CGAL's reader sized 99999999 records: fuzz_read_ply's out of memory).
+  expect_error([&] {
+    read_mesh_from_memory("ply\nformat ascii 1.0\nelement vertex 99999999\n0 0 0\n1 0 0\n", "ply", m);
+  }, ErrorCategory::io, {"no end_header line"});
+  // Integer coordinates and a second vertex element (CGAL's reader read through a null pointer).
+  expect_error([&] {
+    read_mesh_from_memory("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty uint y\nproperty float z\n"
+                          "end_header\n0 0 0\n", "ply", m);
+  }, ErrorCategory::io, {"vertex coordinate 'y' is of type 'uint'"});
+  expect_error([&] {
+    read_mesh_from_memory("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement vertex 1\nend_header\n0\n0\n",
+                          "ply", m);
+  }, ErrorCategory::io, {"two elements named 'vertex'"});
 }
 
 TEST(Read, StlAsciiAndBinaryGiveTheSameClosedCube) {

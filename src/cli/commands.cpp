@@ -353,7 +353,7 @@ void add_transform(CLI::App& app, int& status) {
             std::abs(p.z()) <= kLargestCoordinate))
         throw Error(ErrorCategory::invalid_argument,
                     "transform: the move sends point " + std::to_string(v.idx()) +
-                        " beyond 1e150 in magnitude, where lengths and areas overflow",
+                        " beyond 1e18 in magnitude, the largest graft reads",
                     "give a smaller move");
     }
     const double want = std::sqrt(s2 * d_far),

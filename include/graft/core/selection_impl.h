@@ -9,6 +9,7 @@
 #include <CGAL/Kernel_traits.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
+#include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 #include <CGAL/mesh_segmentation.h>
 
 #include <boost/property_map/property_map.hpp>
@@ -40,6 +41,22 @@ void for_each_fan_triangle(const FaceGraph& mesh, typename boost::graph_traits<F
   for (auto h = next(h0, mesh); next(h, mesh) != h0; h = next(h, mesh))
     f(typename K::Triangle_3(p0, get(vpm, source(h, mesh)), get(vpm, target(h, mesh))));
 }
+
+// A readable property map of a mesh's points moved by -(cx, cy, cz), then scaled by s.
+template <class FaceGraph>
+struct Scaled_point_map {
+  using Vpm = typename boost::property_map<FaceGraph, CGAL::vertex_point_t>::const_type;
+  using key_type = typename boost::graph_traits<FaceGraph>::vertex_descriptor;
+  using value_type = typename boost::property_traits<Vpm>::value_type;
+  using reference = value_type;
+  using category = boost::readable_property_map_tag;
+  Vpm vpm;
+  double cx = 0, cy = 0, cz = 0, s = 1;
+  friend value_type get(const Scaled_point_map& m, key_type v) {
+    const auto& p = get(m.vpm, v);
+    return value_type((p.x() - m.cx) * m.s, (p.y() - m.cy) * m.s, (p.z() - m.cz) * m.s);
+  }
+};
 
 }  // namespace internal
 
@@ -108,6 +125,16 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
       throw Error(ErrorCategory::invalid_mesh, "selection '" + sel + "': " + name + " is not a triangle mesh",
                   "segment selections need triangles; triangulate the mesh first");
     if (fds.empty()) throw Error(ErrorCategory::empty_selection, "selection '" + sel + "': " + name + " has no faces");
+    // CGAL's SDF casts rays along each face's normal: a face of no area has none, and the
+    // ray casting crashed on it.
+    const std::size_t flat = static_cast<std::size_t>(std::count_if(fds.begin(), fds.end(), [&](face_descriptor f) {
+      return CGAL::Polygon_mesh_processing::is_degenerate_triangle_face(f, mesh);
+    }));
+    if (flat > 0)
+      throw Error(ErrorCategory::invalid_mesh,
+                  "selection '" + sel + "': " + name + " has " + std::to_string(flat) +
+                      " faces of no area, where the shape diameter cannot be measured",
+                  "remove them first, or select by box: or sphere: instead");
     Progress progress(options.progress);
     const internal::Dense_index<FaceGraph, face_descriptor> fid(mesh, fds);
     std::vector<double> sdf(fid.size(), 0.0);
@@ -116,12 +143,45 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
     auto seg_map = boost::make_iterator_property_map(segment.begin(), fid.map());
     progress.report("sdf", 0.0);
     progress.throw_if_cancelled("the segment selection");
-    CGAL::sdf_values(mesh, sdf_map);
+    // The diameters are normalised, so their scale does not matter; CGAL's ray casting does
+    // (a mesh of size 1e149 ended in SIGFPE). Far from unit size, SDF and segmentation see the
+    // points moved to the box's centre and scaled to a diagonal of 1.
+    CGAL::Bbox_3 box;
+    const auto vpm = get(CGAL::vertex_point, mesh);
+    for (auto v : vertices(mesh)) box += get(vpm, v).bbox();
+    const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                      CGAL::square(box.zmax() - box.zmin()));
+    const bool rescale = !(diagonal >= 1e-3 && diagonal <= 1e3);
+    const double scale = diagonal > 0 && std::isfinite(diagonal) ? 1 / diagonal : 1;
+    const double cx = (box.xmin() + box.xmax()) / 2, cy = (box.ymin() + box.ymax()) / 2,
+                 cz = (box.zmin() + box.zmax()) / 2;
+    const internal::Scaled_point_map<FaceGraph> unit{vpm, cx, cy, cz, scale};
+    if (rescale)
+      CGAL::sdf_values(mesh, sdf_map, 2.0 / 3.0 * CGAL_PI, 25, true, unit);
+    else
+      CGAL::sdf_values(mesh, sdf_map);
     progress.report("sdf", 1.0);
     progress.report("segmentation", 0.0);
     progress.throw_if_cancelled("the segment selection");
-    CGAL::segmentation_from_sdf_values(mesh, sdf_map, seg_map, options.segmentation_clusters,
-                                       options.segmentation_smoothing);
+    // CGAL's clustering (k-means, then expectation maximisation) looks for as many different
+    // values as it has clusters, and on a shape with fewer (a tetrahedron, an octahedron, a
+    // flat strip: every face the same diameter) it never stops. Clusters are capped at the
+    // number of values apart by more than 1e-9 (normalised diameters lie in [0, 1]); with one,
+    // the whole component is one segment.
+    std::vector<double> values = sdf;
+    if (std::any_of(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }))
+      throw Error(ErrorCategory::invalid_mesh,
+                  "selection '" + sel + "': the shape diameter of " + name + " could not be measured",
+                  "the mesh may be degenerate; select by box: or sphere: instead");
+    std::sort(values.begin(), values.end());
+    std::size_t distinct = values.empty() ? 0 : 1;
+    for (std::size_t i = 1; i < values.size(); ++i)
+      if (values[i] - values[i - 1] > 1e-9) ++distinct;
+    const std::size_t clusters = std::min<std::size_t>(options.segmentation_clusters, distinct);
+    if (clusters >= 2 && rescale)
+      CGAL::segmentation_from_sdf_values(mesh, sdf_map, seg_map, clusters, options.segmentation_smoothing, false, unit);
+    else if (clusters >= 2)
+      CGAL::segmentation_from_sdf_values(mesh, sdf_map, seg_map, clusters, options.segmentation_smoothing);
     progress.report("segmentation", 1.0);
     progress.throw_if_cancelled("the segment selection");
 

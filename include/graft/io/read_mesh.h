@@ -20,9 +20,10 @@
 namespace graft {
 
 /// The largest coordinate magnitude read_mesh() accepts (Error(invalid_mesh) beyond it): the
-/// squares and products of such coordinates, the lengths, areas and distances every pipeline
-/// measures, stay finite.
-inline constexpr double kLargestCoordinate = 1e150;
+/// lengths, areas, volumes and distances every pipeline measures, and the tolerances derived
+/// from them, stay finite and meaningful. (Until 2026-12-25 it was 1e150: a cube of size 1e100
+/// read, and align then crashed on it; found by the bad-input catalogue.)
+inline constexpr double kLargestCoordinate = 1e18;
 
 /// How read_mesh turns a file's polygons into a mesh.
 struct ReadOptions {

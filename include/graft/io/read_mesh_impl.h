@@ -134,6 +134,10 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
                     name + ": its PLY header gives the element '" + internal::shown(e.name, 30) + "' the count '" +
                         internal::shown(count, 30) + "', not a whole number from 0",
                     "the file is corrupt");
+      for (const Element& before : elements)
+        if (before.name == e.name)
+          throw Error(ErrorCategory::io, name + ": its PLY header has two elements named '" + internal::shown(e.name, 30) + "'",
+                      "the file is corrupt");
       elements.push_back(e);
     } else if (key == "property") {
       if (elements.empty())  // (CGAL's reader would add it to an element that is not there)
@@ -152,11 +156,23 @@ inline void check_ply_counts(std::istream& is, std::uintmax_t size, const std::s
         if (!p.count_bytes) p.bytes = 0;  // not walkable
       } else {
         p.bytes = bytes_of(type);
+        // CGAL's reader takes a point's coordinates as float or double only (and read through
+        // a null pointer for another type: found by fuzz_read_ply).
+        std::string property;
+        ls >> property;
+        const bool real = type == "float" || type == "double" || type == "float32" || type == "float64";
+        if (elements.back().name == "vertex" && (property == "x" || property == "y" || property == "z") && !real)
+          throw Error(ErrorCategory::io,
+                      name + ": its PLY vertex coordinate '" + property + "' is of type '" + internal::shown(type, 20) +
+                          "'; graft reads coordinates written as float or double",
+                      "convert the file, e.g. with MeshLab");
       }
       elements.back().properties.push_back(p);
     }
   }
-  if (!is) return leave();
+  if (!is)  // (CGAL's reader sized its elements by the counts all the same: 400 MB for a 3 kB file)
+    throw Error(ErrorCategory::io, name + ": its PLY header has no end_header line",
+                "the file is truncated or not PLY");
   const bool ascii = format == "ascii", little = format == "binary_little_endian";
   if (!ascii && !little && format != "binary_big_endian") return leave();
   const std::uintmax_t start = static_cast<std::uintmax_t>(is.tellg());
@@ -388,9 +404,9 @@ inline void check_soup(const Soup& s, const std::string& name) {
     char magnitude[32];
     std::snprintf(magnitude, sizeof magnitude, "%.3g", std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())}));
     throw Error(ErrorCategory::invalid_mesh,
-                name + ": point " + std::to_string(first_far) + " has a coordinate beyond 1e150 in magnitude (" +
+                name + ": point " + std::to_string(first_far) + " has a coordinate beyond 1e18 in magnitude (" +
                     magnitude + "), where lengths and areas overflow",
-                "repair the file: every coordinate must lie within 1e150 of 0");
+                "repair the file: every coordinate must lie within 1e18 of 0");
   }
   if (s.polygons.empty())
     throw Error(ErrorCategory::invalid_mesh, name + ": the file has no faces",

@@ -2,6 +2,7 @@
 // A triangle soup (points and index triples) into a Surface_mesh (internal).
 #pragma once
 
+#include <graft/core/error.h>
 #include <graft/core/internal/parallel.h>
 #include <graft/core/internal/union_find.h>
 #include <graft/core/types.h>
@@ -212,8 +213,9 @@ std::size_t remap_triangles(std::vector<std::array<std::uint32_t, 3>>& tris, con
   return kept;
 }
 
-// Triangles keep their order; pinched vertices are split (orient_polygon_soup) when the soup
-// is not already a valid polygon mesh.
+// Triangles keep their order, one face each; pinched vertices are split (orient_polygon_soup)
+// when the soup is not already a valid polygon mesh. Throws Error(invalid_mesh) on a triangle
+// with a repeated corner (weld_points' callers drop those first).
 inline void soup_to_mesh(const std::vector<std::array<double, 3>>& pts,
                          const std::vector<std::array<std::uint32_t, 3>>& tris, SurfaceMesh& out) {
   namespace PMP = CGAL::Polygon_mesh_processing;
@@ -225,7 +227,15 @@ inline void soup_to_mesh(const std::vector<std::array<double, 3>>& pts,
   out.clear();
   std::vector<std::array<std::size_t, 3>> polys;
   polys.reserve(tris.size());
-  for (const auto& t : tris) polys.push_back({t[0], t[1], t[2]});
+  for (const auto& t : tris) {
+    // A triangle with a repeated corner has no orientation: CGAL's orienter grew its lists
+    // without end on one (a compose of a sphere with a mesh of collinear triangles: 16 GB).
+    // Callers index their per-face data by the soup's triangles, so none is dropped here.
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      throw Error(ErrorCategory::invalid_mesh, "the result would hold a triangle with a repeated corner",
+                  "an input has faces of no area or coincident points: repair it first");
+    polys.push_back({t[0], t[1], t[2]});
+  }
   if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) PMP::orient_polygon_soup(points, polys);  // splits pinches
   PMP::polygon_soup_to_polygon_mesh(points, polys, out);
 }
