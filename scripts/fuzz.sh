@@ -71,10 +71,10 @@ for t in "${run[@]}"; do
        -max_len=65536 -dict="$dict" -artifact_prefix="$findings/" -print_final_stats=1 \
        "$corpus" "$seeds" >"$out/$t.log" 2>&1; then
     echo "fuzz.sh: $t found a fault (kept in $findings/):" >&2
-    grep -E "ERROR|SUMMARY|runtime error|abort|Test unit written" "$out/$t.log" | head -20 >&2
+    grep -E "ERROR|SUMMARY|runtime error|abort|Test unit written" "$out/$t.log" | head -20 >&2 || true
     status=1
   else
-    grep -E "stat::number_of_executed_units|cov:" "$out/$t.log" | tail -2 | sed 's/^/  /'
+    grep -E "stat::number_of_executed_units|cov:" "$out/$t.log" | tail -2 | sed 's/^/  /' || true
   fi
 done
 exit $status

@@ -10,4 +10,8 @@ cd build
 ctest --output-on-failure --parallel "$(nproc 2>/dev/null || echo 2)" --timeout 900
 cd ..
 seconds=${GRAFT_FUZZ_SECONDS:-60}
+if ! [[ $seconds =~ ^[0-9]+$ ]]; then
+  echo "test.sh: GRAFT_FUZZ_SECONDS must be a whole number of seconds, not '$seconds'" >&2
+  exit 2
+fi
 if [ "$seconds" -gt 0 ]; then bash scripts/fuzz.sh all "$seconds"; fi

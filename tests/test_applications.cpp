@@ -840,12 +840,13 @@ TEST(Scene, IsCheckedWholeBeforeAnyStepRuns) {
   }
   test::expect_error([&] { run_scene_text("{", dir); }, ErrorCategory::invalid_argument, {"not valid JSON"});
   test::expect_error([&] { run_scene_text("{}", dir); }, ErrorCategory::invalid_argument, {"\"steps\""});
-  // A well-formed scene passes the check without any file being there; the names a step makes
+  // A well-formed scene passes the check without any file being read (a face list on
+  // /dev/zero, after white space parse_selection trims, would never end); the names a step makes
   // (a load's stem, a cut's two parts, a move's mesh) are known to the steps after it.
   EXPECT_NO_THROW(check_scene_text(R"({"steps": [{"op": "load", "file": "nowhere/leg.off"},
     {"op": "cut", "mesh": "leg", "stroke": [[0, 0, 0], [1, 0, 0]], "as": ["upper", "lower"]},
     {"op": "move", "mesh": "upper", "transform": "translate:1,0,0"},
-    {"op": "compose", "a": "upper", "b": "lower", "keep_a": ["box:0,0,0,1,1,1", "faces:f.txt"], "keep_b": "sphere:0,0,0,1", "as": "x"},
+    {"op": "compose", "a": "upper", "b": "lower", "keep_a": ["box:0,0,0,1,1,1", "\n faces:/dev/zero"], "keep_b": "sphere:0,0,0,1", "as": "x"},
     {"op": "save", "mesh": "x", "file": "x.off"}]})"));
 }
 

@@ -224,10 +224,10 @@ TEST(Read, PolygonsThatCannotBeSplitAndBrokenPlyHeadersAreRefused) {
   SurfaceMesh m;
   expect_error([&] {
     read_mesh_from_memory("v 1 -1 1\nv -1 -1 -1\nv 1 1 1\nv 1 1 -1\nv -1 -1 1\nf 1 2 3 4 5\n", "obj", m);
-  }, ErrorCategory::invalid_mesh, {"polygon 1 (5 corners) cannot be split into triangles", "crosses itself"});
+  }, ErrorCategory::invalid_mesh, {"a polygon of 5 corners cannot be split into triangles", "crosses itself"});
   expect_error([&] {
     read_mesh_from_memory("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nv 4 0 0\nf 1 2 3 4 5\n", "obj", m);
-  }, ErrorCategory::invalid_mesh, {"cannot be split", "no area"});
+  }, ErrorCategory::invalid_mesh, {"cannot be split", "normal is zero"});
   // A flat, simple pentagon is split.
   const ReadReport r = read_mesh_from_memory("v 0 0 0\nv 2 0 0\nv 2 2 0\nv 1 3 0\nv 0 2 0\nf 1 2 3 4 5\n", "obj", m);
   EXPECT_EQ(m.number_of_faces(), 3u);
@@ -554,6 +554,7 @@ TEST(WriteDeathTest, ASignalRemovesTheTemporaries) {
     write_text(dir / "kept.txt", "old");
     EXPECT_EXIT(
         {
+          std::signal(sig, SIG_DFL);  // (a test run under nohup starts with SIGHUP ignored)
           io::remove_temporaries_on_signals();
           io::OutputBatch batch;
           io::write_file_atomically(dir / "staged.txt", [](std::ostream& os) { os << "staged"; });

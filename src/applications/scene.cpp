@@ -49,9 +49,9 @@ struct Runner {
     std::vector<std::size_t> faces;
     for (std::string text : f.selection_texts(key)) {
       // A face list file is read while parsing: make its path relative to the scene first.
-      const std::size_t start = text.find_first_not_of(" \t");
-      if (start != std::string::npos && text.compare(start, 6, "faces:") == 0) {
-        fs::path file = text.substr(start + 6);
+      const std::string_view t = internal::trim(text);
+      if (t.substr(0, 6) == "faces:") {
+        fs::path file = std::string(internal::trim(t.substr(6)));
         if (file.is_relative()) file = folder / file;
         read.push_back(file);
         text = "faces:" + file.string();

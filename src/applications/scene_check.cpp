@@ -102,10 +102,10 @@ void check_field(const Fields& f, const Field& field, std::set<std::string>& nam
     case Kind::selection:
       for (const std::string& text : f.selection_texts(key)) {
         // A face list is read when the step runs; its syntax is checked here.
-        const std::size_t start = text.find_first_not_of(" \t");
-        if (start != std::string::npos && text.compare(start, 6, "faces:") == 0) {
-          if (text.find_first_not_of(" \t", start + 6) == std::string::npos)
-            f.fail(std::string("\"") + key + "\": 'faces:' needs a file name");
+        // (trimmed as parse_selection trims, so that no face list is opened here)
+        const std::string_view t = internal::trim(text);
+        if (t.substr(0, 6) == "faces:") {
+          if (internal::trim(t.substr(6)).empty()) f.fail(std::string("\"") + key + "\": 'faces:' needs a file name");
           continue;
         }
         try {

@@ -3,7 +3,8 @@
 // cli.h): 0 success; 1 bad input, with one line on stderr saying what was wrong; 3 an expected
 // outcome without a result (no overlap, no match: the status says which); 4 a result that was
 // written but breaks the guarantee (compose, deform, snap, fill-hole, restore, run). A run that
-// ends with exit 1 writes nothing.
+// ends with exit 1 writes nothing (unless the final renames themselves fail part-way: see
+// io::OutputBatch::commit).
 #include "cli.h"
 
 #include <graft/core/config.h>

@@ -151,7 +151,7 @@ std::vector<std::size_t> select_faces(const FaceGraph& mesh, const Selection& se
     for (auto v : vertices(mesh)) box += get(vpm, v).bbox();
     const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                       CGAL::square(box.zmax() - box.zmin()));
-    const bool rescale = !(diagonal >= 1e-3 && diagonal <= 1e3);
+    const bool rescale = !(diagonal >= 1e-8 && diagonal <= 1e8);
     const double scale = diagonal > 0 && std::isfinite(diagonal) ? 1 / diagonal : 1;
     const double cx = (box.xmin() + box.xmax()) / 2, cy = (box.ymin() + box.ymax()) / 2,
                  cz = (box.zmin() + box.zmax()) / 2;

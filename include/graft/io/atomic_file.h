@@ -160,7 +160,7 @@ class TemporaryFile {
 
 }  // namespace internal
 
-/// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the temporary files of
+/// Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGPIPE that remove the temporary files of
 /// write_file_atomically() and of every OutputBatch, then end the process as the signal would
 /// have. A signal whose handling the program already changed (ignored, or a handler of its own)
 /// is left alone. Call it once, early (the `graft` command does); without it a signal leaves at
@@ -168,7 +168,7 @@ class TemporaryFile {
 /// handled: it too leaves only such temporaries. Not thread-safe against other changes of
 /// these signals' handlers.
 inline void remove_temporaries_on_signals() {
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) {
     struct sigaction old {};
     if (::sigaction(sig, nullptr, &old) != 0) continue;
     if ((old.sa_flags & SA_SIGINFO) || old.sa_handler != SIG_DFL) continue;  // someone else's choice
@@ -260,7 +260,7 @@ class OutputBatch {
 /// existing file at `path` is left as it was, and graft::Error (io) is thrown, naming `path`.
 /// While an OutputBatch is alive on the calling thread the finished temporary is staged in it
 /// and renamed by its commit() instead. The temporary is named `.NAME.graft-tmp-PID-N`; with
-/// remove_temporaries_on_signals() installed, SIGINT/SIGTERM/SIGHUP remove it.
+/// remove_temporaries_on_signals() installed, SIGINT/SIGTERM/SIGHUP/SIGPIPE remove it.
 ///
 /// `inputs` are the files the caller read: writing over one of them is refused (see
 /// check_not_an_input). `binary` opens the stream in binary mode.

@@ -86,7 +86,8 @@ ReadReport read_mesh(std::istream& in, const std::string& format, FaceGraph& mes
                      const std::string& name = "the input");
 
 /// Reads a mesh from `bytes` (a whole file's contents, e.g. received over a network or
-/// embedded) as read_mesh(std::istream&, ...) does, without copying them.
+/// embedded) as read_mesh(std::istream&, ...) does, through a stream over them (the OFF text
+/// reader copies them once).
 template <class FaceGraph>
 ReadReport read_mesh_from_memory(std::string_view bytes, const std::string& format, FaceGraph& mesh,
                                  const ReadOptions& options = {}, const std::string& name = "the input");

@@ -593,9 +593,8 @@ struct Soup_edge {
 };
 
 /// Every polygon edge, sorted by (a, b, f, k), so that the uses of one undirected edge are
-/// adjacent. Bucketed by `a` (a counting sort: each bucket then holds its edges in (f, k)
-/// order), each bucket put in order of `b` by a stable insertion sort: O(n + sum of bucket
-/// sizes squared), linear for meshes (a point's edges are few). Requires valid indices.
+/// adjacent. Bucketed by `a` (a counting sort), each bucket then sorted by (b, f, k): O(n log d)
+/// for n edges and at most d at a point. Requires valid indices.
 inline std::vector<Soup_edge> sorted_edges(const Soup& s) {
   std::vector<std::size_t> start(s.points.size() + 1, 0);
   for (const auto& p : s.polygons)
@@ -611,8 +610,11 @@ inline std::vector<Soup_edge> sorted_edges(const Soup& s) {
     }
   }
   for (std::size_t a = 0; a + 1 < start.size(); ++a)
-    for (std::size_t i = start[a] + 1; i < start[a + 1]; ++i)
-      for (std::size_t j = i; j > start[a] && edges[j - 1].b > edges[j].b; --j) std::swap(edges[j - 1], edges[j]);
+    if (start[a + 1] - start[a] > 1)
+      std::sort(edges.begin() + static_cast<std::ptrdiff_t>(start[a]), edges.begin() + static_cast<std::ptrdiff_t>(start[a + 1]),
+                [](const Soup_edge& x, const Soup_edge& y) {
+                  return x.b != y.b ? x.b < y.b : (x.f != y.f ? x.f < y.f : x.k < y.k);
+                });
   return edges;
 }
 
@@ -730,9 +732,7 @@ void check_polygons_can_be_split(const Mesh& mesh, const std::string& name) {
   namespace PMP = CGAL::Polygon_mesh_processing;
   using Traits = CGAL::Projection_traits_3<Kernel>;
   std::vector<Point_3> outline;
-  std::size_t index = 0;
   for (auto f : faces(mesh)) {
-    ++index;
     const std::size_t n = CGAL::halfedges_around_face(halfedge(f, mesh), mesh).size();
     if (n < 5) continue;  // triangles stay, quads are cut along a diagonal: no projection
     const Kernel::Vector_3 normal = PMP::compute_face_normal(f, mesh);
@@ -741,9 +741,9 @@ void check_polygons_can_be_split(const Mesh& mesh, const std::string& name) {
     for (auto v : CGAL::vertices_around_face(halfedge(f, mesh), mesh)) outline.push_back(mesh.point(v));
     if (flat || !CGAL::is_simple_2(outline.begin(), outline.end(), Traits(normal)))
       throw Error(ErrorCategory::invalid_mesh,
-                  name + ": polygon " + std::to_string(index) + " (" + std::to_string(n) +
-                      " corners) cannot be split into triangles: " +
-                      (flat ? "it has no area" : "its outline crosses itself"),
+                  name + ": a polygon of " + std::to_string(n) + " corners cannot be split into triangles: " +
+                      (flat ? "its corners' normal is zero (no area, or folded onto itself)"
+                            : "its outline crosses itself"),
                   "repair or triangulate the file in a mesh editor");
   }
 }
