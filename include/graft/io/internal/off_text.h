@@ -96,6 +96,17 @@ inline bool parse_off_text(std::string_view text, const std::string& name, OffTe
     return !t.empty() && r.ec == std::errc() && r.ptr == t.data() + t.size();
   };
   const char* const syntax = "the file is truncated or corrupt";
+  auto ends_early = [&](unsigned long long announced, const char* what, unsigned long long read) {
+    throw Error(ErrorCategory::io,
+                name + ": cannot parse it as OFF: the header announces " + std::to_string(announced) + " " + what +
+                    ", the file ends after " + std::to_string(read) + " (truncated?)",
+                syntax);
+  };
+  auto not_finite = [&](std::string_view w, const std::string& written) {
+    throw Error(ErrorCategory::invalid_mesh,
+                name + ": line " + line_number(w.data()) + " has a coordinate '" + written + "' (NaN or infinite)",
+                "repair the file: every coordinate must be a finite number");
+  };
 
   // The keyword.
   if (!next_line()) throw Error(ErrorCategory::io, name + ": the file holds nothing but comments", syntax);
@@ -162,11 +173,7 @@ inline bool parse_off_text(std::string_view text, const std::string& name, OffTe
   out.colors.clear();
   out.points.reserve(static_cast<std::size_t>(nv));
   for (unsigned long long v = 0; v < nv; ++v) {
-    if (!next_line())
-      throw Error(ErrorCategory::io,
-                  name + ": cannot parse it as OFF: the header announces " + std::to_string(nv) +
-                      " points, the file ends after " + std::to_string(v) + " (truncated?)",
-                  syntax);
+    if (!next_line()) ends_early(nv, "points", v);
     double c[4] = {0, 0, 0, 1};
     for (int k = 0; k < (homogeneous ? 4 : 3); ++k) {
       double& x = c[k];
@@ -178,18 +185,11 @@ inline bool parse_off_text(std::string_view text, const std::string& name, OffTe
         std::string lower(w.substr(0, 12));
         for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
         const std::string_view l(lower);
-        if (l.find("nan") != std::string_view::npos || l.find("inf") != std::string_view::npos)
-          throw Error(ErrorCategory::invalid_mesh,
-                      name + ": line " + line_number(w.data()) + " has a coordinate '" + lower + "' (NaN or infinite)",
-                      "repair the file: every coordinate must be a finite number");
+        if (l.find("nan") != std::string_view::npos || l.find("inf") != std::string_view::npos) not_finite(w, lower);
         fail(ErrorCategory::io, w.data(), "'" + std::string(w.substr(0, 30)) + "' is not a number (a coordinate)",
              syntax);
       }
-      if (!std::isfinite(x))  // (from_chars reads "inf" and "nan" too)
-        throw Error(ErrorCategory::invalid_mesh,
-                    name + ": line " + line_number(w.data()) + " has a coordinate '" + std::string(w.substr(0, 12)) +
-                        "' (NaN or infinite)",
-                    "repair the file: every coordinate must be a finite number");
+      if (!std::isfinite(x)) not_finite(w, std::string(w.substr(0, 12)));  // (from_chars reads "inf" and "nan")
     }
     if (homogeneous) {
       if (c[3] == 0) fail(ErrorCategory::invalid_mesh, line, "a point at infinity (w = 0)", "every point must be finite");
@@ -203,11 +203,7 @@ inline bool parse_off_text(std::string_view text, const std::string& name, OffTe
   std::vector<Rgb> colors;
   bool every_face_coloured = true;
   for (unsigned long long f = 0; f < nf; ++f) {
-    if (!next_line())
-      throw Error(ErrorCategory::io,
-                  name + ": cannot parse it as OFF: the header announces " + std::to_string(nf) +
-                      " faces, the file ends after " + std::to_string(f) + " (truncated?)",
-                  syntax);
+    if (!next_line()) ends_early(nf, "faces", f);
     std::string_view w = token();
     unsigned long long n = 0;
     if (!whole(w, n))
